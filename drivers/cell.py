@@ -133,19 +133,26 @@ def load_cell_config(name_or_path: str | Path) -> yamlsafe.LocDict:
     return data
 
 
+def check_keys(mapping: Mapping[str, Any], allowed: tuple[str, ...] | list[str], file: str,
+               prefix: str = "") -> list[Problem]:
+    """Problems for keys of a config mapping that are not `allowed`, with positions and near misses."""
+    problems = []
+    for k in mapping:
+        if k in allowed or str(k).startswith("_"):
+            continue
+        loc = mapping.key_loc(k) if isinstance(mapping, yamlsafe.LocDict) else yamlsafe.Location(file)
+        problems.append(Problem(loc, f"unknown key '{prefix}{k}'{did_you_mean(str(k), allowed)}",
+                                key=f"{prefix}{k}"))
+    return problems
+
+
 def parse_safe_state(config: yamlsafe.LocDict) -> SafeState:
     raw = config.get("safe_state", {}) or {}
     file = config.get("_path", "<cell>")
     if not isinstance(raw, Mapping):
         raise CellConfigError(Problem(yamlsafe.loc_of(config, "safe_state"),
                                       "safe_state must be a mapping", key="safe_state"))
-    problems = []
-    for k in raw:
-        if k not in ("hand", "current_ma"):
-            problems.append(Problem(yamlsafe.loc_of(raw, k) if isinstance(raw, yamlsafe.LocDict)
-                                    else yamlsafe.Location(file),
-                                    f"unknown key 'safe_state.{k}'{did_you_mean(k, ['hand', 'current_ma'])}",
-                                    key=f"safe_state.{k}"))
+    problems = check_keys(raw, ("hand", "current_ma"), file, "safe_state.")
     hand = raw.get("hand", "hold")
     if hand not in SAFE_HAND_ACTIONS:
         problems.append(Problem(yamlsafe.loc_of(raw, "hand"),

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import StrEnum
 
 import numpy as np
 
@@ -104,7 +104,7 @@ class HandState:
         return "; ".join(errs) or None
 
 
-class ArmMode(str, Enum):
+class ArmMode(StrEnum):
     DISABLED = "disabled"
     IDLE = "idle"
     MOVING = "moving"

@@ -168,7 +168,8 @@ def check_force(force: ForceSensor, fingers: tuple[str, ...] = ("left", "right")
     r = force.read()
     c.expect(isinstance(r, dict) and set(r) == set(fingers), f"read() must give one value per finger, got {r}")
     for k, v in (r.items() if isinstance(r, dict) else ()):
-        c.expect(isinstance(v, float) and math.isfinite(v) and v >= -1e-6, f"{k}: force {v!r} N is not a finite >= 0 float")
+        c.expect(isinstance(v, float) and math.isfinite(v) and v >= -1e-6,
+                 f"{k}: force {v!r} N is not a finite float >= 0")
     c.done()
 
 

@@ -1,0 +1,39 @@
+"""`release`: open the fingers and wait until they are open."""
+
+from __future__ import annotations
+
+from py_trees.common import Status
+
+from vfgrasp_bt import keys as K
+
+from .base import AsyncAction, Param
+
+
+class Release(AsyncAction):
+    """Open both fingers to a closure and succeed once they get there."""
+
+    tag = "release"
+    params = (
+        Param("closure", float, 0.0, "1", (0.0, 1.0), "finger closure to open to (0 = fully open)"),
+        Param("tolerance", float, 0.03, "1", (0.001, 0.5), "closure error counted as arrived"),
+        Param("timeout_s", float, 3.0, "s", (0.1, 60.0), "fail when the fingers have not opened by then"),
+    )
+    reads = (K.HAND_STATE,)
+    uses = ("hand", "feeder")
+
+    def start(self) -> Status | None:
+        hand = self.require_cell().hand
+        hand.command(dict.fromkeys(hand.fingers, self.p.closure))
+        self.emit("release", "opening the fingers", snapshot=True)
+        return None
+
+    def poll(self) -> Status:
+        state = self.read(K.HAND_STATE)
+        hand = self.require_cell().hand
+        hand.command(dict.fromkeys(hand.fingers, self.p.closure))
+        if state is not None and all(abs(state.closure(f) - self.p.closure) <= self.p.tolerance
+                                     for f in hand.fingers):
+            return Status.SUCCESS
+        if self.elapsed_s() > self.p.timeout_s:
+            return self.fail(f"fingers not open within {self.p.timeout_s:g} s")
+        return Status.RUNNING

@@ -1,0 +1,127 @@
+"""Limits enforced below the tree: whatever a behaviour asks, no command exceeds the recipe's
+`limits:` (closure range and rate, current, arm speed, workspace). Every clamp is counted so the
+run summary can say that a limit was hit.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from collections.abc import Mapping
+from typing import Any
+
+from vfgrasp_bt.types import ArmState, HandState, Limits, Pose
+
+from .protocols import Arm, Clock, Hand, Motion
+
+
+class GuardedHand:
+    """A Hand whose commands are clamped to `limits`."""
+
+    def __init__(self, hand: Hand, limits: Limits, clock: Clock):
+        self.inner = hand
+        self.limits = limits
+        self.clock = clock
+        self.fingers = tuple(hand.fingers)
+        self.clamps: Counter[str] = Counter()
+        self._last: dict[str, float] | None = None
+        self._last_t: float | None = None
+
+    def connect(self) -> None:
+        self.inner.connect()
+
+    def command(self, closure: Mapping[str, float]) -> None:
+        lim = self.limits
+        now = self.clock.now()
+        if self._last is None:
+            st = self.inner.state()
+            self._last = {f: st.closure(f) for f in self.fingers}
+            self._last_t = now
+        dt = max(now - (self._last_t or now), 1e-3)
+        max_step = lim.max_closure_speed_per_s * dt
+        out = {}
+        for f, c in closure.items():
+            v = float(c)
+            if v > lim.max_closure:
+                self.clamps["max_closure"] += 1
+                v = lim.max_closure
+            if v < lim.min_closure:
+                self.clamps["min_closure"] += 1
+                v = lim.min_closure
+            prev = self._last.get(f, v)
+            if abs(v - prev) > max_step + 1e-12:
+                self.clamps["max_closure_speed_per_s"] += 1
+                v = prev + max_step if v > prev else prev - max_step
+            out[f] = v
+        self._last = {**self._last, **out}
+        self._last_t = now
+        self.inner.command(out)
+
+    def set_current_limit_ma(self, current_ma: float) -> None:
+        if current_ma > self.limits.max_current_ma:
+            self.clamps["max_current_ma"] += 1
+            current_ma = self.limits.max_current_ma
+        self.inner.set_current_limit_ma(current_ma)
+
+    def state(self) -> HandState:
+        return self.inner.state()
+
+    def flush(self) -> None:
+        self.inner.flush()
+
+    def hold(self) -> None:
+        self._last = None
+        self.inner.hold()
+
+    def open(self) -> None:
+        self._last = None
+        self.inner.open()
+
+    def relax(self) -> None:
+        self._last = None
+        self.inner.relax()
+
+    def close(self) -> None:
+        self.inner.close()
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.inner, name)
+
+
+class GuardedArm:
+    """An Arm whose moves are clamped to the workspace box and the speed limit."""
+
+    def __init__(self, arm: Arm, limits: Limits):
+        self.inner = arm
+        self.limits = limits
+        self.clamps: Counter[str] = Counter()
+
+    def connect(self) -> None:
+        self.inner.connect()
+
+    def move_to(self, pose: Pose, speed_mm_s: float, accel_mm_s2: float | None = None) -> Motion:
+        lim = self.limits
+        if speed_mm_s > lim.max_arm_speed_mm_s:
+            self.clamps["max_arm_speed_mm_s"] += 1
+            speed_mm_s = lim.max_arm_speed_mm_s
+        xyz = []
+        for v, lo, hi in zip((pose.x_mm, pose.y_mm, pose.z_mm), lim.workspace_min_mm, lim.workspace_max_mm,
+                             strict=True):
+            if v < lo or v > hi:
+                self.clamps["workspace"] += 1
+            xyz.append(min(hi, max(lo, v)))
+        return self.inner.move_to(Pose(*xyz, pose.r_deg), speed_mm_s, accel_mm_s2)
+
+    def pose(self) -> Pose:
+        return self.inner.pose()
+
+    def stop(self) -> None:
+        self.inner.stop()
+
+    def state(self) -> ArmState:
+        return self.inner.state()
+
+    def close(self) -> None:
+        self.inner.close()
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.inner, name)

@@ -1,0 +1,78 @@
+"""Pictures for run folders: IfG1-4 over time with thresholds and the decision; force vs target."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+INDEX_NAMES = ("ifg1", "ifg2", "ifg3", "ifg4")
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _get(obj: Any, name: str) -> Any:
+    if isinstance(obj, dict):
+        return obj.get(name)
+    return getattr(obj, name, None)
+
+
+def plot_ifg(series: list[tuple[float, Any]], decision: dict[str, Any] | None, path: Path) -> Path:
+    """One panel per index: its value over time, its threshold, the satisfied side, the decision."""
+    plt = _plt()
+    fig, axes = plt.subplots(4, 1, figsize=(8, 8), sharex=True)
+    times = [t for t, _ in series]
+    thresholds = (decision or {}).get("values", {}).get("thresholds") or {}
+    if not thresholds and series:
+        thresholds = _get(series[-1][1], "thresholds") or {}
+    fired = (decision or {}).get("values", {}).get("index")
+    t_dec = (decision or {}).get("time_s")
+    for ax, name in zip(axes, INDEX_NAMES, strict=True):
+        vals = [_get(v, name) for _, v in series]
+        pts = [(t, x) for t, x in zip(times, vals, strict=True) if x is not None]
+        if pts:
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], lw=1.4, label=name.upper())
+        th = _get(thresholds, name)
+        if th is not None:
+            ax.axhline(th, color="tab:red", ls="--", lw=1, label=f"threshold {th:g}")
+        if t_dec is not None:
+            ax.axvline(t_dec, color="k" if name == fired else "0.7", lw=1.2 if name == fired else 0.8)
+        side = "below" if name == "ifg1" else "above"
+        ax.set_ylabel(f"{name.upper()}\n(satisfied {side})")
+        ax.legend(loc="upper left", fontsize=8)
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("cell time (s)")
+    title = f"grasp indices during the squeeze; decision: {fired.upper()}" if fired else "grasp indices"
+    fig.suptitle(title)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def plot_force(force: list[tuple[float, dict[str, float]]], target: list[tuple[float, dict[str, float]]],
+               path: Path) -> Path:
+    """Measured contact force per finger and the servo target over time."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(8, 4))
+    for finger, colour in (("left", "tab:blue"), ("right", "tab:orange")):
+        ax.plot([t for t, f in force], [f.get(finger, float("nan")) for _, f in force], color=colour,
+                lw=1.2, label=f"{finger} measured")
+        ax.plot([t for t, f in target], [f.get(finger, float("nan")) for _, f in target], color=colour,
+                ls="--", lw=1, label=f"{finger} target")
+    ax.set_xlabel("cell time (s)")
+    ax.set_ylabel("contact force (N)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path

@@ -1,0 +1,493 @@
+"""The Yale OpenHand T-42 on two Dynamixel servos, Protocol 2.0, through dynamixel-sdk.
+
+Setup pings each servo and checks its model, then (torque off) writes Return Delay Time, the
+operating mode (current-based position by default), the Current Limit and an indirect-address map
+so that ONE sync read of 9 bytes per servo returns hardware error status, moving, present current,
+present position and temperature; torque goes on last. Each control cycle is then one sync read
+(`state`) and one sync write of both goal positions (`flush`). Facts: hardware.md §1, §2, §5.
+
+Timeouts and corrupt status packets are retried a bounded number of times and counted
+(`retry_count`); a hardware error alert becomes a `DeviceFault` naming the servo and the bit.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from vfgrasp_bt.errors import ConnectionLost, DependencyNotInstalled, DeviceError, DeviceFault, DeviceTimeout
+from vfgrasp_bt.types import FINGERS, FingerState, HandState
+
+from .protocols import Clock
+
+log = logging.getLogger(__name__)
+
+# Control table (X-series and MX(2.0) share these addresses; hardware.md §2)
+ADDR_MODEL_NUMBER, ADDR_FIRMWARE, ADDR_RETURN_DELAY, ADDR_OPERATING_MODE = 0, 6, 9, 11
+ADDR_CURRENT_LIMIT, ADDR_TORQUE_ENABLE, ADDR_HARDWARE_ERROR = 38, 64, 70
+ADDR_GOAL_CURRENT, ADDR_PROFILE_VELOCITY, ADDR_GOAL_POSITION = 102, 112, 116
+ADDR_MOVING, ADDR_PRESENT_CURRENT, ADDR_PRESENT_POSITION = 122, 126, 132
+ADDR_PRESENT_VOLTAGE, ADDR_PRESENT_TEMPERATURE = 144, 146
+ADDR_INDIRECT_ADDRESS, ADDR_INDIRECT_DATA = 168, 224
+
+# What one sync read returns, through the indirect map: (name, source address, size)
+STATE_LAYOUT: tuple[tuple[str, int, int], ...] = (
+    ("hardware_error", ADDR_HARDWARE_ERROR, 1),
+    ("moving", ADDR_MOVING, 1),
+    ("current", ADDR_PRESENT_CURRENT, 2),
+    ("position", ADDR_PRESENT_POSITION, 4),
+    ("temperature", ADDR_PRESENT_TEMPERATURE, 1),
+)
+STATE_BYTES = sum(size for _, _, size in STATE_LAYOUT)
+
+OPERATING_MODES = {"current": 0, "velocity": 1, "position": 3, "extended_position": 4,
+                   "current_based_position": 5, "pwm": 16}
+MODE_NAMES = {v: k for k, v in OPERATING_MODES.items()}
+
+HARDWARE_ERROR_BITS = {0: "input voltage", 2: "overheating", 3: "motor encoder",
+                       4: "electrical shock", 5: "overload"}
+STATUS_ERRORS = {1: "result fail", 2: "instruction error", 3: "CRC error", 4: "data range error",
+                 5: "data length error", 6: "data limit error", 7: "access error"}
+ERRBIT_ALERT = 0x80
+
+
+@dataclass(frozen=True)
+class ServoModel:
+    name: str
+    number: int
+    current_ma_per_lsb: float
+    max_current_lsb: int
+
+
+# Model numbers and current units from the ROBOTIS e-manual (XM430 in hardware.md §2; the others
+# [unverified] against hardware).
+MODELS: dict[str, ServoModel] = {m.name: m for m in (
+    ServoModel("XM430-W350", 1020, 2.69, 1193),
+    ServoModel("XM430-W210", 1030, 2.69, 1193),
+    ServoModel("XM540-W270", 1120, 2.69, 2047),
+    ServoModel("MX-64", 311, 3.36, 1941),
+    ServoModel("MX-106", 321, 3.36, 2047),
+)}
+MODEL_BY_NUMBER = {m.number: m for m in MODELS.values()}
+KNOWN_OTHER_MODELS = {30: "MX-28 (no current sensing: not supported)", 12: "AX-12 (Protocol 1 only)"}
+
+
+@dataclass(frozen=True)
+class FingerCalibration:
+    """Closure <-> encoder counts for one finger: closure 0 at `open_counts`, 1 at `closed_counts`.
+
+    Defaults are Yale's T-42 constants 0.05 and 0.75 of a turn (hardware.md §1); a mirrored finger
+    simply has `closed_counts < open_counts`.
+    """
+
+    servo_id: int
+    open_counts: int = 205
+    closed_counts: int = 3071
+
+    @property
+    def direction(self) -> int:
+        return 1 if self.closed_counts >= self.open_counts else -1
+
+    def to_counts(self, closure: float) -> int:
+        c = min(1.0, max(0.0, closure))
+        return round(self.open_counts + c * (self.closed_counts - self.open_counts))
+
+    def to_closure(self, counts: int) -> float:
+        return (counts - self.open_counts) / (self.closed_counts - self.open_counts)
+
+
+@dataclass(frozen=True)
+class DynamixelHandSettings:
+    port: str
+    fingers: Mapping[str, FingerCalibration]
+    baud: int = 1_000_000
+    model: str = "XM430-W350"
+    operating_mode: str = "current_based_position"
+    current_limit_ma: float = 1000.0
+    default_current_ma: float = 300.0
+    profile_velocity: int = 0
+    return_delay_us: int = 0
+    retries: int = 2
+    temperature_guard_c: float = 52.0
+    name: str = "hand"
+
+
+@dataclass(frozen=True)
+class ServoInfo:
+    """What a probe found on one servo (for `vfgrasp doctor`)."""
+
+    finger: str
+    servo_id: int
+    model_number: int
+    model: str
+    firmware: int
+    operating_mode: str
+    torque_on: bool
+    hardware_error: str | None
+    temperature_c: int
+    voltage_v: float
+
+
+@dataclass
+class _Reading:
+    hardware_error: int = 0
+    moving: int = 0
+    current: int = 0
+    position: int = 0
+    temperature: int = 0
+
+
+def decode_hardware_error(bits: int) -> str:
+    names = [f"{name} (bit {b})" for b, name in HARDWARE_ERROR_BITS.items() if bits & (1 << b)]
+    unknown = bits & ~sum(1 << b for b in HARDWARE_ERROR_BITS)
+    if unknown:
+        names.append(f"unknown bits 0x{unknown:02x}")
+    return ", ".join(names)
+
+
+def _signed(value: int, size: int) -> int:
+    bits = 8 * size
+    return value - (1 << bits) if value & (1 << (bits - 1)) else value
+
+
+def _import_sdk() -> Any:
+    try:
+        import dynamixel_sdk
+    except ImportError as e:
+        raise DependencyNotInstalled(
+            f"the Dynamixel hand needs dynamixel-sdk: pip install 'dynamixel-sdk>=4.0' ({e})") from None
+    return dynamixel_sdk
+
+
+def make_packet_handler(sdk: Any) -> Any:
+    """Protocol 2.0 handler with the SDK's byte-stuffing removal fixed (hardware.md §5).
+
+    dynamixel-sdk 4.1.0 compares against bytes it has already shifted, so a reply holding one
+    stuffed FF FF FD followed later by FF FD FD comes back corrupted (with a valid CRC).
+    """
+
+    class FixedProtocol2PacketHandler(sdk.Protocol2PacketHandler):
+        def removeStuffing(self, packet: list[int]) -> list[int]:  # noqa: N802 - SDK name
+            length_in = packet[5] | (packet[6] << 8)
+            body, crc = packet[7:7 + length_in - 2], packet[7 + length_in - 2:7 + length_in]
+            out: list[int] = []
+            i = 0
+            while i < len(body):
+                out.append(body[i])
+                if (body[i] == 0xFD and len(out) >= 3 and out[-3] == 0xFF and out[-2] == 0xFF
+                        and i + 1 < len(body) and body[i + 1] == 0xFD):
+                    i += 1
+                i += 1
+            packet[7:] = out + list(crc)
+            length_out = len(out) + 2
+            packet[5], packet[6] = length_out & 0xFF, length_out >> 8
+            return packet
+
+    return FixedProtocol2PacketHandler()
+
+
+class DynamixelHand:
+    """Two-finger T-42 hand; one sync read per `state()`, one sync write per `flush()`."""
+
+    def __init__(self, settings: DynamixelHandSettings, clock: Clock | None = None):
+        self.settings = settings
+        self.fingers: tuple[str, ...] = tuple(f for f in FINGERS if f in settings.fingers)
+        self.clock = clock
+        self.model = MODELS[settings.model]
+        self.retry_count = 0
+        self.cycles = 0
+        self._sdk: Any = None
+        self._port: Any = None
+        self._ph: Any = None
+        self._sync_read: Any = None
+        self._targets: dict[str, int] = {}
+        self._last: dict[str, _Reading] = {}
+        self._hot: set[str] = set()
+        self._torque_wanted = False
+        self._torque_on = False
+
+    def _device(self, finger: str | None = None) -> str:
+        if finger is None:
+            return f"{self.settings.name} (Dynamixel bus {self.settings.port})"
+        return f"{self.settings.name}/{finger} (Dynamixel id {self.settings.fingers[finger].servo_id})"
+
+    def _open_port(self) -> None:
+        if self._port is not None:
+            return
+        sdk = self._sdk = _import_sdk()
+        port = sdk.PortHandler(self.settings.port)
+        try:
+            port.openPort()
+        except Exception as e:  # noqa: BLE001 - pyserial raises SerialException / OSError
+            raise ConnectionLost(self._device(), f"cannot open the serial port: {e}") from None
+        if not port.setBaudRate(self.settings.baud):
+            port.closePort()
+            raise ConnectionLost(self._device(), f"baud rate {self.settings.baud} is not supported")
+        self._port, self._ph = port, make_packet_handler(sdk)
+
+    def connect(self) -> None:
+        self._open_port()
+        for finger in self.fingers:
+            self._check_model(finger)
+            self._configure(finger)
+        sdk = self._sdk
+        self._sync_read = sdk.GroupSyncRead(self._port, self._ph, ADDR_INDIRECT_DATA, STATE_BYTES)
+        for finger in self.fingers:
+            self._sync_read.addParam(self.settings.fingers[finger].servo_id)
+        self.state()
+        self._targets = {f: self._last[f].position for f in self.fingers}
+        self.set_current_limit_ma(self.settings.default_current_ma)
+        self._sync_write(ADDR_TORQUE_ENABLE, 1, {f: 1 for f in self.fingers})
+        self._torque_on = self._torque_wanted = True
+
+    def close(self) -> None:
+        if self._port is not None:
+            self._port.closePort()
+        self._port = self._sync_read = None
+
+    def _txrx(self, finger: str | None, what: str, call: Callable[[], tuple[Any, ...]],
+              alert_ok: bool = False) -> Any:
+        """Run one SDK transaction with bounded retries; returns its value (or None)."""
+        sdk = self._sdk
+        attempts = self.settings.retries + 1
+        for attempt in range(attempts):
+            out = call()
+            value, result, error = (out if len(out) == 3 else (None, *out))
+            if result == sdk.COMM_SUCCESS:
+                if error & 0x7F:
+                    raise DeviceFault(self._device(finger), f"{what}: status error: "
+                                      f"{STATUS_ERRORS.get(error & 0x7F, f'code {error & 0x7F}')}")
+                if error & ERRBIT_ALERT and not alert_ok:
+                    raise self._alert_error(finger)
+                return value
+            if result not in (sdk.COMM_RX_TIMEOUT, sdk.COMM_RX_CORRUPT) or attempt == attempts - 1:
+                raise self._comm_error(finger, what, result, attempts)
+            self.retry_count += 1
+            log.warning("%s: %s: %s, retrying (%d so far)", self._device(finger), what,
+                        self._ph.getTxRxResult(result), self.retry_count)
+        raise AssertionError("unreachable")
+
+    def _comm_error(self, finger: str | None, what: str, result: int, attempts: int) -> DeviceError:
+        sdk = self._sdk
+        if result == sdk.COMM_RX_TIMEOUT:
+            return DeviceTimeout(self._device(finger), f"{what}: no status packet after {attempts} tries "
+                                 "(check power, cable, id and baud rate)")
+        if result == sdk.COMM_RX_CORRUPT:
+            return DeviceFault(self._device(finger), f"{what}: corrupt status packet after {attempts} tries "
+                               "(CRC or length mismatch: check the cable and termination)")
+        return ConnectionLost(self._device(finger), f"{what}: {self._ph.getTxRxResult(result)}")
+
+    def _alert_error(self, finger: str | None) -> DeviceFault:
+        bits = 0
+        if finger is not None:
+            sid = self.settings.fingers[finger].servo_id
+            bits = self._txrx(finger, "read hardware error status",
+                              lambda: self._ph.read1ByteTxRx(self._port, sid, ADDR_HARDWARE_ERROR),
+                              alert_ok=True)
+        what = decode_hardware_error(bits) if bits else "unknown cause"
+        return DeviceFault(self._device(finger), f"hardware error alert: {what}; torque is off until "
+                           "reboot")
+
+    def _write(self, finger: str, addr: int, size: int, value: int, what: str, alert_ok: bool = False) -> None:
+        sid = self.settings.fingers[finger].servo_id
+        fn = {1: self._ph.write1ByteTxRx, 2: self._ph.write2ByteTxRx, 4: self._ph.write4ByteTxRx}[size]
+        self._txrx(finger, what, lambda: fn(self._port, sid, addr, value & ((1 << (8 * size)) - 1)),
+                   alert_ok=alert_ok)
+
+    def _read(self, finger: str, addr: int, size: int, what: str) -> int:
+        sid = self.settings.fingers[finger].servo_id
+        fn = {1: self._ph.read1ByteTxRx, 2: self._ph.read2ByteTxRx, 4: self._ph.read4ByteTxRx}[size]
+        return int(self._txrx(finger, what, lambda: fn(self._port, sid, addr), alert_ok=True))
+
+    def _ping(self, finger: str) -> tuple[int, int]:
+        """(model number, firmware); ping() raises IndexError on a data-less error status (§5)."""
+        sid = self.settings.fingers[finger].servo_id
+
+        def call() -> tuple[Any, ...]:
+            try:
+                return self._ph.ping(self._port, sid)
+            except IndexError:
+                return 0, self._sdk.COMM_SUCCESS, 0
+        model = self._txrx(finger, "ping", call, alert_ok=True)
+        firmware = self._read(finger, ADDR_FIRMWARE, 1, "read firmware version")
+        return int(model or self._read(finger, ADDR_MODEL_NUMBER, 2, "read model number")), firmware
+
+    def _check_model(self, finger: str) -> None:
+        number, _ = self._ping(finger)
+        if number != self.model.number:
+            found = MODEL_BY_NUMBER[number].name if number in MODEL_BY_NUMBER else \
+                KNOWN_OTHER_MODELS.get(number, "unknown model")
+            raise DeviceFault(self._device(finger), f"model number {number} ({found}) found, the cell "
+                              f"config says {self.model.name} ({self.model.number})")
+
+    def _configure(self, finger: str) -> None:
+        s = self.settings
+        self._write(finger, ADDR_TORQUE_ENABLE, 1, 0, "torque off for setup", alert_ok=True)
+        self._write(finger, ADDR_RETURN_DELAY, 1, s.return_delay_us // 2, "write Return Delay Time")
+        self._write(finger, ADDR_OPERATING_MODE, 1, OPERATING_MODES[s.operating_mode], "write Operating Mode")
+        self._write(finger, ADDR_CURRENT_LIMIT, 2, self._current_lsb(s.current_limit_ma), "write Current Limit")
+        n = 0
+        for _, addr, size in STATE_LAYOUT:
+            for k in range(size):
+                self._write(finger, ADDR_INDIRECT_ADDRESS + 2 * n, 2, addr + k, "write indirect address")
+                n += 1
+        self._write(finger, ADDR_PROFILE_VELOCITY, 4, s.profile_velocity, "write Profile Velocity")
+        bits = self._read(finger, ADDR_HARDWARE_ERROR, 1, "read hardware error status")
+        if bits:
+            raise DeviceFault(self._device(finger), f"hardware error alert: {decode_hardware_error(bits)}; "
+                              "reboot the servo (DynamixelHand.reboot)")
+
+    def _current_lsb(self, current_ma: float) -> int:
+        return max(0, min(self.model.max_current_lsb, round(current_ma / self.model.current_ma_per_lsb)))
+
+    def _sync_write(self, addr: int, size: int, values: Mapping[str, int]) -> None:
+        gsw = self._sdk.GroupSyncWrite(self._port, self._ph, addr, size)
+        for finger, value in values.items():
+            v = value & ((1 << (8 * size)) - 1)
+            gsw.addParam(self.settings.fingers[finger].servo_id, list(v.to_bytes(size, "little")))
+        result = gsw.txPacket()
+        if result != self._sdk.COMM_SUCCESS:
+            raise ConnectionLost(self._device(), f"sync write: {self._ph.getTxRxResult(result)}")
+
+    def _sync_read_once(self) -> dict[str, _Reading]:
+        """One sync read with retries; names the first servo that did not answer."""
+        sdk, gsr = self._sdk, self._sync_read
+        if gsr is None:
+            raise DeviceError(self._device(), "state() before connect()")
+        attempts = self.settings.retries + 1
+        for attempt in range(attempts):
+            result = gsr.txRxPacket()
+            if result == sdk.COMM_SUCCESS:
+                break
+            failed = next((f for f in self.fingers
+                           if len(gsr.data_dict.get(self.settings.fingers[f].servo_id, [])) < STATE_BYTES),
+                          None)
+            if result not in (sdk.COMM_RX_TIMEOUT, sdk.COMM_RX_CORRUPT) or attempt == attempts - 1:
+                raise self._comm_error(failed, "sync read", result, attempts)
+            self.retry_count += 1
+            log.warning("%s: sync read: %s, retrying (%d so far)", self._device(failed),
+                        self._ph.getTxRxResult(result), self.retry_count)
+        readings = {}
+        for finger in self.fingers:
+            sid = self.settings.fingers[finger].servo_id
+            r, offset = _Reading(), 0
+            for name, _, size in STATE_LAYOUT:
+                setattr(r, name, _signed(gsr.getData(sid, ADDR_INDIRECT_DATA + offset, size), size)
+                        if name in ("current", "position") else gsr.getData(sid, ADDR_INDIRECT_DATA + offset, size))
+                offset += size
+            readings[finger] = r
+        self._last = readings
+        return readings
+
+    def state(self) -> HandState:
+        """One sync read; raises DeviceFault when a servo reports a hardware error alert."""
+        readings = self._sync_read_once()
+        self.cycles += 1
+        fingers = {}
+        for finger, r in readings.items():
+            cal = self.settings.fingers[finger]
+            error = None
+            if r.temperature > self.settings.temperature_guard_c:
+                self._hot.add(finger)
+                error = (f"temperature {r.temperature} C over the {self.settings.temperature_guard_c:g} C "
+                         "guard: not closing further until it cools")
+            else:
+                self._hot.discard(finger)
+            fingers[finger] = FingerState(
+                closure=min(1.0, max(0.0, cal.to_closure(r.position))),
+                current_ma=cal.direction * r.current * self.model.current_ma_per_lsb,
+                moving=bool(r.moving), error=error, temperature_c=float(r.temperature))
+        for finger, r in readings.items():
+            if r.hardware_error:
+                raise DeviceFault(self._device(finger), f"hardware error alert: "
+                                  f"{decode_hardware_error(r.hardware_error)}; torque is off until reboot")
+        return HandState(fingers, self.clock.now() if self.clock else 0.0)
+
+    def command(self, closure: Mapping[str, float]) -> None:
+        unknown = set(closure) - set(self.fingers)
+        if unknown:
+            raise ValueError(f"unknown finger(s) {sorted(unknown)}; the hand has {', '.join(self.fingers)}")
+        for finger, c in closure.items():
+            cal = self.settings.fingers[finger]
+            target = cal.to_counts(c)
+            if finger in self._hot and finger in self._last:
+                # temperature guard: never tighten a hot finger (hardware.md §1, community logic)
+                present = self._last[finger].position
+                if cal.direction * (target - present) > 0:
+                    target = present
+            self._targets[finger] = target
+        self._torque_wanted = True
+
+    def flush(self) -> None:
+        """The per-cycle ONE sync write of both goal positions."""
+        if self._port is None:
+            raise DeviceError(self._device(), "flush() before connect()")
+        if self._torque_wanted and not self._torque_on:
+            self._sync_write(ADDR_TORQUE_ENABLE, 1, {f: 1 for f in self.fingers})
+            self._torque_on = True
+        if self._targets:
+            self._sync_write(ADDR_GOAL_POSITION, 4, self._targets)
+
+    def set_current_limit_ma(self, current_ma: float) -> None:
+        """Goal Current for both servos (caps the force in current-based position mode)."""
+        ma = min(current_ma, self.settings.current_limit_ma)
+        self._sync_write(ADDR_GOAL_CURRENT, 2, {f: self._current_lsb(ma) for f in self.fingers})
+
+    def hold(self) -> None:
+        """Target the present positions (read now when the bus answers, else the last reading)."""
+        try:
+            readings = self._sync_read_once()
+        except DeviceError as e:
+            if not self._last:
+                raise
+            log.warning("hold: using the last reading: %s", e)
+            readings = self._last
+        self._targets = {f: r.position for f, r in readings.items()}
+        self._torque_wanted = True
+
+    def open(self) -> None:
+        self.command({f: 0.0 for f in self.fingers})
+
+    def relax(self) -> None:
+        self._sync_write(ADDR_TORQUE_ENABLE, 1, {f: 0 for f in self.fingers})
+        self._torque_on = self._torque_wanted = False
+
+    def reboot(self, fingers: tuple[str, ...] | None = None) -> None:
+        """REBOOT the servos (clears a hardware error shutdown), then set them up again."""
+        for finger in fingers or self.fingers:
+            sid = self.settings.fingers[finger].servo_id
+            self._txrx(finger, "reboot", lambda sid=sid: self._ph.reboot(self._port, sid), alert_ok=True)
+            self._check_model(finger)
+            self._configure(finger)
+        self.hold()
+        self.set_current_limit_ma(self.settings.default_current_ma)
+        self._torque_on = False
+        self.flush()
+
+    def probe(self) -> list[ServoInfo]:
+        """Read-only look at every servo (model, firmware, mode, errors) without configuring."""
+        self._open_port()
+        infos = []
+        for finger in self.fingers:
+            number, firmware = self._ping(finger)
+            found = MODEL_BY_NUMBER.get(number)
+            bits = self._read(finger, ADDR_HARDWARE_ERROR, 1, "read hardware error status")
+            mode = self._read(finger, ADDR_OPERATING_MODE, 1, "read operating mode")
+            infos.append(ServoInfo(
+                finger=finger, servo_id=self.settings.fingers[finger].servo_id, model_number=number,
+                model=found.name if found else KNOWN_OTHER_MODELS.get(number, "unknown model"),
+                firmware=firmware, operating_mode=MODE_NAMES.get(mode, f"mode {mode}"),
+                torque_on=bool(self._read(finger, ADDR_TORQUE_ENABLE, 1, "read torque enable")),
+                hardware_error=decode_hardware_error(bits) if bits else None,
+                temperature_c=self._read(finger, ADDR_PRESENT_TEMPERATURE, 1, "read temperature"),
+                voltage_v=self._read(finger, ADDR_PRESENT_VOLTAGE, 2, "read input voltage") / 10.0))
+        return infos
+
+    def stats(self) -> dict[str, int]:
+        return {"cycles": self.cycles, "retries": self.retry_count}
+
+
+__all__ = ["MODELS", "OPERATING_MODES", "DynamixelHand", "DynamixelHandSettings", "FingerCalibration",
+           "ServoInfo", "decode_hardware_error"]

@@ -135,8 +135,9 @@ class RunRecord:
         return rel
 
     def close(self, summary: dict[str, Any]) -> Path:
-        """Write summary.json and close the log; safe to call more than once."""
-        summary = {**summary, "images": list(self.images), "closed_at_unix_s": time.time()}
+        """Write summary.json (adding the image list to `summary`) and close the log; safe to call twice."""
+        summary["images"] = list(self.images)
+        summary["closed_at_unix_s"] = time.time()
         path = self.dir / "summary.json"
         tmp = path.with_suffix(".json.tmp")
         tmp.write_text(json.dumps(to_jsonable(summary), indent=2) + "\n", encoding="utf-8")

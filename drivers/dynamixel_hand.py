@@ -169,7 +169,7 @@ def make_packet_handler(sdk: Any) -> Any:
     """
 
     class FixedProtocol2PacketHandler(sdk.Protocol2PacketHandler):
-        def removeStuffing(self, packet: list[int]) -> list[int]:  # noqa: N802 - SDK name
+        def removeStuffing(self, packet: list[int]) -> list[int]:
             length_in = packet[5] | (packet[6] << 8)
             body, crc = packet[7:7 + length_in - 2], packet[7 + length_in - 2:7 + length_in]
             out: list[int] = []

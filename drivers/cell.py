@@ -28,6 +28,7 @@ KINDS: dict[str, str] = {
     "mock": "drivers.mock:make_mock_cell",
     "sim": "drivers.sim.cell:make_sim_cell",
     "hardware": "drivers.hardware:make_hardware_cell",
+    "replay": "drivers.replay:make_replay_cell",
 }
 
 SAFE_HAND_ACTIONS = ("hold", "open", "relax")
@@ -86,7 +87,7 @@ class Cell:
             ("stop the arm", self.arm.stop),
             (f"limit hand current to {self.safe_state.current_ma:g} mA",
              lambda: self.hand.set_current_limit_ma(self.safe_state.current_ma)),
-            (f"{self.safe_state.hand} the hand", getattr(self.hand, self.safe_state.hand)),
+            (f"{self.safe_state.hand} the hand", lambda: getattr(self.hand, self.safe_state.hand)()),
             ("send the hand command", self.hand.flush),
         ]
         for what, step in steps:

@@ -4,6 +4,7 @@ quantity strings such as "500 ms" that are converted to it, and a wrong dimensio
 
 from __future__ import annotations
 
+import math
 import re
 
 from .errors import ParameterError
@@ -50,13 +51,21 @@ def convert(value: float, from_unit: str, to_unit: str) -> float:
 
 def parse_quantity(text: str, unit: str, key: str = "") -> float:
     """'500 ms' with unit 's' -> 0.5. A bare number string is taken in `unit`."""
+    try:
+        # A bare number first: the quantity pattern would split '500' into 50 and the unit '0'.
+        bare = float(text)
+    except ValueError:
+        pass
+    else:
+        if not math.isfinite(bare):
+            raise ParameterError(key, f"expected a finite number in {unit or 'no unit'}, got '{text}'")
+        return bare
     m = _QUANTITY.match(text)
     if not m:
-        try:
-            return float(text)
-        except ValueError:
-            raise ParameterError(key, f"expected a number in {unit or 'no unit'}, got '{text}'") from None
+        raise ParameterError(key, f"expected a number in {unit or 'no unit'}, got '{text}'")
     number, given = float(m.group(1)), m.group(2)
+    if not math.isfinite(number):
+        raise ParameterError(key, f"expected a finite number in {unit or 'no unit'}, got '{text}'")
     if given not in _UNITS:
         raise ParameterError(key, f"unknown unit '{given}' in '{text}' (expected {unit})")
     if not unit or unit not in _UNITS:

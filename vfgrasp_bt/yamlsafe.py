@@ -86,17 +86,25 @@ class _Loader(yaml.SafeLoader):
 
 
 def _construct_map(loader: _Loader, node: yaml.MappingNode) -> LocDict:
+    explicit = sum(1 for k, _ in node.value if k.tag != "tag:yaml.org,2002:merge")
     loader.flatten_mapping(node)
+    # flatten_mapping puts the pairs merged in by `<<:` first; explicit keys may override them.
+    merged = len(node.value) - explicit
     out = LocDict()
     out.loc = _mark(loader.file, node)
-    for key_node, value_node in node.value:
+    overridable: set[Any] = set()
+    for i, (key_node, value_node) in enumerate(node.value):
         key = loader.construct_object(key_node, deep=True)
         try:
             hash(key)
         except TypeError:
             raise FileProblem.at(loader.file, "a mapping key must be a plain value",
                                  key_node.start_mark.line + 1, key_node.start_mark.column + 1) from None
-        if key in out:
+        if i < merged:
+            overridable.add(key)
+        elif key in overridable:
+            overridable.discard(key)
+        elif key in out:
             first = out.key_locs[key]
             raise FileProblem.at(loader.file, f"duplicate key '{key}' (first at line {first.line})",
                                  key_node.start_mark.line + 1, key_node.start_mark.column + 1,
@@ -120,11 +128,16 @@ _Loader.add_constructor("tag:yaml.org,2002:seq", _construct_seq)
 
 def load_text(text: str, file: str = "<string>", max_aliases: int = MAX_ALIASES) -> Any:
     """Parse YAML text; raises FileProblem (one line, with position) on any syntax problem."""
-    loader = _Loader(text, file, max_aliases)
+    loader: _Loader | None = None
     try:
+        loader = _Loader(text, file, max_aliases)  # the reader checks for unprintable characters here
         return loader.get_single_data()
     except FileProblem:
         raise
+    except yaml.reader.ReaderError as e:
+        line, column = _line_col(text, e.position)
+        what = f"character #x{e.character:04x}" if isinstance(e.character, int) else "byte"
+        raise FileProblem.at(file, f"YAML syntax error: unacceptable {what}: {e.reason}", line, column) from None
     except yaml.constructor.ConstructorError as e:
         mark = e.problem_mark or e.context_mark
         tag = (e.problem or "").replace("could not determine a constructor for the tag", "tag")
@@ -138,11 +151,18 @@ def load_text(text: str, file: str = "<string>", max_aliases: int = MAX_ALIASES)
             Location(file, mark.line + 1 if mark else 0, mark.column + 1 if mark else 0),
             f"YAML syntax error: {what}")) from None
     except yaml.YAMLError as e:
-        raise FileProblem.at(file, f"YAML error: {e}") from None
+        raise FileProblem.at(file, f"YAML error: {' '.join(str(e).split())}") from None
     except RecursionError:
         raise FileProblem.at(file, "YAML nesting too deep") from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
+
+
+def _line_col(text: str, position: int) -> tuple[int, int]:
+    """1-based line and column of a character offset."""
+    before = text[:position]
+    return before.count("\n") + 1, position - (before.rfind("\n") + 1) + 1
 
 
 def load_file(path: str | os.PathLike[str], max_bytes: int = MAX_BYTES,

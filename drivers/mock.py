@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from vfgrasp_bt.errors import CellConfigError, DeviceError, DeviceTimeout
+from vfgrasp_bt.errors import CellConfigError, DeviceError, DeviceTimeout, Problem
 from vfgrasp_bt.types import (
     FINGERS,
     ArmMode,
@@ -25,6 +25,7 @@ from vfgrasp_bt.types import (
     Intrinsics,
     Pose,
 )
+from vfgrasp_bt.yamlsafe import loc_of
 
 from .cell import Cell, TruthSource, check_keys, parse_safe_state
 
@@ -414,8 +415,16 @@ def make_mock_cell(config: Mapping[str, Any]) -> Cell:
     """The mock cell from a config (`kind: mock`): camera width/height/fps, safe_state."""
     file = str(config.get("_path", "<cell>"))
     cam = config.get("camera", {}) or {}
+    if not isinstance(cam, Mapping):
+        raise CellConfigError(Problem(loc_of(config, "camera"), f"camera must be a mapping, got {cam!r}",
+                                      key="camera"))
     problems = check_keys(config, _MOCK_KEYS, file) + check_keys(
         cam, ("width", "height", "fps", "scene"), file, "camera.")
+    for name, integer in (("width", True), ("height", True), ("fps", False)):
+        v = cam.get(name, 1)
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not v > 0 or (integer and v != int(v)):
+            problems.append(Problem(loc_of(cam, name), f"camera.{name} must be a positive "
+                                    f"{'integer' if integer else 'number'}, got {v!r}", key=f"camera.{name}"))
     if problems:
         raise CellConfigError(problems)
     rig = make_rig(fps=float(cam.get("fps", 30.0)), width=int(cam.get("width", 424)),

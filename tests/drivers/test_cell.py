@@ -1,0 +1,267 @@
+"""drivers.cell: cell configs, the factory, the safe state and the behaviours' view of a cell."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from drivers import cell as cellmod
+from drivers.cell import CELLS_DIR, Cell, SafeState, check_keys, load_cell_config, make_cell, parse_safe_state
+from drivers.mock import ManualClock, MockArm, MockCamera, MockHand, cell_from_rig, make_rig
+from vfgrasp_bt import yamlsafe
+from vfgrasp_bt.errors import CellConfigError, Location
+
+KINDS = ", ".join(cellmod.KINDS)
+
+
+def write(tmp_path: Path, text: str, name: str = "lab.yaml") -> Path:
+    p = tmp_path / name
+    p.write_text(text, encoding="utf-8")
+    return p
+
+
+def messages(e: pytest.ExceptionInfo) -> list[str]:
+    return [str(p) for p in e.value.problems]
+
+
+def test_load_builtin_mock():
+    cfg = load_cell_config("mock")
+    assert isinstance(cfg, yamlsafe.LocDict)
+    assert cfg["kind"] == "mock"
+    assert cfg["cell"] == "mock"
+    assert Path(cfg["_path"]) == CELLS_DIR / "mock.yaml"
+    assert cfg["camera"] == {"width": 424, "height": 240, "fps": 30}
+    assert cfg.value_loc("kind").line == 3
+
+
+def test_unknown_cell_name_suggests_the_near_miss():
+    names = sorted(p.stem for p in CELLS_DIR.glob("*.yaml"))
+    with pytest.raises(CellConfigError) as e:
+        load_cell_config("mokc")
+    assert messages(e) == [f"mokc no such cell config (did you mean 'mock'?); built-in cells: {', '.join(names)}"]
+    with pytest.raises(CellConfigError) as e:
+        load_cell_config("zzzzzz")
+    assert messages(e) == [f"zzzzzz no such cell config; built-in cells: {', '.join(names)}"]
+
+
+def test_missing_yaml_path(tmp_path):
+    with pytest.raises(CellConfigError) as e:
+        load_cell_config(tmp_path / "lab.yaml")
+    assert messages(e) == [f"{tmp_path / 'lab.yaml'} file not found"]
+
+
+def test_yaml_problems_become_cell_config_errors(tmp_path):
+    p = write(tmp_path, "kind: mock\nkind: sim\n")
+    with pytest.raises(CellConfigError) as e:
+        load_cell_config(p)
+    assert messages(e) == [f"{p}:2:1 duplicate key 'kind' (first at line 1)"]
+
+
+def test_config_must_be_a_mapping(tmp_path):
+    p = write(tmp_path, "- kind: mock\n")
+    with pytest.raises(CellConfigError) as e:
+        load_cell_config(p)
+    assert messages(e) == [f"{p} a cell config must be a mapping"]
+
+
+def test_cell_name_defaults_to_the_file_stem(tmp_path):
+    cfg = load_cell_config(write(tmp_path, "kind: mock\n", "bench3.yaml"))
+    assert cfg["cell"] == "bench3"
+    assert make_cell(cfg).name == "bench3"
+    assert load_cell_config(write(tmp_path, "kind: mock\ncell: left\n"))["cell"] == "left"
+
+
+def test_bad_kind_with_position_and_suggestion(tmp_path):
+    p = write(tmp_path, "description: x\nkind: mokc\n")
+    with pytest.raises(CellConfigError) as e:
+        make_cell(p)
+    assert messages(e) == [f"{p}:2:7 'kind' must be one of {KINDS}, got 'mokc' (did you mean 'mock'?)"]
+    assert e.value.problems[0].key == "kind"
+
+
+def test_missing_kind(tmp_path):
+    p = write(tmp_path, "description: x\n")
+    with pytest.raises(CellConfigError) as e:
+        make_cell(p)
+    assert messages(e) == [f"{p}:1:1 'kind' must be one of {KINDS}, got None"]
+
+
+def test_make_cell_from_name_path_and_mapping(tmp_path):
+    by_name = make_cell("mock")
+    assert by_name.name == "mock"
+    assert by_name.safe_state == SafeState("hold", 150.0)
+    by_path = make_cell(write(tmp_path, "kind: mock\ncamera: {width: 64, height: 48, fps: 10}\n"))
+    assert by_path.camera.intrinsics.width == 64 and by_path.camera.intrinsics.height == 48
+    by_map = make_cell({"kind": "mock", "cell": "m2"})
+    assert by_map.name == "m2"
+
+
+def test_mock_config_unknown_keys_and_bad_camera_values(tmp_path):
+    p = write(tmp_path, "kind: mock\ncamera:\n  widht: 64\n  fps: 0\n  height: 2.5\nsafe_stat: {}\n")
+    with pytest.raises(CellConfigError) as e:
+        make_cell(p)
+    assert messages(e) == [
+        f"{p}:3:3 unknown key 'camera.widht' (did you mean 'width'?)",
+        f"{p}:4:8 camera.fps must be a positive number, got 0",
+        f"{p}:5:11 camera.height must be a positive integer, got 2.5",
+        f"{p}:6:1 unknown key 'safe_stat' (did you mean 'safe_state'?)",
+    ]
+
+
+def test_mock_camera_must_be_a_mapping(tmp_path):
+    p = write(tmp_path, "kind: mock\ncamera: 30\n")
+    with pytest.raises(CellConfigError) as e:
+        make_cell(p)
+    assert messages(e) == [f"{p}:2:9 camera must be a mapping, got 30"]
+
+
+def test_safe_state_validation_messages_with_lines(tmp_path):
+    p = write(tmp_path, "kind: mock\nsafe_state:\n  hand: squeeze\n  current_ma: -5\n  curent_ma: 3\n")
+    with pytest.raises(CellConfigError) as e:
+        make_cell(p)
+    assert messages(e) == [
+        f"{p}:3:9 safe_state.hand must be one of hold, open, relax, got 'squeeze'",
+        f"{p}:4:15 safe_state.current_ma must be a positive number (mA), got -5",
+        f"{p}:5:3 unknown key 'safe_state.curent_ma' (did you mean 'current_ma'?)",
+    ]
+    assert [pr.key for pr in e.value.problems] == ["safe_state.hand", "safe_state.current_ma",
+                                                   "safe_state.curent_ma"]
+
+
+def test_safe_state_rejects_bool_current_and_non_mapping(tmp_path):
+    p = write(tmp_path, "kind: mock\nsafe_state: {current_ma: true}\n")
+    with pytest.raises(CellConfigError) as e:
+        make_cell(p)
+    assert messages(e) == [f"{p}:2:26 safe_state.current_ma must be a positive number (mA), got True"]
+    p = write(tmp_path, "kind: mock\nsafe_state: open\n")
+    with pytest.raises(CellConfigError) as e:
+        make_cell(p)
+    assert messages(e) == [f"{p}:2:13 safe_state must be a mapping"]
+
+
+def test_parse_safe_state_values_and_defaults(tmp_path):
+    cfg = load_cell_config(write(tmp_path, "kind: mock\nsafe_state: {hand: relax, current_ma: 80}\n"))
+    assert parse_safe_state(cfg) == SafeState("relax", 80.0)
+    assert parse_safe_state(load_cell_config(write(tmp_path, "kind: mock\n"))) == SafeState()
+    assert make_cell(write(tmp_path, "kind: mock\nsafe_state: {hand: open}\n")).safe_state.hand == "open"
+
+
+def test_check_keys():
+    cfg = yamlsafe.load_text("kind: mock\nfsp: 3\n_private: 1\n", "c.yaml")
+    assert [str(p) for p in check_keys(cfg, ("kind", "fps"), "c.yaml")] == [
+        "c.yaml:2:1 unknown key 'fsp' (did you mean 'fps'?)"]
+    plain = check_keys({"zz": 1, "kind": 2}, ["kind"], "c.yaml", "camera.")
+    assert [str(p) for p in plain] == ["c.yaml unknown key 'camera.zz'"]
+    assert plain[0].key == "camera.zz" and plain[0].location == Location("c.yaml")
+    assert check_keys({}, (), "c.yaml") == []
+
+
+class Recorder:
+    """A hand and arm whose calls are logged; `fail` names calls that raise."""
+
+    fingers = ("left", "right")
+
+    def __init__(self, log: list[str], fail: set[str]):
+        self.log = log
+        self.fail = fail
+
+    def _call(self, name: str, *args: object) -> None:
+        self.log.append(name)
+        if name in self.fail:
+            raise OSError(f"{name} link down")
+
+    def stop(self) -> None:
+        self._call("arm.stop")
+
+    def set_current_limit_ma(self, current_ma: float) -> None:
+        self._call(f"hand.limit {current_ma:g}")
+
+    def hold(self) -> None:
+        self._call("hand.hold")
+
+    def open(self) -> None:
+        self._call("hand.open")
+
+    def flush(self) -> None:
+        self._call("hand.flush")
+
+    def close(self) -> None:
+        self._call("close")
+
+
+def recorder_cell(fail: set[str], safe: SafeState | None = None) -> tuple[Cell, list[str]]:
+    log: list[str] = []
+    dev = Recorder(log, fail)
+    clock = ManualClock()
+    return Cell("rec", MockCamera(clock), dev, dev, clock, safe_state=safe or SafeState()), log  # type: ignore[arg-type]
+
+
+def test_make_safe_all_steps_in_order():
+    cell, log = recorder_cell(set(), SafeState("open", 90.0))
+    assert cell.make_safe() == []
+    assert log == ["arm.stop", "hand.limit 90", "hand.open", "hand.flush"]
+
+
+def test_make_safe_tries_every_step_when_one_raises():
+    cell, log = recorder_cell({"arm.stop", "hand.hold"})
+    problems = cell.make_safe()
+    assert log == ["arm.stop", "hand.limit 150", "hand.hold", "hand.flush"]
+    assert problems == ["could not stop the arm: arm.stop link down", "could not hold the hand: hand.hold link down"]
+
+
+def test_make_safe_when_the_hand_lacks_the_safe_action():
+    # The action used to be looked up before any step ran: a missing method skipped even arm.stop.
+    cell, log = recorder_cell(set(), SafeState("relax", 150.0))
+    problems = cell.make_safe()
+    assert log == ["arm.stop", "hand.limit 150", "hand.flush"]
+    assert len(problems) == 1 and problems[0].startswith("could not relax the hand: ")
+
+
+def test_make_safe_on_the_mock_cell_stops_the_arm_and_holds():
+    rig = make_rig()
+    cell = cell_from_rig(rig)
+    cell.connect()
+    rig.hand.command({"left": 0.5, "right": 0.5})
+    rig.hand.flush()
+    rig.arm.move_to(rig.arm.pose().offset(dz_mm=50), 50.0)
+    for _ in range(5):
+        cell.camera.read(1.0)
+    assert cell.make_safe() == []
+    assert rig.arm.stopped and rig.arm.stops == 1
+    assert rig.hand.mode == "hold"
+    assert rig.hand.current_limit_ma == 150.0
+    assert rig.hand.target == rig.hand.closure  # holds where it is
+
+
+def test_for_behaviours_drops_truth_only():
+    rig = make_rig()
+    cell = cell_from_rig(rig)
+    assert cell.truth is not None
+    view = cell.for_behaviours()
+    assert view.truth is None
+    assert cell.truth is not None  # the original keeps it
+    assert (view.name, view.camera, view.hand, view.arm, view.clock, view.force, view.feeder, view.safe_state) == (
+        cell.name, cell.camera, cell.hand, cell.arm, cell.clock, cell.force, cell.feeder, cell.safe_state)
+    assert cell.truth.ground_truth()["object_present"] is False
+
+
+def test_connect_and_close_every_device_even_when_one_fails():
+    clock = ManualClock()
+    hand, arm, cam = MockHand(clock), MockArm(clock), MockCamera(clock)
+    closed: list[str] = []
+
+    def bad_closer() -> None:
+        raise OSError("port gone")
+
+    cell = Cell("m", cam, hand, arm, clock, closers=[bad_closer, lambda: closed.append("extra")])
+    cell.connect()
+    assert hand.connected and arm.connected and cam.running
+    hand.close = bad_closer  # type: ignore[method-assign]
+    cell.close()
+    assert not cam.running and not arm.connected and closed == ["extra"]
+
+
+def test_kinds_table():
+    assert {"mock", "sim", "hardware"} <= set(cellmod.KINDS)
+    assert cellmod.SAFE_HAND_ACTIONS == ("hold", "open", "relax")

@@ -82,7 +82,9 @@ class VfBehaviour(py_trees.behaviour.Behaviour):
 
     @classmethod
     def summary(cls) -> str:
-        return (cls.__doc__ or "").strip().splitlines()[0] if cls.__doc__ else ""
+        """The docstring's first paragraph on one line (it may wrap over several lines)."""
+        first = (cls.__doc__ or "").strip().split("\n\n")[0]
+        return " ".join(line.strip() for line in first.splitlines())
 
     @classmethod
     def param_map(cls) -> dict[str, Param]:
@@ -195,6 +197,11 @@ def check_declarations(cls: type[VfBehaviour]) -> list[str]:
     for p in cls.params:
         if not p.doc:
             problems.append(f"{cls.__name__}.{p.name}: parameter has no doc")
+        if not p.required and p.default is not None:
+            try:
+                p.coerce(p.default)
+            except (ParameterError, TypeError) as e:
+                problems.append(f"{cls.__name__}.{p.name}: the default {p.default!r} is not valid: {e}")
     if not cls.tag:
         problems.append(f"{cls.__name__}: no tag")
     return problems

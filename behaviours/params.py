@@ -8,6 +8,7 @@ Supported types: float, int, bool, str (optionally with `choices`), `Pose`, `lis
 from __future__ import annotations
 
 import dataclasses
+import math
 import typing
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -82,7 +83,10 @@ def _number(value: Any, key: str, unit: str, integer: bool) -> float | int:
     if isinstance(value, str):
         if integer:
             raise ParameterError(key, f"expected an integer, got '{value}'")
-        return units.parse_quantity(value, unit, key)
+        v = units.parse_quantity(value, unit, key)
+        if math.isnan(v):
+            raise ParameterError(key, f"expected a number, got '{value}'")
+        return v
     if integer:
         if isinstance(value, float) and value.is_integer():
             return int(value)
@@ -92,6 +96,8 @@ def _number(value: Any, key: str, unit: str, integer: bool) -> float | int:
     if not isinstance(value, (int, float)):
         raise ParameterError(key, f"expected a number{f' in {unit}' if unit else ''}, "
                                   f"got {type(value).__name__} {value!r}")
+    if math.isnan(value):
+        raise ParameterError(key, "expected a number, got NaN")
     return float(value)
 
 
@@ -140,7 +146,7 @@ def coerce(value: Any, tp: Any, key: str, unit: str = "", rng: Any = None,
     origin = typing.get_origin(tp)
     if origin is list:
         (inner,) = typing.get_args(tp)
-        if not isinstance(value, list):
+        if not isinstance(value, (list, tuple)):  # a tuple: an already coerced value
             raise ParameterError(key, f"expected a list of {type_name(inner)}")
         return tuple(coerce(v, inner, f"{key}[{i}]", unit, rng, choices) for i, v in enumerate(value))
     if dataclasses.is_dataclass(tp):
@@ -159,6 +165,11 @@ def coerce(value: Any, tp: Any, key: str, unit: str = "", rng: Any = None,
                 ftype = typing.get_type_hints(tp)[name]
                 out[name] = coerce(value[name], ftype, f"{key}.{name}", md.get("unit", ""),
                                    md.get("range"), md.get("choices"))
+        missing = [n for n, f in fields.items() if n not in out and f.default is dataclasses.MISSING
+                   and f.default_factory is dataclasses.MISSING]
+        if missing:
+            raise ParameterError(key, f"missing field{'s' if len(missing) > 1 else ''} "
+                                      f"{', '.join(repr(m) for m in missing)} of {type_name(tp)}")
         try:
             return tp(**out)
         except TypeError as e:

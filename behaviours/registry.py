@@ -25,6 +25,7 @@ class Registry:
     def __init__(self) -> None:
         self.classes: dict[str, type[VfBehaviour]] = {}
         self.origins: dict[str, str] = {}
+        self.problems: list[str] = []  # plugins that could not join, for messages and `behaviours`
 
     def add(self, cls: type[VfBehaviour], origin: str = "") -> None:
         problems = check_declarations(cls)
@@ -63,15 +64,24 @@ def _load_plugins(reg: Registry) -> None:
         try:
             obj = ep.load()
         except Exception as e:  # noqa: BLE001 - a broken plugin must not hide the others
-            log.warning("behaviour plugin %s (%s) failed to load: %s", ep.name, ep.value, e)
+            _plugin_problem(reg, f"behaviour plugin {ep.name} ({ep.value}) failed to load: {e}")
             continue
         origin = f"plugin {ep.name} ({ep.value})"
-        if inspect.isclass(obj) and issubclass(obj, VfBehaviour):
-            reg.add(obj, origin)
-        elif inspect.ismodule(obj):
-            reg.add_module(obj, origin)
-        else:
-            log.warning("behaviour plugin %s is neither a VfBehaviour class nor a module", ep.name)
+        try:
+            if inspect.isclass(obj) and issubclass(obj, VfBehaviour):
+                reg.add(obj, origin)
+            elif inspect.ismodule(obj):
+                reg.add_module(obj, origin)
+            else:
+                _plugin_problem(reg, f"behaviour plugin {ep.name} ({ep.value}) is neither a VfBehaviour "
+                                     "class nor a module")
+        except TypeError as e:  # bad declarations or a taken tag: report, keep the others
+            _plugin_problem(reg, f"behaviour plugin {ep.name} ({ep.value}) refused: {e}")
+
+
+def _plugin_problem(reg: Registry, message: str) -> None:
+    log.warning("%s", message)
+    reg.problems.append(message)
 
 
 _default: Registry | None = None

@@ -1,0 +1,90 @@
+"""Pictures of a recipe's tree: unicode for the terminal, Graphviz (dot / svg / png) with the
+blackboard data flow (which node reads and writes which key), all through py_trees.display.
+
+The tree is built in a private blackboard (the global one is saved and restored around it), so
+the picture holds this recipe's keys only; the keys the runner's implicit sense / perceive
+children provide are drawn as written by one client of that name.
+"""
+
+from __future__ import annotations
+
+import shutil
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+import py_trees
+import pydot
+from py_trees.blackboard import Blackboard
+from py_trees.common import Access
+
+from behaviours.registry import Registry, default_registry
+from vfgrasp_bt import keys as K
+from vfgrasp_bt.errors import DependencyNotInstalled
+
+from .builder import build_tree
+from .spec import Recipe
+
+IMPLICIT_CLIENT = "sense + perceive (implicit)"
+FORMATS = ("dot", "svg", "png", "xml")
+
+
+@contextmanager
+def private_blackboard() -> Iterator[None]:
+    saved = (dict(Blackboard.storage), dict(Blackboard.metadata), dict(Blackboard.clients))
+    Blackboard.storage.clear()
+    Blackboard.metadata.clear()
+    Blackboard.clients.clear()
+    try:
+        yield
+    finally:
+        for target, old in zip((Blackboard.storage, Blackboard.metadata, Blackboard.clients), saved,
+                               strict=True):
+            target.clear()
+            target.update(old)  # type: ignore[attr-defined]
+
+
+def unicode_tree(recipe: Recipe, registry: Registry | None = None) -> str:
+    with private_blackboard():
+        root = build_tree(recipe, registry)
+        return py_trees.display.unicode_tree(root)
+
+
+def dot_graph(recipe: Recipe, registry: Registry | None = None, blackboard: bool = True) -> pydot.Dot:
+    reg = registry if registry is not None else default_registry()
+    with private_blackboard():
+        root = build_tree(recipe, reg)
+        if blackboard:
+            read = {k for n in recipe.nodes() if n.kind == "behaviour" and reg.get(n.tag)
+                    for k in (*reg.get(n.tag).reads, *reg.get(n.tag).optional_reads)}  # type: ignore[union-attr]
+            implicit = sorted(k for k in read if k in K.SCHEMA and K.SCHEMA[k].implicit)
+            if implicit:
+                client = py_trees.blackboard.Client(name=IMPLICIT_CLIENT)
+                for key in implicit:
+                    client.register_key(key=key, access=Access.WRITE)
+        graph = py_trees.display.dot_tree(root, with_blackboard_variables=blackboard)
+    graph.set_name(f"recipe_{recipe.name}".replace("-", "_"))
+    return graph
+
+
+def dot_available() -> bool:
+    return shutil.which("dot") is not None
+
+
+def write(recipe: Recipe, out: Path, registry: Registry | None = None, blackboard: bool = True) -> Path:
+    """Write `out` (.dot, .svg, .png or .xml for BehaviorTree.CPP v4 / Groot2)."""
+    fmt = out.suffix.lstrip(".").lower()
+    if fmt not in FORMATS:
+        raise ValueError(f"cannot render '{out.name}': use one of {', '.join('.' + f for f in FORMATS)}")
+    if fmt == "xml":
+        from .btcpp import to_xml
+
+        out.write_text(to_xml(recipe, registry), encoding="utf-8")
+        return out
+    if fmt != "dot" and not dot_available():
+        raise DependencyNotInstalled(
+            f"rendering .{fmt} needs Graphviz's 'dot' program, which is not installed: "
+            "apt-get install -y graphviz (or write a .dot file)")
+    graph = dot_graph(recipe, registry, blackboard)
+    graph.write(str(out), format="raw" if fmt == "dot" else fmt)
+    return out

@@ -27,7 +27,7 @@ from .segmentation import (
     split_column,
 )
 from .settings import PerceptionSettings
-from .tracking import TrackStep, lk_params, seed_points
+from .tracking import TrackStep, lk_params, mask_kernel, on_object, seed_points
 
 
 class NaivePerceiver:
@@ -100,11 +100,14 @@ class NaivePointTracker:
         self._points: list[tuple[float, float]] = []
         self._xyz: list[tuple[float, float, float] | None] = []
 
-    def _lift(self, frame: Frame, u: float, v: float) -> tuple[float, float, float] | None:
+    def _lift(self, frame: Frame, u: float, v: float, obj: ObjectObservation | None
+              ) -> tuple[float, float, float] | None:
         s = self.settings
         h, w = frame.depth.shape
         iu, iv = round(u), round(v)
         if not (0 <= iu < w and 0 <= iv < h):
+            return None
+        if obj is not None and obj.full_mask((h, w))[iv, iu] == 0:
             return None
         z = float(frame.depth[iv, iu]) * frame.depth_scale_m
         if z <= 0 or z < s.depth_min_mm / 1000.0 or z > s.depth_max_mm / 1000.0:
@@ -115,7 +118,7 @@ class NaivePointTracker:
     def seed(self, frame: Frame, obj: ObjectObservation) -> None:
         pts = seed_points(obj, self.settings.track_points, self.settings.contour_point_share)
         self._points = [(float(u), float(v)) for u, v in pts]
-        self._xyz = [self._lift(frame, u, v) for u, v in self._points]
+        self._xyz = [self._lift(frame, u, v, obj) for u, v in self._points]
         self._grey = cv2.cvtColor(frame.color_bgr, cv2.COLOR_BGR2GRAY)
 
     def step(self, frame: Frame, obj: ObjectObservation | None) -> TrackStep:
@@ -129,14 +132,16 @@ class NaivePointTracker:
         if self._points:
             p0 = np.array(self._points, np.float32).reshape(-1, 1, 2)
             p1, status, err = cv2.calcOpticalFlowPyrLK(self._grey, grey, p0, None, **lk_params(self.settings))
+            keep = on_object(obj, p1.reshape(-1, 2), mask_kernel(self.settings)) if obj is not None else None
             for i in range(len(self._points)):
                 u, v = float(p1[i, 0, 0]), float(p1[i, 0, 1])
                 if status[i, 0] != 1 or err[i, 0] > self.settings.lk_max_error or not (
-                        0 <= u <= w - 1 and 0 <= v <= h - 1):
+                        0 <= u <= w - 1 and 0 <= v <= h - 1) or (keep is not None and not keep[i]):
                     continue
-                xyz = self._lift(frame, u, v)
+                xyz = self._lift(frame, u, v, obj)
                 before = self._xyz[i]
-                if xyz is not None and before is not None:
+                if xyz is not None and before is not None and \
+                        math.dist(xyz, before) <= self.settings.max_point_step_mm:
                     disp.append(math.dist(xyz, before))
                 new_pts.append((u, v))
                 new_xyz.append(xyz)

@@ -85,7 +85,8 @@ class PerceptionSettings:
         2, "px", (0, 30), "band around the hand within which object pixels count as overlap")
     contact_threshold_px: float = tunable(
         12.0, "px", (0, None), "overlap (pixels) above which a finger is in contact")
-    lk_window_px: int = tunable(15, "px", (5, 61), "Lucas-Kanade window side")
+    lk_window_px: int = tunable(
+        11, "px", (5, 61), "Lucas-Kanade window side (11: p95 error < 0.4 px, 45 % cheaper than 15)")
     lk_levels: int = tunable(1, "1", (0, 6), "Lucas-Kanade pyramid levels above the base image")
     lk_iterations: int = tunable(10, "1", (1, 100), "Lucas-Kanade iterations per level")
     lk_epsilon_px: float = tunable(0.03, "px", (0.0001, 1), "Lucas-Kanade convergence step")
@@ -94,6 +95,10 @@ class PerceptionSettings:
     track_points: int = tunable(300, "1", (4, 10000), "points tracked on the object for IfG3")
     contour_point_share: float = tunable(
         0.3, "1", (0, 1), "share of the tracked points placed on the object contour; the rest inside")
+    track_mask_tolerance_px: int = tunable(
+        2, "px", (0, 50), "tracked points farther than this outside the object's mask are dropped")
+    max_point_step_mm: float = tunable(
+        30.0, "mm", (0, None), "a tracked point moving farther than this in one frame has bad depth")
     reseed_share: float = tunable(
         0.5, "1", (0, 1), "re-seed the tracked points when fewer than this share of them remain")
     depth_min_mm: float = tunable(70.0, "mm", (0, None), "nearer depth readings are invalid")

@@ -44,6 +44,24 @@ def seed_points(obj: ObjectObservation, count: int, contour_share: float) -> np.
     return np.concatenate([on_contour, inner])
 
 
+def mask_kernel(settings: PerceptionSettings) -> np.ndarray | None:
+    t = settings.track_mask_tolerance_px
+    return cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * t + 1, 2 * t + 1)) if t > 0 else None
+
+
+def on_object(obj: ObjectObservation, pts: np.ndarray, kernel: np.ndarray | None = None) -> np.ndarray:
+    """Which points (N, 2) px lie on the object's mask, grown by the kernel if given (points the
+    flow dragged onto a finger or the table drop out; depth is only taken on the object)."""
+    mask = cv2.dilate(obj.mask, kernel) if kernel is not None else obj.mask
+    x0, y0, x1, y1 = obj.roi
+    u = np.rint(pts[:, 0]).astype(np.intp) - x0
+    v = np.rint(pts[:, 1]).astype(np.intp) - y0
+    inside = (u >= 0) & (u < x1 - x0) & (v >= 0) & (v < y1 - y0)
+    out = np.zeros(len(pts), bool)
+    out[inside] = mask[v[inside], u[inside]] > 0
+    return out
+
+
 def lk_params(settings: PerceptionSettings) -> dict:
     return {"winSize": (settings.lk_window_px, settings.lk_window_px), "maxLevel": settings.lk_levels,
             "criteria": (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, settings.lk_iterations,
@@ -72,6 +90,7 @@ class PointTracker:
     def __init__(self, settings: PerceptionSettings | None = None):
         self.settings = settings or PerceptionSettings()
         self._lk = lk_params(self.settings)
+        self._mask_kernel = mask_kernel(self.settings)
         self._points = np.empty((0, 2), np.float32)
         self._xyz = np.empty((0, 3))
         self._valid = np.empty(0, bool)
@@ -85,17 +104,23 @@ class PointTracker:
     def _rect_for(self, frame: Frame, obj: ObjectObservation) -> Rect:
         h, w = frame.shape
         margin = self.settings.roi_margin_px + self.settings.lk_window_px
-        return expand_rect(bbox_to_rect(obj.bbox), margin, w, h)
+        x0, y0, x1, y1 = expand_rect(bbox_to_rect(obj.bbox), margin, w, h)
+        # start on the pyramid grid so every level samples like the whole-frame pyramid
+        align = 1 << self.settings.lk_levels
+        return (x0 - x0 % align, y0 - y0 % align, x1, y1)
 
-    def _lift(self, frame: Frame, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _lift(self, frame: Frame, pts: np.ndarray, obj: ObjectObservation | None
+              ) -> tuple[np.ndarray, np.ndarray]:
         s = self.settings
         z, valid = sample_depth_m(frame, pts, s.depth_min_mm / 1000.0, s.depth_max_mm / 1000.0)
+        if obj is not None:
+            valid &= on_object(obj, pts)  # a contour point's pixel may fall on the table's depth
         return deproject(pts, z, frame.intrinsics) * 1000.0, valid
 
     def seed(self, frame: Frame, obj: ObjectObservation) -> None:
         """Start tracking on `obj` in `frame`."""
         self._points = seed_points(obj, self.settings.track_points, self.settings.contour_point_share)
-        self._xyz, self._valid = self._lift(frame, self._points)
+        self._xyz, self._valid = self._lift(frame, self._points, obj)
         self._rect = self._rect_for(frame, obj)
         x0, y0, x1, y1 = self._rect
         self._grey = cv2.cvtColor(frame.color_bgr[y0:y1, x0:x1], cv2.COLOR_BGR2GRAY)
@@ -118,10 +143,13 @@ class PointTracker:
             h, w = frame.shape
             ok = (status.ravel() == 1) & (err.ravel() <= self.settings.lk_max_error) & \
                 (p1[:, 0] >= 0) & (p1[:, 0] <= w - 1) & (p1[:, 1] >= 0) & (p1[:, 1] <= h - 1)
+            if obj is not None:
+                ok &= on_object(obj, p1, self._mask_kernel)
             pts = p1[ok]
-            xyz, valid = self._lift(frame, pts)
+            xyz, valid = self._lift(frame, pts, obj)
             both = valid & self._valid[ok]
             disp = np.linalg.norm(xyz[both] - self._xyz[ok][both], axis=1)
+            disp = disp[disp <= self.settings.max_point_step_mm]
         else:
             pts, xyz, valid = self._points, self._xyz, self._valid
             disp = np.empty(0)

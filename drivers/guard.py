@@ -1,10 +1,13 @@
 """Limits enforced below the tree: whatever a behaviour asks, no command exceeds the recipe's
 `limits:` (closure range and rate, current, arm speed, workspace). Every clamp is counted so the
-run summary can say that a limit was hit.
+run summary can say that a limit was hit. A value that is not a finite number (NaN, inf) or a
+non-positive speed is a bug upstream, not something to clamp: it raises ValueError, which stops
+the run through the safe-state path.
 """
 
 from __future__ import annotations
 
+import math
 from collections import Counter
 from collections.abc import Mapping
 from typing import Any
@@ -24,7 +27,11 @@ class GuardedHand:
         self.fingers = tuple(hand.fingers)
         self.clamps: Counter[str] = Counter()
         self._last: dict[str, float] | None = None
-        self._last_t: float | None = None
+        self._last_t: float = 0.0
+        # The rate limit is measured from the last command of an earlier cycle, so several
+        # commands within one cycle cannot add up to a faster move.
+        self._base: dict[str, float] = {}
+        self._base_t: float = 0.0
 
     def connect(self) -> None:
         self.inner.connect()
@@ -36,18 +43,25 @@ class GuardedHand:
             st = self.inner.state()
             self._last = {f: st.closure(f) for f in self.fingers}
             self._last_t = now
-        dt = max(now - (self._last_t or now), 1e-3)
+            self._base, self._base_t = dict(self._last), now
+        elif now > self._last_t:
+            self._base, self._base_t = dict(self._last), self._last_t
+        dt = max(now - self._base_t, 1e-3)
         max_step = lim.max_closure_speed_per_s * dt
         out = {}
         for f, c in closure.items():
             v = float(c)
+            if not math.isfinite(v):
+                raise ValueError(f"hand command refused: closure {v} for finger '{f}' is not a finite number")
             if v > lim.max_closure:
                 self.clamps["max_closure"] += 1
                 v = lim.max_closure
             if v < lim.min_closure:
                 self.clamps["min_closure"] += 1
                 v = lim.min_closure
-            prev = self._last.get(f, v)
+            # The reference is taken into the range, so a rate-limited step cannot leave it (a hand
+            # held above max_closure opens to it at once rather than squeezing on at the rate limit).
+            prev = min(lim.max_closure, max(lim.min_closure, self._base.get(f, v)))
             if abs(v - prev) > max_step + 1e-12:
                 self.clamps["max_closure_speed_per_s"] += 1
                 v = prev + max_step if v > prev else prev - max_step
@@ -57,6 +71,9 @@ class GuardedHand:
         self.inner.command(out)
 
     def set_current_limit_ma(self, current_ma: float) -> None:
+        current_ma = float(current_ma)
+        if not math.isfinite(current_ma) or current_ma < 0:
+            raise ValueError(f"hand current limit refused: {current_ma} mA is not a finite number >= 0")
         if current_ma > self.limits.max_current_ma:
             self.clamps["max_current_ma"] += 1
             current_ma = self.limits.max_current_ma
@@ -100,6 +117,11 @@ class GuardedArm:
 
     def move_to(self, pose: Pose, speed_mm_s: float, accel_mm_s2: float | None = None) -> Motion:
         lim = self.limits
+        speed_mm_s = float(speed_mm_s)
+        if not math.isfinite(speed_mm_s) or speed_mm_s <= 0:
+            raise ValueError(f"arm move refused: speed {speed_mm_s} mm/s is not a finite number > 0")
+        if not all(math.isfinite(v) for v in pose.as_tuple()):
+            raise ValueError(f"arm move refused: target {pose} is not finite")
         if speed_mm_s > lim.max_arm_speed_mm_s:
             self.clamps["max_arm_speed_mm_s"] += 1
             speed_mm_s = lim.max_arm_speed_mm_s

@@ -91,3 +91,27 @@ for _k in (
     Key(FORCE_TARGET, "dict", "force-servo target per finger (N)"),
 ):
     register_key(_k)
+
+# Keys added with the grasp stages (issue 5).
+PERCEPTION_SETTINGS = "/perception/settings"
+OBSERVATION = "/perception/observation"
+GRASP_APPROACH = "/grasp/approach_pose"
+
+for _k in (
+    Key(PERCEPTION_SETTINGS, f"{_P}.settings.PerceptionSettings",
+        "the recipe's perception settings, shared by every stage that calls perception", implicit=True),
+    Key(OBSERVATION, f"{_P}.pipeline.Observation",
+        "this frame's whole observation (hand, object, contact) for overlays", implicit=True),
+    Key(GRASP_APPROACH, f"{_T}.Pose", "arm pose the grasp was approached from (regrasp returns here)"),
+):
+    register_key(_k)
+
+# Keys added with stiffness recognition, the force servo and in-hand moves (issue 7).
+FORCE_SERVO = "/force/servo"
+HAND_SHIFT = "/hand/shift_closure"
+
+for _k in (
+    Key(FORCE_SERVO, "dict", "force servo state: time (s), settled, error per finger (N), commanded closure"),
+    Key(HAND_SHIFT, "dict", "differential closure offset per finger that force_hold adds (in-hand moves)"),
+):
+    register_key(_k)

@@ -190,8 +190,14 @@ class Runner:
         try:
             from vfgrasp_bt.perception.overlay import draw_overlay
 
-            obs = self.root.children[0].read("/perception/observation")
-            image = draw_overlay(frame, obs, title=f"{ev.stage}: {ev.kind}", **dict(ev.values))
+            try:
+                obs = py_trees.blackboard.Blackboard.get(K.OBSERVATION)
+            except KeyError:
+                obs = None
+            if obs is not None:
+                lines = [f"{ev.stage}: {ev.kind}"]
+                lines += [f"{k} = {_fmt(v)}" for k, v in ev.values.items() if _short(v)][:6]
+                image = draw_overlay(frame, obs, text=lines)
         except Exception:  # noqa: BLE001 - a report picture must never stop a run
             pass
         safe = "".join(c if c.isalnum() or c in "-_" else "_" for c in f"{ev.stage}_{ev.kind}")[-60:]

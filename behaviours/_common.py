@@ -1,0 +1,43 @@
+"""Small helpers the grasp stages share: perception settings from the blackboard, finger
+closures, and reading the latest observation."""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from typing import Any
+
+from vfgrasp_bt import keys as K
+from vfgrasp_bt.perception.settings import PerceptionSettings
+from vfgrasp_bt.types import HandState
+
+from .base import VfBehaviour
+
+DEFAULT_SETTINGS = PerceptionSettings()
+
+
+def as_settings(value: Any) -> PerceptionSettings:
+    """PerceptionSettings from None (defaults), an instance, or a mapping of field values."""
+    if value is None:
+        return DEFAULT_SETTINGS
+    if isinstance(value, PerceptionSettings):
+        return value
+    if isinstance(value, Mapping):
+        names = {f.name for f in dataclasses.fields(PerceptionSettings)}
+        return PerceptionSettings(**{k: v for k, v in value.items() if k in names})
+    raise TypeError(f"perception settings must be a mapping or PerceptionSettings, got {type(value).__name__}")
+
+
+def settings_of(b: VfBehaviour) -> PerceptionSettings:
+    """The run's perception settings (written by `perceive`), or the defaults."""
+    return as_settings(b.read(K.PERCEPTION_SETTINGS))
+
+
+def closures(state: HandState | None, fingers: tuple[str, ...]) -> dict[str, float]:
+    if state is None:
+        return dict.fromkeys(fingers, 0.0)
+    return {f: float(state.closure(f)) for f in fingers}
+
+
+def fmt_closures(values: Mapping[str, float]) -> str:
+    return ", ".join(f"{f} {v:.3f}" for f, v in values.items())

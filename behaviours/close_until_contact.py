@@ -1,0 +1,82 @@
+"""`close_until_contact`: close both fingers, stopping each one at its own visual contact."""
+
+from __future__ import annotations
+
+from py_trees.common import Status
+
+from vfgrasp_bt import keys as K
+
+from ._common import closures, fmt_closures, settings_of
+from .base import AsyncAction, Param
+
+
+class CloseUntilContact(AsyncAction):
+    """Close both fingers at a set speed; each finger stops where its contour first overlaps the
+    object's by more than a threshold (the method's contact detection), so the first finger to
+    touch does not push the object into the other. Fails on a timeout, or when a finger reaches
+    the closure limit without contact."""
+
+    tag = "close_until_contact"
+    params = (
+        Param("speed", float, 0.25, "1/s", (0.01, 2.0), "closing speed (closure per second)"),
+        Param("overlap_px", float, 0.0, "px", (0.0, None),
+              "overlap counted as contact (0: the perception setting contact_threshold_px)"),
+        Param("max_closure", float, 0.95, "1", (0.05, 1.0), "closure at which a finger gives up"),
+        Param("timeout_s", float, 8.0, "s", (0.1, 120.0), "fail when not both in contact by then"),
+    )
+    reads = (K.HAND_STATE, K.CONTACT, K.OBJECT_MODEL)
+    optional_reads = (K.PERCEPTION_SETTINGS, K.ARM_STATE)
+    writes = (K.CONTACT_CLOSURE, K.GRASP_APPROACH)
+    uses = ("hand",)
+
+    def start(self) -> Status | None:
+        hand = self.require_cell().hand
+        self.fingers = tuple(hand.fingers)
+        self.start_closure = closures(self.read(K.HAND_STATE), self.fingers)
+        self.start_t = self.now()
+        self.touched: dict[str, float] = {}
+        self.threshold = self.p.overlap_px or settings_of(self).contact_threshold_px
+        arm = self.read(K.ARM_STATE)
+        if arm is not None:
+            self.write(K.GRASP_APPROACH, arm.pose)
+        self.feedback_message = f"closing from {fmt_closures(self.start_closure)}"
+        return None
+
+    def poll(self) -> Status:
+        hand = self.require_cell().hand
+        state = self.read(K.HAND_STATE)
+        present = closures(state, self.fingers)
+        contact = self.read(K.CONTACT)
+        for f in self.fingers:
+            if f in self.touched or contact is None:
+                continue
+            overlap = contact.overlap_px(f)
+            if overlap > self.threshold:
+                self.touched[f] = present[f]
+                self.emit("contact", f"{f} finger touches the object", snapshot=True, finger=f,
+                          overlap_px=int(overlap), closure=round(present[f], 4))
+        elapsed = self.now() - self.start_t
+        command = {}
+        for f in self.fingers:
+            if f in self.touched:
+                command[f] = self.touched[f]  # stay at contact: the squeeze decides the force
+            else:
+                command[f] = min(self.p.max_closure, self.start_closure[f] + self.p.speed * elapsed)
+        hand.command(command)
+        if len(self.touched) == len(self.fingers):
+            self.write(K.CONTACT_CLOSURE, dict(self.touched))
+            self.feedback_message = f"contact at {fmt_closures(self.touched)}"
+            return Status.SUCCESS
+        for f in self.fingers:
+            if f not in self.touched and present[f] >= self.p.max_closure - 0.01:
+                return self.fail(f"{f} finger reached closure {present[f]:.2f} (limit "
+                                 f"{self.p.max_closure:g}) without contact", finger=f)
+        if self.elapsed_s() > self.p.timeout_s:
+            missing = ", ".join(f for f in self.fingers if f not in self.touched)
+            return self.fail(f"no contact for {missing} within {self.p.timeout_s:g} s")
+        self.feedback_message = f"closing: {fmt_closures(present)}"
+        return Status.RUNNING
+
+    def cancel(self) -> None:
+        hand = self.require_cell().hand
+        hand.command(closures(self.read(K.HAND_STATE), tuple(hand.fingers)))

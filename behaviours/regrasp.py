@@ -1,0 +1,146 @@
+"""`regrasp`: open, look again, and re-approach centred on the object (bounded)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from py_trees.common import Status
+
+from vfgrasp_bt import keys as K
+from vfgrasp_bt.perception.geometry import sample_depth_m
+
+from ._common import closures
+from .base import AsyncAction, Param
+
+
+class Regrasp(AsyncAction):
+    """First run in an attempt loop: nothing to redo, succeed at once. Each later run (the
+    previous attempt failed: the object turned during the squeeze, a guard gave up, ...) opens
+    the hand, returns to the approach pose, finds the object again with its colour model and
+    shifts the approach along the closing axis to centre the fingers on it. Fails when the
+    object is not seen or after `max_regrasps`."""
+
+    tag = "regrasp"
+    params = (
+        Param("max_regrasps", int, 2, "1", (0, 20), "regrasps allowed in a run"),
+        Param("open_closure", float, 0.0, "1", (0.0, 1.0), "closure the hand opens to"),
+        Param("centre", bool, True, doc="shift the approach to centre the fingers on the object"),
+        Param("max_shift_mm", float, 15.0, "mm", (0.0, 100.0), "largest approach correction"),
+        Param("min_shift_mm", float, 1.0, "mm", (0.0, 50.0), "smaller offsets are not corrected"),
+        Param("settle_frames", int, 4, "1", (0, 100), "frames to wait after opening before looking"),
+        Param("speed_mm_s", float, 60.0, "mm/s", (1.0, 1000.0), "arm speed of the re-approach"),
+        Param("timeout_s", float, 10.0, "s", (0.1, 120.0), "fail when the regrasp is not done by then"),
+    )
+    reads = (K.HAND_STATE, K.OBJECT_MODEL)
+    optional_reads = (K.REGRASP_REQUEST, K.GRASP_APPROACH, K.OBJECT_OBS, K.HAND_OBS, K.CAMERA_FRAME,
+                      K.ARM_STATE, K.PERCEPTION_SETTINGS, K.REGRASP_COUNT)
+    writes = (K.REGRASP_COUNT, K.REGRASP_REQUEST)
+    uses = ("hand", "arm", "camera")
+
+    def __init__(self, name: str | None = None, **params):
+        super().__init__(name, **params)
+        self.runs = 0
+
+    def start(self) -> Status | None:
+        self.runs += 1
+        count = int(self.read(K.REGRASP_COUNT) or 0)
+        self.write(K.REGRASP_COUNT, count)
+        if self.runs == 1:
+            self.write(K.REGRASP_REQUEST, "")
+            self.feedback_message = "first attempt: nothing to redo"
+            return Status.SUCCESS
+        self.reason = self.read(K.REGRASP_REQUEST) or "the previous attempt failed"
+        if count >= self.p.max_regrasps:
+            return self.fail(f"regrasp limit {self.p.max_regrasps} reached (last: {self.reason})")
+        cell = self.require_cell()
+        self.fingers = tuple(cell.hand.fingers)
+        cell.hand.command(dict.fromkeys(self.fingers, self.p.open_closure))
+        self.phase = "open"
+        self.motion = None
+        self.frames = 0
+        self.last_index = None
+        self.shift_mm = 0.0
+        self.feedback_message = f"regrasp {count + 1}: opening ({self.reason})"
+        return None
+
+    def poll(self) -> Status:
+        cell = self.require_cell()
+        if self.elapsed_s() > self.p.timeout_s:
+            return self.fail(f"regrasp not done within {self.p.timeout_s:g} s (phase {self.phase})")
+        frame = self.read(K.CAMERA_FRAME)
+        new_frame = frame is not None and frame.index != self.last_index
+        if new_frame:
+            self.last_index = frame.index
+        if self.phase == "open":
+            cell.hand.command(dict.fromkeys(self.fingers, self.p.open_closure))
+            present = closures(self.read(K.HAND_STATE), self.fingers)
+            if all(c <= self.p.open_closure + 0.03 for c in present.values()):
+                approach = self.read(K.GRASP_APPROACH)
+                if approach is not None:
+                    self.motion = cell.arm.move_to(approach, self.p.speed_mm_s)
+                self.phase = "return"
+            return Status.RUNNING
+        if self.phase == "return":
+            if self.motion is not None and self.motion.error is not None:
+                return self.fail(f"arm move failed: {self.motion.error}")
+            if self.motion is None or self.motion.done():
+                self.phase, self.frames = "look", 0
+            return Status.RUNNING
+        if self.phase == "look":
+            if new_frame:
+                self.frames += 1
+            if self.frames < self.p.settle_frames:
+                return Status.RUNNING
+            obj, hand = self.read(K.OBJECT_OBS), self.read(K.HAND_OBS)
+            if obj is None or hand is None or hand.mean_centroid_px is None:
+                return self.fail("object not seen again after opening: cannot regrasp")
+            offset_px = obj.centroid_px[0] - hand.mean_centroid_px[0]
+            shift = self._offset_mm(frame, obj, offset_px) if self.p.centre else 0.0
+            self.shift_mm = max(-self.p.max_shift_mm, min(self.p.max_shift_mm, shift))
+            if abs(self.shift_mm) >= self.p.min_shift_mm:
+                arm = self.read(K.ARM_STATE)
+                pose = arm.pose if arm is not None else cell.arm.pose()
+                r = math.radians(pose.r_deg)
+                # image x runs along the hand's closing axis (the left finger is on the left)
+                target = pose.offset(dx_mm=self.shift_mm * math.cos(r), dy_mm=self.shift_mm * math.sin(r))
+                self.motion = cell.arm.move_to(target, self.p.speed_mm_s)
+                self.phase = "shift"
+                return Status.RUNNING
+            return self._done(offset_px)
+        if self.phase == "shift":
+            if self.motion is not None and self.motion.error is not None:
+                return self.fail(f"arm move failed: {self.motion.error}")
+            if self.motion is None or self.motion.done():
+                obj, hand = self.read(K.OBJECT_OBS), self.read(K.HAND_OBS)
+                off = (obj.centroid_px[0] - hand.mean_centroid_px[0]
+                       if obj is not None and hand is not None and hand.mean_centroid_px is not None else math.nan)
+                return self._done(off)
+            return Status.RUNNING
+        return self.fail(f"unknown regrasp phase {self.phase}")
+
+    def _offset_mm(self, frame, obj, offset_px: float) -> float:
+        """Pixels along image x at the object's depth -> millimetres."""
+        if frame is None:
+            return 0.0
+        ys, xs = np.nonzero(obj.mask)
+        if len(xs) == 0:
+            return 0.0
+        uv = np.column_stack([xs + obj.roi[0], ys + obj.roi[1]])
+        z, valid = sample_depth_m(frame, uv)
+        if not valid.any():
+            return 0.0
+        return offset_px * float(np.median(z[valid])) / frame.intrinsics.fx * 1000.0
+
+    def _done(self, offset_px: float) -> Status:
+        count = int(self.read(K.REGRASP_COUNT) or 0) + 1
+        self.write(K.REGRASP_COUNT, count)
+        self.write(K.REGRASP_REQUEST, "")
+        self.emit("regrasp", f"regrasp {count}/{self.p.max_regrasps}: {self.reason}", snapshot=True,
+                  count=count, shift_mm=round(self.shift_mm, 2),
+                  offset_px=round(offset_px, 1) if math.isfinite(offset_px) else None)
+        return Status.SUCCESS
+
+    def cancel(self) -> None:
+        if getattr(self, "motion", None) is not None:
+            self.motion.cancel()

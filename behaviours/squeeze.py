@@ -1,0 +1,135 @@
+"""`squeeze`: close on slowly after contact until a grasp index (IfG1-4) says the grasp is complete."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from py_trees.common import Status
+
+from vfgrasp_bt import keys as K
+from vfgrasp_bt.perception.geometry import axis_angle_diff_deg
+from vfgrasp_bt.perception.ifg import INDEX_NAMES, GraspIndexMonitor, IfGThresholds, IfGValues
+
+from ._common import closures, fmt_closures, settings_of
+from .base import AsyncAction, Param
+
+
+def thresholds_dict(th: IfGThresholds) -> dict[str, float]:
+    return {n: float(getattr(th, n)) for n in INDEX_NAMES}
+
+
+class Squeeze(AsyncAction):
+    """Close both fingers on slowly while IfG1-IfG4 are computed every frame; succeed as soon as
+    any is satisfied (recording which, its value and the thresholds) and hold that closure. Fails
+    when the closure travel or time limit comes first, or when the object turns by more than
+    `rotation_deg` (its posture changed: a regrasp is requested)."""
+
+    tag = "squeeze"
+    params = (
+        Param("thresholds", IfGThresholds, IfGThresholds(),
+              doc="IfG1-4 thresholds {ifg1 px^2, ifg2 px, ifg3 mm, ifg4 share of object area}"),
+        Param("speed", float, 0.04, "1/s", (0.001, 1.0), "closing speed after contact (closure per second)"),
+        Param("max_travel", float, 0.35, "1", (0.0, 1.0),
+              "largest closure beyond contact before failing (the hand's crush limit)"),
+        Param("max_closure", float, 0.98, "1", (0.05, 1.0), "absolute closure limit"),
+        Param("signed_ifg2", bool, False, doc="use the paper's signed sum for IfG2 instead of the norm"),
+        Param("rotation_deg", float, 0.0, "deg", (0.0, 90.0),
+              "object turn during the squeeze that requests a regrasp (0: not watched)"),
+        Param("timeout_s", float, 20.0, "s", (0.1, 300.0), "fail when no index is satisfied by then"),
+    )
+    reads = (K.CAMERA_FRAME, K.OBSERVATION, K.HAND_STATE, K.CONTACT_CLOSURE, K.OBJECT_MODEL)
+    optional_reads = (K.PERCEPTION_SETTINGS,)
+    writes = (K.IFG, K.GRASP_DECISION, K.REGRASP_REQUEST)
+    uses = ("hand", "camera")
+
+    def start(self) -> Status | None:
+        hand = self.require_cell().hand
+        self.fingers = tuple(hand.fingers)
+        frame, obs = self.read(K.CAMERA_FRAME), self.read(K.OBSERVATION)
+        if frame is None or obs is None or obs.obj is None:
+            return self.fail("the object is not seen at the start of the squeeze")
+        self.write(K.GRASP_DECISION, None)
+        self.monitor = GraspIndexMonitor(self.p.thresholds, settings_of(self), signed_ifg2=self.p.signed_ifg2)
+        self.monitor.start(frame, obs)
+        contact = self.read(K.CONTACT_CLOSURE) or {}
+        present = closures(self.read(K.HAND_STATE), self.fingers)
+        self.base = {f: float(contact.get(f, present[f])) for f in self.fingers}
+        self.command = dict(self.base)
+        self.last_t = self.now()
+        self.last_index = frame.index
+        self.angle0 = obs.obj.orientation_deg
+        self.feedback_message = f"squeezing from {fmt_closures(self.base)}"
+        return None
+
+    def _advance(self) -> None:
+        now = self.now()
+        step = self.p.speed * max(0.0, now - self.last_t)
+        self.last_t = now
+        for f in self.fingers:
+            limit = min(self.p.max_closure, self.base[f] + self.p.max_travel)
+            self.command[f] = min(limit, self.command[f] + step)
+        self.require_cell().hand.command(self.command)
+
+    def _at_limit(self) -> bool:
+        return all(self.command[f] >= min(self.p.max_closure, self.base[f] + self.p.max_travel) - 1e-9
+                   for f in self.fingers)
+
+    def poll(self) -> Status:
+        frame, obs = self.read(K.CAMERA_FRAME), self.read(K.OBSERVATION)
+        if frame is None or obs is None or frame.index == self.last_index:
+            self.require_cell().hand.command(self.command)
+            return Status.RUNNING
+        self.last_index = frame.index
+        values = self.monitor.update(frame, obs)
+        th = self.p.thresholds
+        self.write(K.IFG, {**values.as_dict(), "thresholds": thresholds_dict(th)})
+        if values.fired is not None:
+            return self._complete(values)
+        if self.p.rotation_deg > 0 and obs.obj is not None:
+            turned = axis_angle_diff_deg(obs.obj.orientation_deg, self.angle0)
+            if abs(turned) > self.p.rotation_deg:
+                reason = f"object turned {turned:+.1f} deg during the squeeze (limit {self.p.rotation_deg:g} deg)"
+                self.write(K.REGRASP_REQUEST, reason)
+                self.emit("rotation_detected", reason, snapshot=True, angle_deg=round(turned, 2),
+                          threshold_deg=self.p.rotation_deg)
+                return self.fail(reason)
+        if self._at_limit():
+            return self.fail(f"closure limit reached ({fmt_closures(self.command)}) before any grasp "
+                             f"index was satisfied", **_short_values(values))
+        if self.elapsed_s() > self.p.timeout_s:
+            return self.fail(f"no grasp index satisfied within {self.p.timeout_s:g} s")
+        self._advance()
+        self.feedback_message = "squeezing: " + ", ".join(
+            f"{n} {v:.3g}" for n in INDEX_NAMES if (v := getattr(values, n)) is not None)
+        return Status.RUNNING
+
+    def _complete(self, values: IfGValues) -> Status:
+        name = values.fired
+        assert name is not None
+        value = getattr(values, name)
+        th = thresholds_dict(self.p.thresholds)
+        decision = {"index": name, "value": value, "threshold": th[name], "thresholds": th,
+                    "frames": values.frames, "closure": dict(self.command)}
+        self.write(K.GRASP_DECISION, decision)
+        self.require_cell().hand.command(self.command)  # hold: squeezing on would only add force
+        side = "below" if name == "ifg1" else "above"
+        self.emit("grasp_complete", f"{name.upper()} = {value:.3g} {side} its threshold {th[name]:g}",
+                  snapshot=True, index=name, value=value, threshold=th[name], thresholds=th,
+                  frames=values.frames)
+        self.feedback_message = f"grasp complete by {name}"
+        return Status.SUCCESS
+
+    def terminate(self, new_status: Status) -> None:
+        # the indices mean nothing outside the squeeze: stop plotting them
+        if getattr(self, "_started", False):
+            self.write(K.IFG, None)
+        super().terminate(new_status)
+
+    def cancel(self) -> None:
+        # stop closing; keep the present grip (what the safe state also does)
+        hand = self.require_cell().hand
+        hand.command(closures(self.read(K.HAND_STATE), tuple(hand.fingers)))
+
+
+def _short_values(values: IfGValues) -> dict[str, Any]:
+    return {n: round(v, 4) for n in INDEX_NAMES if (v := getattr(values, n)) is not None}

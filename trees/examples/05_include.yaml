@@ -1,0 +1,18 @@
+# Subtrees: `include:` inserts a subtree file (paths are relative to trees/), `with:` sets its
+# parameters. A subtree declares its parameters (null = required) and refers to them as `$name`.
+#   vfgrasp explain trees/examples/05_include.yaml   # where every value came from
+recipe: example-include
+version: 1
+description: The preparation as a subtree, then one grasp attempt.
+object: {sim: sausage}
+params:
+  grasp_pose: {x_mm: 300, y_mm: 0, z_mm: 22}
+tree:
+  sequence:
+    memory: true
+    children:
+      - include: subtrees/prepare.yaml
+        with: {grasp_pose: $grasp_pose}
+      - close_until_contact: {}
+      - squeeze: {}
+      - release: {}

@@ -1,0 +1,3 @@
+subtree: cycle_a
+tree:
+  include: cycle_b.yaml

@@ -1,0 +1,3 @@
+subtree: cycle_b
+tree:
+  include: cycle_a.yaml

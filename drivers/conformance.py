@@ -68,7 +68,9 @@ def check_camera(camera: Camera, frames: int = 3, timeout_s: float = 2.0) -> Non
         for n in range(frames):
             f = camera.read(timeout_s)
             check_frame(f, c, f"frame {n}")
-            if last is not None and isinstance(f, Frame):
+            if not isinstance(f, Frame):
+                continue
+            if last is not None:
                 c.expect(f.index > last.index, f"frame index did not increase ({last.index} -> {f.index})")
                 c.expect(f.timestamp_s > last.timestamp_s,
                          f"timestamp did not increase ({last.timestamp_s} -> {f.timestamp_s})")
@@ -92,7 +94,9 @@ def check_hand(hand: Hand, advance: Callable[[], None], steps: int = 400) -> Non
     c.expect(isinstance(s0, HandState), f"state() returned {type(s0).__name__}, not HandState")
     if not isinstance(s0, HandState):
         c.done()
-    c.expect(set(s0.fingers) == set(hand.fingers), "state() must report every finger")
+    if not c.expect(set(s0.fingers) == set(hand.fingers),
+                    f"state() must report every finger of {tuple(hand.fingers)}, got {tuple(s0.fingers)}"):
+        c.done()
     for name, f in s0.fingers.items():
         c.expect(-0.05 <= f.closure <= 1.05, f"{name}: closure {f.closure} outside [0, 1]")
         c.expect(math.isfinite(f.current_ma), f"{name}: current is not finite")

@@ -1,0 +1,16 @@
+# The default cell: MuJoCo T-42-like hand on a four-axis arm stand-in, eye-in-hand D405-like
+# camera, one catalogue object (drivers/sim/objects/). Time moves one frame period per camera
+# read, so a run is deterministic and independent of CPU speed.
+kind: sim
+description: Simulated T-42 hand, MG400-like arm, D405-like RGB-D camera (MuJoCo).
+resolution: 424x240   # 424x240 | 640x480 | 848x480
+fps: 30               # D405 profiles: 6, 15, 30, 60, 90
+object: sausage       # a name from `vfgrasp sim objects`, or a path to an object YAML file
+seed: 0               # placement offsets and depth noise
+depth_noise:          # stereo-like depth error and holes (all off by default)
+  sigma_mm_at_1m: 0.0 # depth error sigma at 1 m, grows with z^2
+  hole_fraction: 0.0  # random dropouts
+  edge_holes: false   # holes at depth discontinuities
+safe_state:
+  hand: hold          # hold | open | relax
+  current_ma: 150     # current limit while holding (mA)

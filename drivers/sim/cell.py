@@ -1,0 +1,127 @@
+"""`make_sim_cell`: the MuJoCo cell from a config (`drivers/cells/sim.yaml`, kind `sim`).
+
+Keys: `resolution` ("424x240" default, "640x480", "848x480"), `fps` (30; D405 profiles 6, 15, 30,
+60, 90), `object` (catalogue name or object YAML path, default sausage), `seed` (placement and
+noise), `depth_noise` {sigma_mm_at_1m, hole_fraction, edge_holes}, `safe_state`. The runner and
+tests override the object and seed without editing the file: `make_sim_cell(config,
+object="tofu", seed=3)`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from vfgrasp_bt import yamlsafe
+from vfgrasp_bt.errors import CellConfigError, FileProblem, Location, ObjectFileError, Problem
+
+from ..cell import Cell, check_keys, parse_safe_state
+from .catalogue import ObjectSpec, load_object, object_names
+from .devices import SimArm, SimCamera, SimClock, SimFeeder, SimForce, SimHand
+from .noise import DepthNoise
+from .truth import SimTruth
+from .world import RESOLUTIONS, SimWorld
+
+SIM_KEYS = ("kind", "cell", "description", "resolution", "fps", "object", "seed", "depth_noise",
+            "safe_state")
+NOISE_KEYS = ("sigma_mm_at_1m", "hole_fraction", "edge_holes")
+FPS_CHOICES = (6, 15, 30, 60, 90)
+DEFAULT_OBJECT = "sausage"
+
+
+def _where(config: Mapping[str, Any], key: str, file: str) -> Location:
+    loc = yamlsafe.loc_of(config, key)
+    return loc if loc.file != "<memory>" else Location(file)
+
+
+def parse_resolution(value: Any) -> tuple[int, int] | None:
+    if isinstance(value, str) and "x" in value:
+        try:
+            w, h = (int(v) for v in value.lower().split("x"))
+        except ValueError:
+            return None
+        return (w, h) if (w, h) in RESOLUTIONS else None
+    if isinstance(value, list) and len(value) == 2 and all(isinstance(v, int) for v in value):
+        return (value[0], value[1]) if (value[0], value[1]) in RESOLUTIONS else None
+    return None
+
+
+def _parse(config: Mapping[str, Any], file: str) -> dict[str, Any]:
+    problems: list[Problem] = check_keys(config, SIM_KEYS, file)
+    res = parse_resolution(config.get("resolution", "424x240"))
+    if res is None:
+        choices = ", ".join(f"{w}x{h}" for w, h in RESOLUTIONS)
+        problems.append(Problem(_where(config, "resolution", file),
+                                f"resolution must be one of {choices}, got {config.get('resolution')!r}",
+                                key="resolution"))
+    fps = config.get("fps", 30)
+    if fps not in FPS_CHOICES or isinstance(fps, bool):
+        problems.append(Problem(_where(config, "fps", file),
+                                f"fps must be one of {', '.join(map(str, FPS_CHOICES))}, got {fps!r}",
+                                key="fps"))
+    seed = config.get("seed", 0)
+    if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
+        problems.append(Problem(_where(config, "seed", file),
+                                f"seed must be a non-negative integer, got {seed!r}", key="seed"))
+    obj = config.get("object", DEFAULT_OBJECT)
+    if not isinstance(obj, str):
+        problems.append(Problem(_where(config, "object", file),
+                                f"object must be a catalogue name ({', '.join(object_names())}), "
+                                f"got {obj!r}", key="object"))
+    noise_raw = config.get("depth_noise", {}) or {}
+    noise = DepthNoise()
+    if not isinstance(noise_raw, Mapping):
+        problems.append(Problem(_where(config, "depth_noise", file), "depth_noise must be a mapping",
+                                key="depth_noise"))
+    else:
+        problems += check_keys(noise_raw, NOISE_KEYS, file, "depth_noise.")
+        sigma = noise_raw.get("sigma_mm_at_1m", 0.0)
+        holes = noise_raw.get("hole_fraction", 0.0)
+        edges = noise_raw.get("edge_holes", False)
+        for key, value, low, high in (("sigma_mm_at_1m", sigma, 0.0, 100.0),
+                                      ("hole_fraction", holes, 0.0, 0.5)):
+            if not isinstance(value, (int, float)) or isinstance(value, bool) or not low <= value <= high:
+                problems.append(Problem(_where(noise_raw, key, file),
+                                        f"depth_noise.{key} must be a number in [{low:g}, {high:g}], "
+                                        f"got {value!r}", key=f"depth_noise.{key}"))
+        if not isinstance(edges, bool):
+            problems.append(Problem(_where(noise_raw, "edge_holes", file),
+                                    f"depth_noise.edge_holes must be true or false, got {edges!r}",
+                                    key="depth_noise.edge_holes"))
+        if not problems:
+            noise = DepthNoise(float(sigma), float(holes), bool(edges))
+    if problems:
+        raise CellConfigError(problems)
+    return {"resolution": res, "fps": float(fps), "seed": int(seed), "object": obj, "noise": noise}
+
+
+def make_sim_cell(config: Mapping[str, Any], object: str | ObjectSpec | None = None,  # noqa: A002
+                  seed: int | None = None) -> Cell:
+    """The simulated cell; `object` / `seed` override the config's without editing the file."""
+    file = str(config.get("_path", "<cell>"))
+    opts = _parse(config, file)
+    chosen = object if object is not None else opts["object"]
+    if isinstance(chosen, ObjectSpec):
+        spec = chosen
+    else:
+        try:
+            spec = load_object(str(chosen))
+        except ObjectFileError as e:
+            if object is None and "object" in config and len(e.problems) == 1 \
+                    and e.problems[0].location.file == str(chosen):
+                raise CellConfigError(Problem(_where(config, "object", file), e.problems[0].message,
+                                              key="object")) from None
+            raise
+        except FileProblem as e:
+            raise CellConfigError(e.problems) from None
+    safe = parse_safe_state(config)  # type: ignore[arg-type]
+    width, height = opts["resolution"]
+    world = SimWorld(spec, width, height, opts["fps"], opts["seed"] if seed is None else int(seed))
+    camera = SimCamera(world, opts["noise"] if opts["noise"].active else None)
+    hand = SimHand(world)
+    arm = SimArm(world)
+    resolved = dict(config)
+    resolved.update({"object": spec.name, "seed": world.seed})
+    return Cell(name=str(config.get("cell", "sim")), camera=camera, hand=hand, arm=arm,
+                clock=SimClock(world), force=SimForce(world), feeder=SimFeeder(world),
+                safe_state=safe, config=resolved, truth=SimTruth(world), closers=[world.close])

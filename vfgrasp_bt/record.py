@@ -64,7 +64,8 @@ def to_jsonable(value: Any, depth: int = 0) -> Any:
 
 
 def _ns(t_s: float) -> int:
-    return max(0, round(t_s * 1e9))
+    """Log time in integer ns; a non-finite time (a NaN from a broken clock) is logged at 0, not raised."""
+    return max(0, round(t_s * 1e9)) if math.isfinite(t_s) else 0
 
 
 class RunRecord:

@@ -45,7 +45,8 @@ def plot_ifg(series: list[tuple[float, Any]], decision: dict[str, Any] | None, p
             ax.axvline(t_dec, color="k" if name == fired else "0.7", lw=1.2 if name == fired else 0.8)
         side = "below" if name == "ifg1" else "above"
         ax.set_ylabel(f"{name.upper()}\n(satisfied {side})")
-        ax.legend(loc="upper left", fontsize=8)
+        if ax.get_legend_handles_labels()[0]:  # an index with no values and no threshold has nothing to label
+            ax.legend(loc="upper left", fontsize=8)
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("cell time (s)")
     title = f"grasp indices during the squeeze; decision: {fired.upper()}" if fired else "grasp indices"

@@ -76,9 +76,10 @@ def test_object_coloured_like_the_hand_is_a_clear_error(settings):
 def test_model_overlapping_the_hand_range_is_a_clear_error(settings):
     px = np.zeros((500, 3), np.uint8)
     px[:] = (110, 200, 150)  # inside the hand's range
-    with pytest.raises(PerceptionError, match=r"^the object's colour \(H 106\.\.114 S 175\.\.225 V 125\.\.175, "
-                                              r"100% of its pixels\) overlaps the hand's HSV range \(95, 120, 50\)\.\.\(130, 255, 255\): the hand "
-                                              r"cannot be told from the object$"):
+    expected = (r"^the object's colour \(H 106\.\.114 S 175\.\.225 V 125\.\.175, 100% of its pixels\) "
+                r"overlaps the hand's HSV range \(95, 120, 50\)\.\.\(130, 255, 255\): "
+                r"the hand cannot be told from the object$")
+    with pytest.raises(PerceptionError, match=expected):
         ObjectModel.from_pixels(px, settings)
 
 

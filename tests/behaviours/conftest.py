@@ -4,7 +4,7 @@ root like the runner's (sense, perceive, then the stages under test), ticked in 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import py_trees
 import pytest
@@ -42,6 +42,14 @@ class Bench:
                 break
         return stages.status
 
+    @staticmethod
+    def get(key: str):
+        """A blackboard value (None when unset), read past the clients' access rights."""
+        try:
+            return py_trees.blackboard.Blackboard.get(key)
+        except KeyError:
+            return None
+
     def events(self, kind: str | None = None) -> list:
         out = []
         for node in self.root.iterate():
@@ -70,3 +78,67 @@ def make_bench(stages: Sequence[py_trees.behaviour.Behaviour] | py_trees.behavio
 @pytest.fixture
 def bench_factory():
     return make_bench
+
+
+class ScriptedWorld(SyntheticWorld):
+    """The synthetic world plus the effects a stage test needs, scripted per rendered frame:
+
+    - the arm's x travel moves the object the other way in the eye-in-hand image;
+    - an object squeezed off-centre (|x| > `off_centre_m`) turns by `turn_deg_per_frame`;
+    - `slip_px_per_frame` moves a lifted object down in the image (sliding out of the grip)
+      until the fingers have been tightened by `slip_stops_at_closure` (None: never stops);
+    - `vanish_at_z_mm` removes the object once the arm is that high (lost from view).
+    """
+
+    def __init__(self, rig: MockRig, obj: MockObject | None = None, seed: int = 0):
+        super().__init__(rig, obj, seed)
+        self.x0_mm = rig.arm.pose().x_mm
+        self.off_centre_m = 0.003
+        self.turn_deg_per_frame = 0.0
+        self.slip_px_per_frame = 0.0
+        self.slip_stops_at_closure: float | None = None
+        self.grip_at_lift: float | None = None
+        self.vanish_at_z_mm: float | None = None
+        self.turned_deg = 0.0
+
+    def _update(self) -> None:
+        super()._update()
+        s = self.state
+        if s is None:
+            return
+        arm = self.rig.arm.pose()
+        x_m = self.obj.start.x_m - (arm.x_mm - self.x0_mm) / 1000.0
+        angle = s.angle_deg
+        if s.squash > 0.0 and abs(x_m) > self.off_centre_m and self.turn_deg_per_frame:
+            angle += self.turn_deg_per_frame
+            self.turned_deg += self.turn_deg_per_frame
+        y_m = s.y_m
+        if self.lifted and self.slip_px_per_frame:
+            grip = max(self.rig.hand.target.values())
+            if self.grip_at_lift is None:
+                self.grip_at_lift = grip
+            stop = self.slip_stops_at_closure
+            if stop is None or grip < self.grip_at_lift + stop - 1e-9:
+                y_m += self.slip_px_per_frame / self.scene.object_scale_px(s)
+        self.state = replace(s, x_m=x_m, y_m=y_m, angle_deg=angle)
+        if self.vanish_at_z_mm is not None and arm.z_mm >= self.vanish_at_z_mm:
+            self.state = None
+
+
+def make_scripted_bench(stages, obj: MockObject | None = None, seed: int = 0) -> Bench:
+    bench = make_bench(stages, obj, seed)
+    world = ScriptedWorld(bench.rig, obj, seed)
+    world.attach()
+    bench.rig.extras["world"] = world
+    bench.world = world
+    return bench
+
+
+class Feed(VfBehaviour):
+    """Test helper: ask the feeder for an item at once (what wait_for_object does first)."""
+
+    tag = ""
+
+    def update(self) -> Status:
+        self.require_cell().feeder.request_object()
+        return Status.SUCCESS

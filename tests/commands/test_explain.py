@@ -36,7 +36,7 @@ def test_overridden_value_shows_origin_and_what_it_replaced(recipes, capsys):
     assert lines["tree/sequence[0]/wait.duration_s"].split()[1:] == [
         "0.7", "s", "trees/sausage.yaml:6:10", "via", "$dwell", "at", "trees/sausage.yaml:11:28"]
     assert lines["tree/sequence[1]/pause/wait.duration_s"].split()[1:] == [
-        "0.3", "s", "trees/sausage.yaml:13:19", "via", "$d", "at", "trees/subtrees/pause.yaml:3:26"]
+        "0.3", "s", "trees/sausage.yaml:13:19", "via", "$d", "at", "trees/subtrees/pause.yaml:3:27"]
 
 
 def test_json(recipes, capsys):

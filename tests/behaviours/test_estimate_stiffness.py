@@ -1,0 +1,93 @@
+"""estimate_stiffness on the mock hand with a 1-D elastic object of known stiffness."""
+
+from __future__ import annotations
+
+import py_trees
+import pytest
+from py_trees.common import Status
+
+from behaviours.estimate_stiffness import EstimateStiffness
+from behaviours.sense import Sense
+from drivers.mock import cell_from_rig, make_rig
+from vfgrasp_bt import keys as K
+
+from .force_world import squeeze_cell
+
+
+def run_probe(cell, rig, start_closure, max_ticks=300, **params):
+    for f in rig.hand.fingers:
+        rig.hand.closure[f] = rig.hand.target[f] = start_closure
+    probe = EstimateStiffness(name="probe", **params)
+    root = py_trees.composites.Sequence("root", memory=False, children=[Sense(name="sense"), probe])
+    for node in root.iterate():
+        node.setup(cell=cell)
+    rig.camera.start()
+    py_trees.blackboard.Blackboard.set(K.CONTACT_CLOSURE, dict.fromkeys(rig.hand.fingers, start_closure))
+    for _ in range(max_ticks):
+        root.tick_once()
+        cell.act()
+        if probe.status != Status.RUNNING:
+            break
+    return probe, py_trees.blackboard.Blackboard.get(K.STIFFNESS)
+
+
+@pytest.mark.parametrize(("k", "klass"), [(0.5, "soft"), (5.0, "medium")])
+def test_fits_the_known_stiffness_and_classifies(k, klass):
+    cell, rig, world = squeeze_cell(k_n_per_mm=k)
+    probe, result = run_probe(cell, rig, world.contact_closure())
+    assert probe.status == Status.SUCCESS, probe.feedback_message
+    assert result["stiffness_n_per_mm"] == pytest.approx(k, rel=0.03)
+    assert result["bound"] is False and result["r2"] > 0.99 and result["refused"] == ""
+    # nominal geometry 50 x 50 x 40 mm, pad 20 x 40 mm: E = k L / A
+    assert result["modulus_pa"] == pytest.approx(k * 50 / (20 * 40) * 1e6, rel=0.03)
+    assert result["class"] == klass and result["geometry"] == "nominal"
+    assert result["peak_force_n"] <= 1.5 + k * 2 * 0.006 * 60, "the probe stops near its force limit"
+    (event,) = [e for e in probe.events if e.kind == "stiffness"]
+    assert event.values["klass"] == klass
+
+
+def test_stops_at_the_deformation_limit_on_a_very_soft_object():
+    cell, rig, world = squeeze_cell(k_n_per_mm=0.05)
+    probe, result = run_probe(cell, rig, world.contact_closure())
+    assert probe.status == Status.SUCCESS
+    assert result["stop"].startswith("probe deformation")
+    assert result["deformation_mm"] <= 4.0 + 2 * 0.006 * 60
+    assert result["stiffness_n_per_mm"] == pytest.approx(0.05, rel=0.05)
+
+
+def test_rigid_object_is_hard_with_a_lower_bound():
+    cell, rig, world = squeeze_cell(k_n_per_mm=500.0)
+    probe, result = run_probe(cell, rig, world.contact_closure() + 0.0001)
+    assert probe.status == Status.SUCCESS, probe.feedback_message
+    assert result["class"] == "hard"
+    assert result["stiffness_n_per_mm"] > 10.0
+
+
+def test_poor_fit_is_refused_and_says_why():
+    cell, rig, world = squeeze_cell(k_n_per_mm=0.5, noise_n=0.6, seed=3, hookean=True)
+    world.k_n_per_mm = 0.02  # the force barely follows the deformation: noise dominates
+    probe, result = run_probe(cell, rig, world.contact_closure(), probe_force_n=10.0)
+    assert probe.status == Status.FAILURE
+    assert probe.feedback_message.startswith("stiffness not classified: poor Hooke's-law fit: R^2 ")
+    assert result["class"] is None and result["refused"].startswith("poor Hooke's-law fit")
+
+
+def test_no_force_source_fails_clearly():
+    rig = make_rig()
+    rig.force = None  # type: ignore[assignment]
+    cell = cell_from_rig(rig)
+    probe, _ = run_probe(cell, rig, 0.4) if False else (None, None)
+    probe = EstimateStiffness(name="probe")
+    probe.setup(cell=cell)
+    rig.camera.start()
+    probe.tick_once()
+    assert probe.status == Status.FAILURE
+    assert probe.feedback_message == "this cell has no force source (force: in the cell config)"
+
+
+def test_width_deformation_needs_depth():
+    cell, rig, world = squeeze_cell(k_n_per_mm=0.5)
+    probe, result = run_probe(cell, rig, world.contact_closure(), deformation="width")
+    assert probe.status == Status.FAILURE
+    assert probe.feedback_message == ("stiffness not classified: the object's width from depth is not "
+                                      "available for every sample")

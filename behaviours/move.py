@@ -2,11 +2,16 @@
 
 from __future__ import annotations
 
+import typing
+
 from py_trees.common import Status
 
 from vfgrasp_bt.types import Pose
 
 from .base import AsyncAction, Param
+
+if typing.TYPE_CHECKING:
+    from drivers.protocols import Motion
 
 
 class Move(AsyncAction):
@@ -20,14 +25,17 @@ class Move(AsyncAction):
         Param("timeout_s", float, 30.0, "s", (0.1, 600.0), "fail when not arrived within this time"),
     )
     uses = ("arm",)
+    motion: Motion | None = None
 
     def start(self) -> Status | None:
+        self.motion = None  # if move_to raises there is nothing to cancel
         accel = self.p.accel_mm_s2 or None
         self.motion = self.require_cell().arm.move_to(self.p.to, self.p.speed_mm_s, accel)
         self.feedback_message = f"moving to {self.p.to}"
         return None
 
     def poll(self) -> Status:
+        assert self.motion is not None
         if self.motion.error is not None:
             return self.fail(f"arm move failed: {self.motion.error}")
         if self.motion.done():
@@ -37,4 +45,5 @@ class Move(AsyncAction):
         return Status.RUNNING
 
     def cancel(self) -> None:
-        self.motion.cancel()
+        if self.motion is not None:
+            self.motion.cancel()

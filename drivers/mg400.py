@@ -99,6 +99,15 @@ class Feedback:
     digital_outputs: int
 
 
+@dataclass(frozen=True)
+class ArmProbe:
+    robot_mode: int
+    mode_name: str
+    errors: str
+    pose: Pose
+    feedback: Feedback | str  # the parsed packet, or what went wrong reading it
+
+
 def parse_feedback(data: bytes) -> Feedback:
     """Parse a 1440-byte packet; raises ValueError when its size or TestValue is wrong."""
     if len(data) != PACKET_BYTES:
@@ -473,6 +482,33 @@ class MG400Arm:
         with self._cv:
             self._stopped_seq = self._seq
         self.dashboard.request("ResetRobot()", resend=True)
+
+    def probe(self) -> ArmProbe:
+        """Read-only look (no enable, no motion): mode, error codes, pose, one feedback packet."""
+        self.dashboard.open()
+        try:
+            mode = self.robot_mode()
+            errors = self.error_text(refresh=True) if mode == 9 else "none"
+            pose = self.get_pose()
+            self._open_feedback()
+            sock = self._feedback_sock
+            buf = b""
+            try:
+                while len(buf) < PACKET_BYTES:
+                    chunk = sock.recv(PACKET_BYTES - len(buf)) if sock else b""
+                    if not chunk:
+                        raise OSError("connection closed")
+                    buf += chunk
+                fb: Feedback | str = parse_feedback(buf)
+            except (OSError, ValueError) as e:
+                fb = f"feedback port {self.settings.feedback_port}: {e}"
+            finally:
+                if sock is not None:
+                    sock.close()
+                self._feedback_sock = None
+        finally:
+            self.dashboard.close()
+        return ArmProbe(mode, ROBOT_MODES.get(mode, "unknown"), errors, pose, fb)
 
     def state(self) -> ArmState:
         fb = self._fresh()

@@ -32,7 +32,8 @@ def test_table_through_the_cli_dispatcher(capsys):
     out, _ = capsys.readouterr()
     assert "perception latency, ms per frame: median (p95)" in out
     row = next(line for line in out.splitlines() if line.startswith("320x180"))
-    assert len(row.split()) == 2 + 2 * len(perception.ROI_STAGES)  # no naive columns
+    assert row.count("(") == len(perception.ROI_STAGES)  # no naive columns
+    assert "naive total" not in out
 
 
 def test_targets_are_evaluated_for_the_target_configurations():

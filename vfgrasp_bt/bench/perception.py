@@ -226,8 +226,9 @@ def run(args: argparse.Namespace, progress: Callable[[str], None]) -> dict:
 def format_table(report: dict) -> str:
     lines = [f"perception latency, ms per frame: median (p95); {report['frames']} frames, "
              f"{report['opencv_threads']} OpenCV thread(s), OpenCV {report['opencv']}", ""]
-    head = f"{'resolution':<10} {'points':>6} " + " ".join(f"{s:>13}" for s in ROI_STAGES) + \
-        f" {'naive total':>14} {'ratio':>6}"
+    head = f"{'resolution':<10} {'points':>6} " + " ".join(f"{s:>13}" for s in ROI_STAGES)
+    if any("naive" in r for r in report["results"]):
+        head += f" {'naive total':>14} {'ratio':>6}"
     lines += [head, "-" * len(head)]
     for r in report["results"]:
         cells = " ".join(f"{r['roi'][s]['median_ms']:6.2f} ({r['roi'][s]['p95_ms']:4.1f})" for s in ROI_STAGES)

@@ -58,7 +58,8 @@ tree:
 
 
 def test_a_good_recipe_loads_with_units_defaults_and_refs(reg, write):
-    write("trees/base/food.yaml", "limits: {max_current_ma: 400}\nparams: {spot: {x_mm: 250, y_mm: 0, z_mm: '12 cm'}}\n")
+    write("trees/base/food.yaml",
+          "limits: {max_current_ma: 400}\nparams: {spot: {x_mm: 250, y_mm: 0, z_mm: '12 cm'}}\n")
     p = write("trees/ok.yaml", """\
 recipe: ok
 extends: base/food.yaml

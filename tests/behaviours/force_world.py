@@ -4,6 +4,7 @@ compression; the object centres itself between the pads while held (no friction 
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -19,7 +20,7 @@ class SqueezeWorld:
     travel_mm_per_closure: float = 60.0
     gap_mm: float = 110.0
     noise_n: float = 0.0
-    hookean: bool = True
+    law: Callable[[float], float] | None = None  # force (N) of compression (mm); None: Hooke
     seed: int = 0
     present: bool = True
     centre_mm: float = 0.0
@@ -48,7 +49,7 @@ class SqueezeWorld:
         if delta > 0:
             left, right = self.pads_mm()
             self.centre_mm = (left + right) / 2
-        force = self.k_n_per_mm * delta if self.hookean else 0.8 * float(delta > 0)
+        force = self.k_n_per_mm * delta if self.law is None else (self.law(delta) if delta > 0 else 0.0)
         out = {}
         for f in self.rig.hand.fingers:
             noise = self._rng.normal(0.0, self.noise_n) if self.noise_n else 0.0

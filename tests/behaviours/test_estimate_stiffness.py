@@ -56,16 +56,17 @@ def test_stops_at_the_deformation_limit_on_a_very_soft_object():
 
 
 def test_rigid_object_is_hard_with_a_lower_bound():
-    cell, rig, world = squeeze_cell(k_n_per_mm=500.0)
-    probe, result = run_probe(cell, rig, world.contact_closure() + 0.0001)
+    cell, rig, world = squeeze_cell(k_n_per_mm=100.0)
+    probe, result = run_probe(cell, rig, world.contact_closure())
     assert probe.status == Status.SUCCESS, probe.feedback_message
-    assert result["class"] == "hard"
-    assert result["stiffness_n_per_mm"] > 10.0
+    assert result["class"] == "hard" and result["bound"] is True
+    assert 10.0 < result["stiffness_n_per_mm"] <= 100.0, "a lower bound"
+    assert result["peak_force_n"] < 4.0, "smaller steps once the force rises steeply"
 
 
 def test_poor_fit_is_refused_and_says_why():
-    cell, rig, world = squeeze_cell(k_n_per_mm=0.5, noise_n=0.6, seed=3, hookean=True)
-    world.k_n_per_mm = 0.02  # the force barely follows the deformation: noise dominates
+    # stick-slip: the force jumps once instead of following the deformation
+    cell, rig, world = squeeze_cell(law=lambda d: 0.6 if d < 1.0 else 1.0)
     probe, result = run_probe(cell, rig, world.contact_closure(), probe_force_n=10.0)
     assert probe.status == Status.FAILURE
     assert probe.feedback_message.startswith("stiffness not classified: poor Hooke's-law fit: R^2 ")
@@ -76,7 +77,6 @@ def test_no_force_source_fails_clearly():
     rig = make_rig()
     rig.force = None  # type: ignore[assignment]
     cell = cell_from_rig(rig)
-    probe, _ = run_probe(cell, rig, 0.4) if False else (None, None)
     probe = EstimateStiffness(name="probe")
     probe.setup(cell=cell)
     rig.camera.start()
@@ -87,7 +87,7 @@ def test_no_force_source_fails_clearly():
 
 def test_width_deformation_needs_depth():
     cell, rig, world = squeeze_cell(k_n_per_mm=0.5)
-    probe, result = run_probe(cell, rig, world.contact_closure(), deformation="width")
+    probe, _result = run_probe(cell, rig, world.contact_closure(), deformation="width")
     assert probe.status == Status.FAILURE
     assert probe.feedback_message == ("stiffness not classified: the object's width from depth is not "
                                       "available for every sample")

@@ -1,0 +1,199 @@
+"""`force_hold`: a force servo on the grip, per finger, meant to run beside the lift (a parallel).
+
+The target comes from the stiffness estimate: F* per finger such that 2 mu F* carries the object
+under the lift acceleration while the predicted deformation F*/k stays under the allowance
+(`vfgrasp_bt.stiffness.choose_hold_force`). Each tick a PI law on the force error moves each
+finger's closure; its gains are normalised by the plant gain dF/dclosure, which follows from the
+object's stiffness in series with the hand's own compliance, so one set of gains fits soft and
+hard products. Closures stay within the contact closure and `max_closure` (and the runner's
+limit guard clamps every command). `/hand/shift_closure` offsets are added for in-hand moves.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from py_trees.common import Status
+
+from vfgrasp_bt import keys as K
+from vfgrasp_bt import stiffness as S
+
+from ._common import closures
+from .base import Param, VfBehaviour
+from .estimate_stiffness import DEFAULT_TRAVEL_MM_PER_CLOSURE
+
+
+class ForceHold(VfBehaviour):
+    """Reach and keep a grip force per finger with a PI servo acting on finger closure; the target
+    is chosen from the estimated stiffness (or given). Keeps running (for a parallel branch beside
+    the lift) unless `duration_s` is set; fails when the force cannot be reached within the hand
+    limits (object lost) or no target can be chosen."""
+
+    tag = "force_hold"
+    params = (
+        Param("target_n", float, 0.0, "N", (0.0, 100.0), "force per finger (0: choose it from the stiffness)"),
+        Param("allowed_strain", float, 0.06, "1", (0.001, 0.9), "allowed compression / width at the hold force"),
+        Param("allowed_deformation_mm", float, 0.0, "mm", (0.0, 100.0),
+              "allowed compression in mm (0: from allowed_strain only; else the tighter of the two)"),
+        Param("friction", float, 0.3, "1", (0.01, 3.0), "friction coefficient assumed between pads and product"),
+        Param("accel_m_s2", float, 8.0, "m/s^2", (0.0, 100.0), "largest lift acceleration to carry the object through"),
+        Param("safety", float, 1.5, "1", (1.0, 10.0), "factor on the weight and inertia to carry"),
+        Param("mass_g", float, 0.0, "g", (0.0, 5000.0), "object mass (0: estimated from its size)"),
+        Param("min_force_n", float, 0.4, "N", (0.0, 50.0), "least hold force (force-sensing resolution)"),
+        Param("max_force_n", float, 12.0, "N", (0.1, 100.0), "most force the hand may apply per finger"),
+        Param("kp", float, 0.3, "1", (0.0, 5.0), "proportional gain, normalised by the plant gain"),
+        Param("ki", float, 8.0, "1/s", (0.0, 100.0), "integral gain, normalised by the plant gain"),
+        Param("hand_n_per_closure", float, 40.0, "N", (0.1, 10000.0),
+              "the hand's own stiffness: pad force per unit closure against a rigid object"),
+        Param("travel_mm_per_closure", float, DEFAULT_TRAVEL_MM_PER_CLOSURE, "mm", (1.0, 1000.0),
+              "fingertip travel per unit closure (a property of the hand)"),
+        Param("tolerance", float, 0.1, "1", (0.001, 1.0), "force error share counted as on target"),
+        Param("settle_ticks", int, 3, "1", (1, 100), "ticks in a row on target that count as settled"),
+        Param("max_closure", float, 0.98, "1", (0.05, 1.0), "the servo never closes beyond this"),
+        Param("open_margin", float, 0.05, "1", (0.0, 1.0), "the servo never opens more than this below contact"),
+        Param("slip_boost", float, 0.25, "1", (0.0, 5.0),
+              "raise the target by this share on each drop-guard detection (up to the deformation limit)"),
+        Param("lost_s", float, 0.4, "s", (0.05, 10.0),
+              "fail when a finger is at the closure limit with under half the target this long"),
+        Param("duration_s", float, 0.0, "s", (0.0, 600.0), "succeed after this long once settled (0: run on)"),
+    )
+    reads = (K.HAND_STATE, K.FORCE_N)
+    optional_reads = (K.STIFFNESS, K.CONTACT_CLOSURE, K.HAND_SHIFT, K.GUARD_EVENTS)
+    writes = (K.FORCE_TARGET, K.FORCE_SERVO)
+    uses = ("hand", "force")
+
+    def initialise(self) -> None:
+        self.started_s = self.now()
+        self.last_t = self.started_s
+        self.problem = ""
+        cell = self.require_cell()
+        self.fingers = tuple(cell.hand.fingers)
+        present = closures(self.read(K.HAND_STATE), self.fingers)
+        self.base = dict(present)
+        contact = self.read(K.CONTACT_CLOSURE) or {}
+        self.floor = {f: max(0.0, float(contact.get(f, present[f])) - self.p.open_margin) for f in self.fingers}
+        self.integral = dict.fromkeys(self.fingers, 0.0)
+        self.on_target = 0
+        self.settled_s: float | None = None
+        self.starved_since: float | None = None
+        self.guard_seen = len(self.read(K.GUARD_EVENTS) or [])
+        self.command: dict[str, float] = dict(present)
+        stiffness = self.read(K.STIFFNESS) or {}
+        self.k = stiffness.get("stiffness_n_per_mm") if not stiffness.get("refused") else None
+        try:
+            self.target_n, self.target_max_n = self._choose_target(stiffness)
+        except (S.NoFeasibleForce, ValueError) as e:
+            self.problem = str(e)
+            self.target_n, self.target_max_n = 0.0, 0.0
+        g_hand = self.p.hand_n_per_closure
+        if self.k:
+            # both fingers close together: the compression grows by twice one finger's travel
+            g_object = 2.0 * float(self.k) * self.p.travel_mm_per_closure
+            self.plant_n_per_closure = 1.0 / (1.0 / g_object + 1.0 / g_hand)
+        else:
+            self.plant_n_per_closure = g_hand
+
+    def _choose_target(self, stiffness: dict[str, Any]) -> tuple[float, float]:
+        if self.p.target_n > 0:
+            target = min(self.p.target_n, self.p.max_force_n)
+            return target, target
+        if not stiffness or stiffness.get("refused") or not stiffness.get("stiffness_n_per_mm"):
+            why = stiffness.get("refused") if stiffness else "no stiffness estimate on the blackboard"
+            raise ValueError(f"no force target: give target_n or estimate the stiffness first ({why})")
+        width = float(stiffness.get("width_mm") or 0.0)
+        allowed = self.p.allowed_strain * width if width > 0 else 0.0
+        if self.p.allowed_deformation_mm > 0:
+            allowed = min(allowed, self.p.allowed_deformation_mm) if allowed > 0 else self.p.allowed_deformation_mm
+        if allowed <= 0:
+            raise ValueError("no force target: the object's width is unknown; set allowed_deformation_mm")
+        mass_g = self.p.mass_g or float(stiffness.get("mass_g") or 0.0)
+        if mass_g <= 0:
+            raise ValueError("no force target: the object's mass is unknown; set mass_g")
+        hold = S.choose_hold_force(float(stiffness["stiffness_n_per_mm"]), allowed, mass_g / 1000.0,
+                                   self.p.friction, self.p.accel_m_s2, self.p.safety, self.p.max_force_n,
+                                   self.p.min_force_n)
+        self.emit("force_target", f"{hold.force_n:.2f} N per finger (carry needs {hold.carry_min_n:.2f} N, "
+                                  f"deformation allows {hold.deform_max_n:.2f} N)",
+                  target_n=round(hold.force_n, 3), carry_min_n=round(hold.carry_min_n, 3),
+                  deform_max_n=round(hold.deform_max_n, 3),
+                  predicted_deformation_mm=round(hold.predicted_deformation_mm, 3))
+        return hold.force_n, hold.deform_max_n
+
+    def update(self) -> Status:
+        if self.problem:
+            return self.fail(self.problem)
+        now = self.now()
+        dt = max(0.0, now - self.last_t)
+        self.last_t = now
+        self._react_to_guards()
+        forces = self.read(K.FORCE_N) or {}
+        shift = self.read(K.HAND_SHIFT) or {}
+        hand = self.require_cell().hand
+        target = self.target_n
+        errors: dict[str, float] = {}
+        g = self.plant_n_per_closure
+        for f in self.fingers:
+            measured = float(forces.get(f, 0.0))
+            e = target - measured
+            errors[f] = e
+            offset = float(shift.get(f, 0.0))
+            # an in-hand move retreats one finger on purpose: the floor moves with it
+            lo, hi = max(0.0, self.floor[f] + min(0.0, offset)), self.p.max_closure
+            base = self.base[f] + offset
+            trial = self.integral[f] + e * dt
+            u = base + (self.p.kp * e + self.p.ki * trial) / g
+            # anti-windup: integrate only while the command is inside the hand limits
+            if lo <= u <= hi:
+                self.integral[f] = trial
+            self.command[f] = min(hi, max(lo, u))
+        hand.command(self.command)
+        self.write(K.FORCE_TARGET, dict.fromkeys(self.fingers, target))
+        within = all(abs(errors[f]) <= self.p.tolerance * target for f in self.fingers)
+        self.on_target = self.on_target + 1 if within else 0
+        if self.settled_s is None and self.on_target >= self.p.settle_ticks:
+            self.settled_s = now
+            self.emit("force_settled", f"within {100 * self.p.tolerance:.0f} % of {target:.2f} N after "
+                                       f"{now - self.started_s:.2f} s", target_n=round(target, 3),
+                      settle_time_s=round(now - self.started_s, 3),
+                      **{f"force_{f}_n": round(float(forces.get(f, 0.0)), 3) for f in self.fingers})
+        self.write(K.FORCE_SERVO, {"time_s": now, "settled": self.settled_s is not None, "on_target": within,
+                                   "target_n": target, "error_n": errors, "closure": dict(self.command),
+                                   "plant_n_per_closure": g})
+        starving = [f for f in self.fingers if self.command[f] >= self.p.max_closure - 1e-6
+                    and float(forces.get(f, 0.0)) < 0.5 * target]
+        if starving:
+            self.starved_since = now if self.starved_since is None else self.starved_since
+            if now - self.starved_since >= self.p.lost_s:
+                return self.fail(f"{', '.join(starving)} finger at the closure limit {self.p.max_closure:g} "
+                                 f"with under half the target {target:.2f} N: object lost or too soft",
+                                 target_n=target)
+        else:
+            self.starved_since = None
+        if self.p.duration_s > 0 and self.settled_s is not None and now - self.started_s >= self.p.duration_s:
+            self.feedback_message = f"held {target:.2f} N for {self.p.duration_s:g} s"
+            return Status.SUCCESS
+        self.feedback_message = "holding " + ", ".join(
+            f"{f} {float(forces.get(f, 0.0)):.2f}/{target:.2f} N" for f in self.fingers)
+        return Status.RUNNING
+
+    def _react_to_guards(self) -> None:
+        events = self.read(K.GUARD_EVENTS) or []
+        if len(events) < self.guard_seen:  # a new lift started its own list
+            self.guard_seen = 0
+        new = events[self.guard_seen:]
+        self.guard_seen = len(events)
+        for ev in new:
+            if self.p.slip_boost <= 0 or self.target_n >= self.target_max_n:
+                break
+            kind = ev.get("kind", "") if isinstance(ev, dict) else str(ev)
+            old = self.target_n
+            self.target_n = min(self.target_max_n, self.target_n * (1.0 + self.p.slip_boost))
+            self.on_target = 0
+            self.emit("force_boost", f"{kind or 'guard'} detection: target {old:.2f} -> {self.target_n:.2f} N",
+                      target_n=round(self.target_n, 3))
+
+    def terminate(self, new_status: Status) -> None:
+        # Leave the fingers where the servo had them: the hand holds its last command.
+        if new_status == Status.INVALID and getattr(self, "command", None):
+            self.emit("force_hold_end", "servo stopped; the hand keeps its last closure",
+                      target_n=round(getattr(self, "target_n", 0.0), 3))

@@ -1,0 +1,381 @@
+"""Force sources behind the `ForceSensor` protocol, and how a cell config picks one.
+
+- `CurrentForceEstimator`: the finger force from the Dynamixel Present Current through a
+  calibrated tendon-tension model per finger, F = gain * (|I| - offset) once the excess current
+  passes a deadband; the calibration (`vfgrasp calibrate force`) also states its uncertainty.
+- `TactileGripSensor`: a Tekscan-like grip sensor (the paper's fingertip sensor: linear 0-7 N after
+  calibration, ~850 Hz) behind a small `TactileLink` seam; `MockTactileLink` fakes one.
+- `make_force_source(config, hand, pads=...)`: the `force:` section of a cell config:
+
+```yaml
+force:
+  source: current            # pads | current | tactile | none (default: pads when the cell has them)
+  calibration: force_cal.yaml   # current: the file `vfgrasp calibrate force` wrote (relative to the cell file)
+  # tactile:
+  link: mock                 # mock, or module:Class of a TactileLink implementation (the vendor SDK)
+  link_args: {}              # keyword arguments for that class
+  newtons_per_count: 0.01    # calibration scale (one number, or per finger)
+  max_force_n: 7.0           # the sensor's calibrated range; readings saturate there
+```
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+
+from vfgrasp_bt import yamlsafe
+from vfgrasp_bt.errors import CellConfigError, DeviceTimeout, FileProblem, Problem, did_you_mean
+from vfgrasp_bt.types import FINGERS
+
+from .cell import check_keys
+from .protocols import ForceSensor, Hand
+
+SOURCES = ("pads", "current", "tactile", "none")
+CALIBRATION_FORMAT = 1
+
+
+@dataclass(frozen=True)
+class CurrentCalibration:
+    """One finger's current -> force model and how well it fits.
+
+    force = gain * (|I| - offset) when |I| - offset > deadband, else 0. `sigma_n` is the rms
+    residual of the calibration fit, `relative_sigma` the share of the force that varies beyond it
+    (tendon friction hysteresis): the stated uncertainty is sigma_n + relative_sigma * force.
+    """
+
+    gain_n_per_ma: float
+    offset_ma: float
+    deadband_ma: float = 0.0
+    sigma_n: float = 0.0
+    relative_sigma: float = 0.0
+    points: int = 0
+    range_ma: tuple[float, float] = (0.0, 0.0)
+
+    def force_n(self, current_ma: float) -> float:
+        excess = abs(current_ma) - self.offset_ma
+        if excess <= self.deadband_ma:
+            return 0.0
+        return self.gain_n_per_ma * excess
+
+    def uncertainty_n(self, force_n: float) -> float:
+        return self.sigma_n + self.relative_sigma * abs(force_n)
+
+
+def fit_current_calibration(current_ma: Sequence[float], force_n: Sequence[float],
+                            contact_n: float = 0.2) -> CurrentCalibration:
+    """Least squares F = g (I - I0) over the samples in contact (force above `contact_n`).
+
+    The deadband is the current step the residual cannot resolve (sigma / gain); the relative
+    uncertainty is the rms of the residual relative to the force at the high half of the range.
+    """
+    i = np.abs(np.asarray(current_ma, dtype=float))
+    f = np.asarray(force_n, dtype=float)
+    if i.shape != f.shape:
+        raise ValueError(f"current and force series differ in length ({i.size} and {f.size})")
+    keep = f > contact_n
+    if int(keep.sum()) < 3:
+        raise ValueError(f"calibration needs at least 3 samples with force above {contact_n:g} N, "
+                         f"got {int(keep.sum())}")
+    i, f = i[keep], f[keep]
+    if float(i.max() - i.min()) <= 0:
+        raise ValueError("calibration samples all have the same current: vary the squeeze")
+    gain, intercept = np.polyfit(i, f, 1)
+    if gain <= 0:
+        raise ValueError(f"force does not rise with current (slope {gain:.3g} N/mA): check the reference "
+                         "sensor and the finger direction")
+    res = f - (gain * i + intercept)
+    sigma = float(np.sqrt(np.mean(res ** 2)))
+    high = f >= np.median(f)
+    rel = float(np.sqrt(np.mean((res[high] / f[high]) ** 2)))
+    return CurrentCalibration(float(gain), float(-intercept / gain), sigma / float(gain), sigma,
+                              max(0.0, rel - sigma / float(np.mean(f[high]))), int(i.size),
+                              (float(i.min()), float(i.max())))
+
+
+class CurrentForceEstimator:
+    """ForceSensor from the hand's Present Current per finger (a proxy: the tendon tension, not the
+    pad force itself; the calibration maps one to the other for the cell's grasp geometry)."""
+
+    def __init__(self, hand: Hand, calibration: Mapping[str, CurrentCalibration]):
+        missing = [f for f in hand.fingers if f not in calibration]
+        if missing:
+            raise ValueError(f"force calibration has no entry for finger(s) {', '.join(missing)}")
+        self.hand = hand
+        self.calibration = dict(calibration)
+        self.last_uncertainty_n: dict[str, float] = {}
+
+    def read(self) -> dict[str, float]:
+        state = self.hand.state()
+        out = {}
+        for f in self.hand.fingers:
+            force = self.calibration[f].force_n(state.fingers[f].current_ma)
+            out[f] = force
+            self.last_uncertainty_n[f] = self.calibration[f].uncertainty_n(force)
+        return out
+
+
+def calibration_to_yaml(calibration: Mapping[str, CurrentCalibration], reference: str, note: str = "") -> str:
+    lines = [f"force_calibration: {CALIBRATION_FORMAT}", "source: current", f"reference: {reference}"]
+    if note:
+        lines.append(f"note: {note!r}".replace("'", '"'))
+    lines.append("fingers:")
+    for finger, c in calibration.items():
+        lines.append(f"  {finger}:")
+        lines += [f"    gain_n_per_ma: {c.gain_n_per_ma:.6g}", f"    offset_ma: {c.offset_ma:.6g}",
+                  f"    deadband_ma: {c.deadband_ma:.6g}", f"    sigma_n: {c.sigma_n:.6g}",
+                  f"    relative_sigma: {c.relative_sigma:.6g}", f"    points: {c.points}",
+                  f"    range_ma: [{c.range_ma[0]:.6g}, {c.range_ma[1]:.6g}]"]
+    return "\n".join(lines) + "\n"
+
+
+_CAL_TOP = ("force_calibration", "source", "reference", "note", "fingers")
+_CAL_FINGER = ("gain_n_per_ma", "offset_ma", "deadband_ma", "sigma_n", "relative_sigma", "points", "range_ma")
+
+
+def load_calibration(path: str | Path) -> dict[str, CurrentCalibration]:
+    """Read a calibration file; every mistake is a CellConfigError with file:line:column."""
+    try:
+        data = yamlsafe.load_file(path)
+    except FileProblem as e:
+        raise CellConfigError(e.problems) from None
+    file = str(path)
+    if not isinstance(data, yamlsafe.LocDict):
+        raise CellConfigError.at(file, "a force calibration file must be a mapping")
+    problems = check_keys(data, _CAL_TOP, file)
+    if data.get("force_calibration") != CALIBRATION_FORMAT:
+        problems.append(Problem(yamlsafe.loc_of(data, "force_calibration"),
+                                f"force_calibration must be {CALIBRATION_FORMAT} (the format version), "
+                                f"got {data.get('force_calibration')!r}", key="force_calibration"))
+    fingers = data.get("fingers")
+    out: dict[str, CurrentCalibration] = {}
+    if not isinstance(fingers, Mapping):
+        problems.append(Problem(yamlsafe.loc_of(data, "fingers"), "fingers must map each finger to its model",
+                                key="fingers"))
+    else:
+        for finger, body in fingers.items():
+            key = f"fingers.{finger}"
+            if finger not in FINGERS:
+                problems.append(Problem(yamlsafe.loc_of(fingers, finger), f"unknown finger '{finger}'"
+                                        f"{did_you_mean(str(finger), FINGERS)}", key=key))
+                continue
+            if not isinstance(body, Mapping):
+                problems.append(Problem(yamlsafe.loc_of(fingers, finger), f"{key} must be a mapping", key=key))
+                continue
+            problems += check_keys(body, _CAL_FINGER, file, f"{key}.")
+            values: dict[str, Any] = {}
+            for name in ("gain_n_per_ma", "offset_ma", "deadband_ma", "sigma_n", "relative_sigma"):
+                if name not in body:
+                    if name in ("gain_n_per_ma", "offset_ma"):
+                        problems.append(Problem(yamlsafe.loc_of(body), f"{key}: missing '{name}'",
+                                                key=f"{key}.{name}"))
+                    continue
+                v = body[name]
+                ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                if not ok or (name == "gain_n_per_ma" and v <= 0) or (name != "offset_ma" and v < 0):
+                    want = "a positive number" if name == "gain_n_per_ma" else "a number >= 0"
+                    problems.append(Problem(yamlsafe.loc_of(body, name), f"{key}.{name} must be {want}, "
+                                            f"got {v!r}", key=f"{key}.{name}"))
+                    continue
+                values[name] = float(v)
+            if "points" in body and isinstance(body["points"], int):
+                values["points"] = body["points"]
+            rng = body.get("range_ma")
+            if isinstance(rng, list) and len(rng) == 2:
+                values["range_ma"] = (float(rng[0]), float(rng[1]))
+            if "gain_n_per_ma" in values and "offset_ma" in values:
+                out[str(finger)] = CurrentCalibration(**values)
+        for finger in FINGERS:
+            if finger not in fingers:
+                problems.append(Problem(yamlsafe.loc_of(data, "fingers"), f"fingers: missing '{finger}'",
+                                        key=f"fingers.{finger}"))
+    if problems:
+        raise CellConfigError(problems)
+    return out
+
+
+@dataclass(frozen=True)
+class TactileFrame:
+    """One frame of a grid pressure sensor: raw counts per sensel (rows x cols)."""
+
+    counts: np.ndarray
+    timestamp_s: float
+
+
+@runtime_checkable
+class TactileLink(Protocol):
+    """What a tactile-sensor SDK wrapper provides (Tekscan's is a vendor library)."""
+
+    def open(self) -> None: ...
+
+    def latest(self) -> TactileFrame | None:
+        """The newest frame, or None before the first one (never blocks)."""
+        ...
+
+    def close(self) -> None: ...
+
+
+Region = tuple[int, int, int, int]  # row0, row1, col0, col1 (half-open)
+
+
+class TactileGripSensor:
+    """ForceSensor over a grip sensor: each finger's force is the sum of the counts in its sensel
+    region times its calibration scale, saturating at the sensor's calibrated range."""
+
+    def __init__(self, link: TactileLink, regions: Mapping[str, Region],
+                 newtons_per_count: Mapping[str, float], max_force_n: float = 7.0,
+                 stale_s: float = 0.1, clock: Callable[[], float] | None = None):
+        self.link = link
+        self.regions = dict(regions)
+        self.scale = dict(newtons_per_count)
+        self.max_force_n = float(max_force_n)
+        self.stale_s = stale_s
+        self.clock = clock
+        self.saturated: dict[str, bool] = {}
+        self._opened = False
+
+    def read(self) -> dict[str, float]:
+        if not self._opened:
+            self.link.open()
+            self._opened = True
+        frame = self.link.latest()
+        if frame is None:
+            raise DeviceTimeout("tactile", "no frame from the grip sensor yet")
+        if self.clock is not None and self.clock() - frame.timestamp_s > self.stale_s:
+            raise DeviceTimeout("tactile", f"latest grip-sensor frame is {self.clock() - frame.timestamp_s:.3f} s "
+                                           f"old (more than {self.stale_s:g} s)")
+        out = {}
+        for finger, (r0, r1, c0, c1) in self.regions.items():
+            force = float(frame.counts[r0:r1, c0:c1].sum()) * self.scale[finger]
+            self.saturated[finger] = force >= self.max_force_n
+            out[finger] = min(force, self.max_force_n)
+        return out
+
+    def close(self) -> None:
+        if self._opened:
+            self.link.close()
+            self._opened = False
+
+
+@dataclass
+class MockTactileLink:
+    """A fake grip sensor: spreads `forces()` (N per finger) over each finger's region as counts
+    (8-bit sensels like Tekscan's), with optional seeded noise; `timestamp()` stamps frames."""
+
+    forces: Callable[[], Mapping[str, float]]
+    regions: Mapping[str, Region]
+    newtons_per_count: float = 0.01
+    shape: tuple[int, int] = (16, 8)
+    noise_counts: float = 0.0
+    seed: int = 0
+    timestamp: Callable[[], float] = field(default=lambda: 0.0)
+    opened: bool = False
+
+    def __post_init__(self) -> None:
+        self._rng = np.random.default_rng(self.seed)
+
+    def open(self) -> None:
+        self.opened = True
+
+    def close(self) -> None:
+        self.opened = False
+
+    def latest(self) -> TactileFrame | None:
+        counts = np.zeros(self.shape)
+        for finger, force in self.forces().items():
+            r0, r1, c0, c1 = self.regions[finger]
+            cells = (r1 - r0) * (c1 - c0)
+            counts[r0:r1, c0:c1] = max(0.0, force) / self.newtons_per_count / cells
+        if self.noise_counts:
+            counts += self._rng.normal(0.0, self.noise_counts, self.shape)
+        return TactileFrame(np.clip(np.rint(counts), 0, 255), self.timestamp())
+
+
+def default_regions(shape: tuple[int, int] = (16, 8)) -> dict[str, Region]:
+    """Left finger on the first half of the rows, right on the second."""
+    half = shape[0] // 2
+    return {"left": (0, half, 0, shape[1]), "right": (half, shape[0], 0, shape[1])}
+
+
+_FORCE_KEYS = ("source", "calibration", "link", "link_args", "newtons_per_count", "max_force_n")
+
+
+def _problem(section: Any, key: str, message: str) -> CellConfigError:
+    return CellConfigError(Problem(yamlsafe.loc_of(section, key if key in section else None),
+                                   message, key=f"force.{key}"))
+
+
+def make_force_source(config: Mapping[str, Any], hand: Hand, pads: ForceSensor | None = None
+                      ) -> ForceSensor | None:
+    """The force source a cell config asks for; `pads` is the cell's own pad sensing (the
+    simulated touch sensors), the default when the config has no `force:` section. A tactile
+    `link: mock` reads its forces from `pads` (a grip sensor faked over the simulated pads).
+    """
+    section = config.get("force")
+    file = str(config.get("_path", "<cell>"))
+    if section is None:
+        return pads
+    if not isinstance(section, Mapping):
+        raise CellConfigError(Problem(yamlsafe.loc_of(config, "force"), "force must be a mapping", key="force"))
+    problems = check_keys(section, _FORCE_KEYS, file, "force.")
+    if problems:
+        raise CellConfigError(problems)
+    source = section.get("source", "pads" if pads is not None else "none")
+    if source not in SOURCES:
+        raise _problem(section, "source", f"force.source must be one of {', '.join(SOURCES)}, got {source!r}"
+                                          f"{did_you_mean(str(source), SOURCES)}")
+    if source == "none":
+        return None
+    if source == "pads":
+        if pads is None:
+            raise _problem(section, "source", "force.source 'pads': this cell has no pad sensors "
+                                              "(use current or tactile)")
+        return pads
+    if source == "current":
+        cal = section.get("calibration")
+        if not isinstance(cal, str) or not cal:
+            raise _problem(section, "calibration", "force.source 'current' needs force.calibration: the file "
+                                                   "`vfgrasp calibrate force` wrote")
+        path = Path(cal)
+        if not path.is_absolute() and file != "<cell>":
+            path = Path(file).parent / path
+        if not path.exists():
+            raise _problem(section, "calibration", f"force.calibration: no such file {path} (run `vfgrasp "
+                                                   f"calibrate force --cell {file}` to make it)")
+        return CurrentForceEstimator(hand, load_calibration(path))
+    return _make_tactile(section, file, pads)
+
+
+def _make_tactile(section: Mapping[str, Any], file: str, reference: ForceSensor | None) -> ForceSensor:
+    link_name = section.get("link", "mock")
+    scale_raw = section.get("newtons_per_count", 0.01)
+    scales = scale_raw if isinstance(scale_raw, Mapping) else dict.fromkeys(FINGERS, scale_raw)
+    for f in FINGERS:
+        v = scales.get(f)
+        if not isinstance(v, (int, float)) or isinstance(v, bool) or not v > 0:
+            raise _problem(section, "newtons_per_count", f"force.newtons_per_count must be a positive number "
+                                                         f"(or one per finger), got {v!r} for {f}")
+    max_force = section.get("max_force_n", 7.0)
+    if not isinstance(max_force, (int, float)) or isinstance(max_force, bool) or not max_force > 0:
+        raise _problem(section, "max_force_n", f"force.max_force_n must be a positive number, got {max_force!r}")
+    regions = default_regions()
+    if link_name == "mock":
+        forces = reference.read if reference is not None else (lambda: dict.fromkeys(FINGERS, 0.0))
+        link: TactileLink = MockTactileLink(forces, regions, float(scales[FINGERS[0]]))
+    else:
+        module, _, cls = str(link_name).partition(":")
+        if not cls:
+            raise _problem(section, "link", f"force.link must be 'mock' or module:Class, got {link_name!r}")
+        try:
+            link_cls = getattr(importlib.import_module(module), cls)
+        except (ImportError, AttributeError) as e:
+            raise _problem(section, "link", f"force.link {link_name!r} cannot be loaded: {e}") from None
+        args = section.get("link_args", {}) or {}
+        link = link_cls(**dict(args))
+    return TactileGripSensor(link, regions, {f: float(scales[f]) for f in FINGERS}, float(max_force))

@@ -1,0 +1,124 @@
+"""force_hold on the mock hand with a 1-D elastic object: settling, holding, limits, refusals."""
+
+from __future__ import annotations
+
+import py_trees
+import pytest
+from py_trees.common import Status
+
+from behaviours.force_hold import ForceHold
+from behaviours.sense import Sense
+from vfgrasp_bt import keys as K
+
+from .force_world import squeeze_cell
+
+BB = py_trees.blackboard.Blackboard
+
+
+def stiffness(k, width_mm=50.0, mass_g=20.0):
+    return {"stiffness_n_per_mm": k, "width_mm": width_mm, "mass_g": mass_g, "refused": "", "class": "soft"}
+
+
+def make(k=0.5, stiffness_value=None, **params):
+    cell, rig, world = squeeze_cell(k_n_per_mm=k)
+    c0 = world.contact_closure()
+    for f in rig.hand.fingers:
+        rig.hand.closure[f] = rig.hand.target[f] = c0
+    BB.set(K.CONTACT_CLOSURE, dict.fromkeys(rig.hand.fingers, c0))
+    if stiffness_value is not None:
+        BB.set(K.STIFFNESS, stiffness_value)
+    params.setdefault("hand_n_per_closure", 1e4)  # the mock hand itself is rigid
+    hold = ForceHold(name="hold", **params)
+    root = py_trees.composites.Sequence("root", memory=False, children=[Sense(name="sense"), hold])
+    for node in root.iterate():
+        node.setup(cell=cell)
+    rig.camera.start()
+    return root, hold, rig, world
+
+
+def tick(root, cell_rig, n):
+    trace = []
+    for _ in range(n):
+        root.tick_once()
+        cell_rig.hand.flush()
+        trace.append((cell_rig.clock.now(), dict(BB.get(K.FORCE_N) or {})))
+        if root.children[-1].status != Status.RUNNING:
+            break
+    return trace
+
+
+@pytest.mark.parametrize(("k", "allowed_strain"), [(0.1, 0.2), (0.5, 0.06), (5.0, 0.06)])
+def test_target_from_stiffness_settles_within_half_a_second_and_holds(k, allowed_strain):
+    root, hold, rig, _world = make(k, stiffness(k), allowed_strain=allowed_strain)
+    trace = tick(root, rig, 60)
+    assert hold.status == Status.RUNNING
+    target = BB.get(K.FORCE_TARGET)
+    # 1.5 * 0.02 kg * (9.81 + 8) / (2 * 0.3) = 0.89 N; the allowed deformation permits it
+    assert target == pytest.approx({"left": 0.8905, "right": 0.8905}, abs=0.01)
+    (settled,) = [e for e in hold.events if e.kind == "force_settled"]
+    assert settled.values["settle_time_s"] < 0.5
+    t_settled = settled.time_s
+    after = [f for t, f in trace if t >= t_settled]
+    assert all(abs(f[s] - 0.8905) <= 0.1 * 0.8905 for f in after for s in f), "holds within 10 %"
+    servo = BB.get(K.FORCE_SERVO)
+    assert servo["settled"] is True and servo["time_s"] == pytest.approx(rig.clock.now())
+
+
+def test_holds_through_a_disturbance():
+    root, _hold, rig, world = make(0.5, stiffness(0.5))
+    tick(root, rig, 20)
+    world.width_mm += 1.0  # the object shifts/swells: the force jumps by 0.5 N
+    trace = tick(root, rig, 15)
+    assert abs(trace[-1][1]["left"] - 0.8905) <= 0.1 * 0.8905
+
+
+def test_explicit_target_and_duration():
+    root, hold, rig, _world = make(0.5, None, target_n=1.0, duration_s=0.6, hand_n_per_closure=60.0)
+    tick(root, rig, 30)
+    assert hold.status == Status.SUCCESS
+    assert BB.get(K.FORCE_N)["left"] == pytest.approx(1.0, rel=0.1)
+
+
+def test_no_target_fails_clearly():
+    root, hold, rig, _world = make(0.5, None)
+    tick(root, rig, 1)
+    assert hold.status == Status.FAILURE
+    assert hold.feedback_message == ("no force target: give target_n or estimate the stiffness first "
+                                     "(no stiffness estimate on the blackboard)")
+
+
+def test_refused_stiffness_gives_no_target():
+    root, hold, rig, _world = make(0.5, {"class": None, "refused": "poor Hooke's-law fit: R^2 0.40 is below 0.85"})
+    tick(root, rig, 1)
+    assert hold.status == Status.FAILURE
+    assert hold.feedback_message.endswith("(poor Hooke's-law fit: R^2 0.40 is below 0.85)")
+
+
+def test_infeasible_force_names_the_numbers():
+    # 2 kg on a very soft object: carrying needs far more than 6 % deformation allows
+    root, hold, rig, _world = make(0.05, stiffness(0.05, mass_g=2000.0))
+    tick(root, rig, 1)
+    assert hold.status == Status.FAILURE
+    assert hold.feedback_message == (
+        "no grip force fits: carrying 2000 g at 8 m/s^2 with friction 0.3 needs at least 89.05 N per "
+        "finger, but the allowed deformation 3.00 mm at 0.05 N/mm allows at most 0.15 N")
+
+
+def test_stays_within_the_closure_limit_and_fails_when_the_object_is_lost():
+    root, hold, rig, world = make(0.5, stiffness(0.5), max_closure=0.6)
+    tick(root, rig, 20)
+    world.present = False
+    trace = tick(root, rig, 90)
+    assert hold.status == Status.FAILURE
+    assert "at the closure limit 0.6 with under half the target 0.89 N: object lost" in hold.feedback_message
+    assert max(c for _, cmd in rig.hand.commands for c in cmd.values()) <= 0.6 + 1e-9
+    assert len(trace) < 90
+
+
+def test_drop_guard_detection_raises_the_target():
+    root, hold, rig, _world = make(0.5, stiffness(0.5))
+    tick(root, rig, 10)
+    BB.set(K.GUARD_EVENTS, [{"kind": "drop", "value": 9.0}])
+    tick(root, rig, 1)
+    assert BB.get(K.FORCE_TARGET)["left"] == pytest.approx(0.8905 * 1.25, abs=0.01)
+    assert [e.kind for e in hold.events].count("force_boost") == 1

@@ -1,4 +1,4 @@
-"""A Dynamixel Protocol 2.0 bus emulator on a pseudo-terminal (test infrastructure).
+"""A Dynamixel Protocol 2.0 bus emulator on a pseudo-terminal (tests and `vfgrasp bench hand`).
 
 The unmodified dynamixel-sdk opens the pty's slave side as its serial port; a thread on the master
 side parses instruction packets (header, length, byte stuffing, CRC-16/0x8005), answers from a
@@ -18,6 +18,7 @@ import os
 import select
 import threading
 import tty
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 HEADER = b"\xff\xff\xfd\x00"
@@ -231,6 +232,7 @@ class DynamixelEmulator:
         self.servos: dict[int, Servo] = {s.servo_id: s for s in (servos or [Servo(1), Servo(2)])}
         self.auto_step = auto_step
         self.lock = threading.RLock()
+        self._handled = threading.Condition(self.lock)
         self.packets_in = 0
         self.crc_errors_in = 0
         self.sync_writes = 0
@@ -260,6 +262,15 @@ class DynamixelEmulator:
                 os.close(fd)
             except OSError:
                 pass
+
+    def wait_until(self, predicate: Callable[[], bool], timeout_s: float = 5.0) -> bool:
+        """Wait (re-checking after every handled packet) until `predicate()` holds.
+
+        Instructions without a reply (SYNC WRITE) are applied asynchronously: tests wait on the
+        control table rather than sleeping.
+        """
+        with self.lock:
+            return self._handled.wait_for(predicate, timeout=timeout_s)
 
     def step(self, n: int = 1) -> None:
         """Advance every servo by `n` control cycles."""
@@ -298,6 +309,8 @@ class DynamixelEmulator:
                     reply = self._handle(servo_id, body)
                 if reply:
                     os.write(self._master, reply)
+                with self.lock:
+                    self._handled.notify_all()
 
     def _take_packet(self, buf: bytearray) -> tuple[int, bytes] | None:
         """Cut the next whole instruction packet from `buf` (None until one is complete)."""

@@ -152,7 +152,7 @@ class RealSenseCamera:
         rs = import_rs()
         s = self.settings
         serials = [d.get_info(rs.camera_info.serial_number) for d in rs.context().query_devices()]
-        if s.serial is not None and s.serial not in serials or not serials:
+        if (s.serial is not None and s.serial not in serials) or not serials:
             found = ", ".join(serials) if serials else "none"
             raise ConnectionLost(self.device, f"no RealSense device with serial {s.serial or '(any)'} "
                                  f"is connected (found: {found}); check the USB 3 cable")

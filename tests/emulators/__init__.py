@@ -1,0 +1,1 @@
+"""Protocol-level emulators and helpers shared by the driver tests (never mocks of our classes)."""

@@ -1,0 +1,233 @@
+"""The T-42 driver through the unmodified dynamixel-sdk against the pty servo emulator."""
+
+from __future__ import annotations
+
+import sys
+
+import pytest
+
+from drivers import conformance
+from drivers.dynamixel_emulator import (
+    CURRENT_LIMIT,
+    GOAL_CURRENT,
+    GOAL_POSITION,
+    HARDWARE_ERROR,
+    OPERATING_MODE,
+    PRESENT_CURRENT,
+    PRESENT_POSITION,
+    PRESENT_TEMPERATURE,
+    RETURN_DELAY,
+    TORQUE_ENABLE,
+)
+from drivers.dynamixel_hand import DynamixelHand, FingerCalibration, _import_sdk
+from tests.emulators.dynamixel_emulator import DynamixelEmulator, Servo, crc16, packet, stuff, unstuff
+from tests.emulators.settings import hand_settings
+from vfgrasp_bt.errors import ConnectionLost, DependencyNotInstalled, DeviceFault, DeviceTimeout
+
+pytest_plugins = ["tests.emulators.fixtures"]
+
+SAFE_LSB = round(150 / 2.69)  # the cell's safe-state current limit in Goal Current units
+
+
+def test_emulator_crc_and_stuffing_match_the_protocol():
+    assert packet(1, bytes([0x01]))[-2:] == bytes([0x19, 0x4E])  # PING id 1 (hardware.md §2)
+    read = bytes([0x02, 132, 0, 4, 0])
+    assert packet(1, read)[-2:] == bytes([0x1D, 0x15])
+    raw = bytes([0xFF, 0xFF, 0xFD, 0x00, 0xFF, 0xFD, 0xFD, 0x00])
+    assert stuff(raw) == bytes([0xFF, 0xFF, 0xFD, 0xFD, 0x00, 0xFF, 0xFD, 0xFD, 0x00])
+    assert unstuff(stuff(raw)) == raw
+    assert crc16(b"") == 0
+
+
+def test_connect_pings_and_configures_both_servos(bus, hand):
+    for sid in (1, 2):
+        s = bus.servos[sid]
+        assert bus.wait_until(lambda s=s: s.table[TORQUE_ENABLE] == 1)
+        assert s.table[OPERATING_MODE] == 5  # current-based position
+        assert s.get(CURRENT_LIMIT, 2) == round(1000 / 2.69)
+        assert s.goal_current == round(300 / 2.69)
+        assert s.table[RETURN_DELAY] == 0
+        assert s.table[TORQUE_ENABLE] == 1
+        assert s.goal_position == s.position  # no jump at connect
+        assert s.received[0] == 0x01  # ping first
+
+
+def test_passes_conformance(bus, hand):
+    conformance.check_hand(hand, bus.step)
+    assert hand.retry_count == 0
+
+
+def test_one_sync_write_and_one_sync_read_per_cycle(bus, hand):
+    hand.command({"left": 0.4, "right": 0.6})
+    before = (bus.sync_writes, bus.sync_reads, bus.packets_in)
+    for _ in range(5):
+        bus.step()
+        hand.state()
+        hand.flush()
+    hand.state()  # a round trip: everything sent before it has been handled
+    assert (bus.sync_writes - before[0], bus.sync_reads - before[1], bus.packets_in - before[2]) == (5, 6, 11)
+    assert bus.servos[1].goal_position == round(205 + 0.4 * (3071 - 205))
+    assert bus.servos[2].goal_position == round(205 + 0.6 * (3071 - 205))
+
+
+def test_calibration_per_finger_including_a_mirrored_finger():
+    with DynamixelEmulator([Servo(1), Servo(2)]) as emu:
+        s = hand_settings(emu.port)
+        s = type(s)(**{**s.__dict__, "fingers": {"left": FingerCalibration(1, 205, 3071),
+                                                  "right": FingerCalibration(2, 3900, 1000)}})
+        h = DynamixelHand(s)
+        h.connect()
+        h.command({"left": 1.0, "right": 0.25})
+        h.flush()
+        h.state()
+        assert emu.servos[1].goal_position == 3071
+        assert emu.servos[2].goal_position == 3900 - 725
+        emu.step(100)
+        st = h.state()
+        assert st.closure("left") == pytest.approx(1.0)
+        assert st.closure("right") == pytest.approx(0.25, abs=1e-3)
+        h.close()
+
+
+def test_contact_shows_as_positive_current_and_stops_the_finger(bus, hand):
+    hand.open()
+    hand.flush()
+    hand.state()  # round trip: the sync write has been handled
+    bus.step(100)
+    bus.servos[1].obstacle_counts = 1500
+    hand.command({"left": 0.9, "right": 0.1})
+    hand.flush()
+    hand.state()
+    bus.step(200)
+    st = hand.state()
+    left = st.fingers["left"]
+    assert left.closure == pytest.approx((1500 - 205) / 2866, abs=1e-3)
+    assert left.current_ma == pytest.approx(round(300 / 2.69) * 2.69)  # capped by Goal Current
+    assert not left.moving and st.fingers["right"].current_ma == 0.0
+
+
+def test_a_missed_reply_is_retried_and_counted(bus, hand):
+    bus.drop(1, 1)
+    hand.state()
+    bus.corrupt(2, 1)
+    hand.state()
+    assert hand.retry_count == 2
+
+
+def _assert_safe(bus, robot):
+    for sid in (1, 2):
+        s = bus.servos[sid]
+        assert bus.wait_until(lambda s=s: s.goal_current == SAFE_LSB and s.goal_position == s.position)
+    assert robot.queue == [] and robot.mode != 7 and "ResetRobot()" in robot.log
+
+
+def test_servo_timeout_is_a_device_error_then_safe_state(bus, robot, cell):
+    bus.drop(1, 3)
+    with pytest.raises(DeviceTimeout) as e:
+        cell.hand.state()
+    assert str(e.value) == ("hand/left (Dynamixel id 1): sync read: no status packet after 3 tries "
+                            "(check power, cable, id and baud rate)")
+    assert cell.make_safe() == []
+    _assert_safe(bus, robot)
+
+
+def test_corrupt_packets_are_a_device_error_then_safe_state(bus, robot, cell):
+    bus.corrupt(2, 3)
+    with pytest.raises(DeviceFault) as e:
+        cell.hand.state()
+    assert str(e.value) == ("hand/right (Dynamixel id 2): sync read: corrupt status packet after 3 tries "
+                            "(CRC or length mismatch: check the cable and termination)")
+    assert cell.make_safe() == []
+    _assert_safe(bus, robot)
+
+
+def test_overload_alert_names_servo_and_bit_then_safe_state_and_reboot(bus, robot, cell):
+    cell.hand.command({"left": 0.5, "right": 0.5})
+    cell.hand.flush()
+    bus.step(3)
+    bus.servos[1].alert(1 << 5)
+    with pytest.raises(DeviceFault) as e:
+        cell.hand.state()
+    assert str(e.value) == ("hand/left (Dynamixel id 1): hardware error alert: overload (bit 5); "
+                            "torque is off until reboot")
+    assert cell.make_safe() == []
+    _assert_safe(bus, robot)
+    assert bus.servos[1].table[TORQUE_ENABLE] == 0 and bus.servos[2].table[TORQUE_ENABLE] == 1
+    cell.hand.reboot(("left",))
+    assert bus.wait_until(lambda: bus.servos[1].table[TORQUE_ENABLE] == 1)
+    assert bus.servos[1].table[HARDWARE_ERROR] == 0
+    assert bus.servos[1].table[OPERATING_MODE] == 5
+    assert cell.hand.state().error is None
+
+
+def test_the_sdk_stuffing_bug_is_fixed_in_our_packet_handler(bus, hand):
+    # Data FF FF | FD FF FD FD: one stuffed FF FF FD followed by FF FD FD (hardware.md §5)
+    s = bus.servos[1]
+    s.put(PRESENT_CURRENT, 2, 0xFFFF)
+    s.table[PRESENT_POSITION:PRESENT_POSITION + 4] = bytes([0xFD, 0xFF, 0xFD, 0xFD])
+    s.table[PRESENT_TEMPERATURE] = 41
+    st = hand.state()
+    assert st.fingers["left"].current_ma == pytest.approx(-2.69)
+    assert st.fingers["left"].temperature_c == 41.0
+    sdk = _import_sdk()  # the unmodified SDK handler gets these bytes wrong
+    gsr = sdk.GroupSyncRead(hand._port, sdk.PacketHandler(2.0), 224, 9)
+    gsr.addParam(1)
+    assert gsr.txRxPacket() == sdk.COMM_SUCCESS
+    assert gsr.getData(1, 232, 1) != 41
+
+
+def test_temperature_guard_refuses_to_close_a_hot_finger(bus, hand):
+    bus.servos[2].table[PRESENT_TEMPERATURE] = 60
+    st = hand.state()
+    assert st.fingers["right"].error == ("temperature 60 C over the 52 C guard: not closing further until "
+                                         "it cools")
+    present = bus.servos[2].position
+    hand.command({"left": 0.8, "right": 0.8})
+    hand.flush()
+    hand.state()
+    assert bus.servos[2].goal_position == present and bus.servos[1].goal_position == 2498
+    hand.command({"right": 0.0})
+    hand.flush()
+    assert bus.wait_until(lambda: bus.servos[2].goal_position == 205)  # opening is still allowed
+
+
+def test_wrong_model_is_refused_at_setup():
+    with DynamixelEmulator([Servo(1, model_number=30), Servo(2)]) as emu:
+        with pytest.raises(DeviceFault) as e:
+            DynamixelHand(hand_settings(emu.port)).connect()
+    assert str(e.value) == ("hand/left (Dynamixel id 1): model number 30 (MX-28 (no current sensing: not "
+                            "supported)) found, the cell config says XM430-W350 (1020)")
+
+
+def test_a_missing_servo_is_named():
+    with DynamixelEmulator([Servo(1)]) as emu:
+        with pytest.raises(DeviceTimeout) as e:
+            DynamixelHand(hand_settings(emu.port, retries=0)).connect()
+    assert str(e.value).startswith("hand/right (Dynamixel id 2): ping: no status packet after 1 tries")
+
+
+def test_relax_turns_torque_off_and_a_command_turns_it_on(bus, hand):
+    hand.relax()
+    assert bus.wait_until(lambda: bus.servos[1].table[TORQUE_ENABLE] == 0)
+    hand.open()
+    hand.flush()
+    assert bus.wait_until(lambda: bus.servos[1].table[TORQUE_ENABLE] == 1 and bus.servos[1].goal_position == 205)
+
+
+def test_set_current_limit_is_capped_by_the_configured_limit(bus, hand):
+    hand.set_current_limit_ma(5000)
+    assert bus.wait_until(lambda: bus.servos[1].goal_current == round(1000 / 2.69))
+    assert bus.servos[1].get(GOAL_POSITION, 4) == bus.servos[1].position
+    assert bus.servos[1].get(GOAL_CURRENT, 2) <= bus.servos[1].get(CURRENT_LIMIT, 2)
+
+
+def test_unknown_port_and_missing_sdk():
+    with pytest.raises(ConnectionLost) as e:
+        DynamixelHand(hand_settings("/dev/does-not-exist")).connect()
+    assert str(e.value).startswith("hand (Dynamixel bus /dev/does-not-exist): cannot open the serial port")
+
+
+def test_missing_sdk_names_the_package(monkeypatch):
+    monkeypatch.setitem(sys.modules, "dynamixel_sdk", None)
+    with pytest.raises(DependencyNotInstalled, match=r"pip install 'dynamixel-sdk>=4.0'"):
+        _import_sdk()

@@ -6,7 +6,7 @@ is the nearest ancestor folder named `trees` of the top recipe, else the top rec
 
 from __future__ import annotations
 
-import importlib.resources
+import importlib.util
 import os
 from pathlib import Path
 
@@ -18,11 +18,13 @@ TREES_PACKAGE = "vfgrasp_bt.trees"
 def trees_root() -> Path:
     """The built-in recipes: the package data of an installed wheel, or `trees/` of a checkout."""
     try:
-        res = Path(str(importlib.resources.files(TREES_PACKAGE)))
-        if res.is_dir():
-            return res
-    except (ModuleNotFoundError, TypeError):
-        pass
+        spec = importlib.util.find_spec(TREES_PACKAGE)
+    except (ModuleNotFoundError, ValueError):
+        spec = None
+    # a namespace package (no __init__.py): its folder is its search location
+    for location in (spec.submodule_search_locations or []) if spec is not None else []:
+        if Path(location).is_dir():
+            return Path(location)
     src = Path(__file__).resolve().parents[2] / "trees"
     if src.is_dir():
         return src

@@ -25,6 +25,7 @@ from .base import AsyncAction, Param
 
 # T-42-like finger of the simulated cell: fingertip pad travel per unit closure (mm); see force_hold.
 DEFAULT_TRAVEL_MM_PER_CLOSURE = 60.0
+LOAD_RISE_N = 0.03  # force rise that marks the pads loading the object
 
 
 class EstimateStiffness(AsyncAction):
@@ -37,10 +38,14 @@ class EstimateStiffness(AsyncAction):
     params = (
         Param("step", float, 0.006, "1", (0.0005, 0.1),
               "first closure step per finger (steps shrink on stiff objects)"),
+        Param("approach_step", float, 0.01, "1", (0.0005, 0.1),
+              "closure step per finger until the force rises (visual contact comes before the load)"),
+        Param("max_approach_mm", float, 20.0, "mm", (0.0, 100.0),
+              "refuse when no force is felt within this compression after the visual contact"),
         Param("min_step", float, 0.0003, "1", (0.00001, 0.1), "smallest closure step"),
         Param("min_samples", int, 5, "1", (2, 100), "loaded samples wanted before the probe force is reached"),
         Param("settle_s", float, 0.1, "s", (0.0, 2.0), "wait after each step before sampling"),
-        Param("max_steps", int, 24, "1", (2, 200), "most steps in one probe"),
+        Param("max_steps", int, 40, "1", (2, 200), "most steps in one probe"),
         Param("probe_force_n", float, 1.5, "N", (0.05, 50.0), "stop the probe once a finger feels this force"),
         Param("max_deformation_mm", float, 4.0, "mm", (0.1, 50.0), "stop the probe at this total compression"),
         Param("max_strain", float, 0.08, "1", (0.005, 0.5), "stop the probe at this compression / width"),
@@ -79,7 +84,8 @@ class EstimateStiffness(AsyncAction):
         self.width0_mm = self._width_now()
         self.samples: list[tuple[float, float, float | None]] = []  # travel mm, force N, width mm
         self.steps = 0
-        self.step = self.p.step
+        self.step = self.p.approach_step
+        self.load_index: int | None = None
         self.step_t = self.now()
         self.stop_reason = ""
         self._sample()
@@ -93,18 +99,34 @@ class EstimateStiffness(AsyncAction):
             return Status.RUNNING
         travel, force, _ = self._sample()
         prev_force = self.samples[-2][1] if len(self.samples) >= 2 else force
-        loaded = sum(1 for s in self.samples if s[1] > self.samples[0][1] + 0.02)
+        if self.load_index is None:
+            if force > self.samples[0][1] + LOAD_RISE_N:
+                self.load_index = max(0, len(self.samples) - 2)
+                self.step = min(self.step, self.p.step)
+                if force >= self.p.probe_force_n and self.step > self.p.min_step:
+                    self.samples.pop()
+                    self.target = {f: self.target[f] - self.last_increment for f in self.fingers}
+                    self.step = max(self.p.min_step, min(self.step, self.last_increment) / 4.0)
+                    self.load_index = None
+                    return self._next_step()
+            elif travel >= self.p.max_approach_mm:
+                return self._refuse(f"no force felt within {travel:.1f} mm of closing after the visual contact")
+            else:
+                return self._advance()
+        loaded = len(self.samples) - 1 - self.load_index
         if force >= self.p.probe_force_n and loaded < self.p.min_samples and self.step > self.p.min_step:
             # Overshot with too few samples (a stiff object): back to the last target, smaller steps.
             self.samples.pop()
-            self.target = {f: self.target[f] - self.step for f in self.fingers}
-            self.step = max(self.p.min_step, self.step / 4.0)
+            self.target = {f: self.target[f] - self.last_increment for f in self.fingers}
+            self.step = max(self.p.min_step, min(self.step, self.last_increment) / 4.0)
+            self.load_index = None  # the force falls back: find where it rises again
             return self._next_step()
         limit_strain_mm = self.p.max_strain * self.size_mm[0]
+        squeezed = travel - self.samples[self.load_index][0]
         if force >= self.p.probe_force_n:
             self.stop_reason = f"probe force {force:.2f} N reached"
-        elif travel >= min(self.p.max_deformation_mm, limit_strain_mm):
-            self.stop_reason = f"probe deformation {travel:.2f} mm reached"
+        elif squeezed >= min(self.p.max_deformation_mm, limit_strain_mm):
+            self.stop_reason = f"probe deformation {squeezed:.2f} mm reached"
         elif self.steps >= self.p.max_steps:
             self.stop_reason = f"{self.steps} steps done"
         if self.stop_reason:
@@ -114,7 +136,11 @@ class EstimateStiffness(AsyncAction):
             # Keep enough samples before the probe force: shrink the step on a steep rise.
             wanted = self.p.probe_force_n / (self.p.min_samples + 1)
             self.step = max(self.p.min_step, min(self.step, self.step * wanted / rise))
+        return self._advance()
+
+    def _advance(self) -> Status:
         self.steps += 1
+        self.last_increment = self.step
         self.target = {f: self.target[f] + self.step for f in self.fingers}
         return self._next_step()
 
@@ -185,9 +211,9 @@ class EstimateStiffness(AsyncAction):
             deformation = np.array([self.width0_mm - float(wd) for wd in widths])  # type: ignore[arg-type]
         else:
             deformation = travel
-        # Samples before the pads load the object (force still at its contact level) are dropped:
-        # contact is seen in the image a little before the force rises.
-        keep = _loaded(force)
+        # Samples before the pads load the object are dropped: the image shows contact first.
+        keep = np.zeros(force.shape, dtype=bool)
+        keep[self.load_index or 0:] = True
         criteria = S.FitCriteria(min_r2=self.p.min_r2, max_relative_stderr=self.p.max_relative_stderr,
                                  resolution_mm=self.p.resolution_mm)
         try:
@@ -224,13 +250,3 @@ class EstimateStiffness(AsyncAction):
     def _refuse(self, reason: str) -> Status:
         self.write(K.STIFFNESS, {"class": None, "refused": reason, "samples": len(self.samples)})
         return self.fail(f"stiffness not classified: {reason}")
-
-
-def _loaded(force: np.ndarray, rise_n: float = 0.02) -> np.ndarray:
-    """Mask of the samples from the last one still at the starting force level onwards."""
-    above = np.flatnonzero(force > force[0] + rise_n)
-    if above.size == 0:
-        return np.ones(force.shape, dtype=bool)
-    keep = np.zeros(force.shape, dtype=bool)
-    keep[max(0, int(above[0]) - 1):] = True
-    return keep

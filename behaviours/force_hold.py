@@ -56,6 +56,8 @@ class ForceHold(VfBehaviour):
         Param("lost_s", float, 0.4, "s", (0.05, 10.0),
               "fail when a finger is at the closure limit with under half the target this long"),
         Param("duration_s", float, 0.0, "s", (0.0, 600.0), "succeed after this long once settled (0: run on)"),
+        Param("fallback", str, "fail", doc="without a usable stiffness estimate: fail, or hold the force present "
+              "at the start (e.g. after a visual squeeze)", choices=("fail", "present")),
     )
     reads = (K.HAND_STATE, K.FORCE_N)
     optional_reads = (K.STIFFNESS, K.CONTACT_CLOSURE, K.HAND_SHIFT, K.GUARD_EVENTS)
@@ -99,6 +101,13 @@ class ForceHold(VfBehaviour):
             return target, target
         if not stiffness or stiffness.get("refused") or not stiffness.get("stiffness_n_per_mm"):
             why = stiffness.get("refused") if stiffness else "no stiffness estimate on the blackboard"
+            forces = self.read(K.FORCE_N) or {}
+            present = min((float(forces.get(f, 0.0)) for f in self.fingers), default=0.0)
+            if self.p.fallback == "present" and present >= self.p.min_force_n:
+                target = min(present, self.p.max_force_n)
+                self.emit("force_target", f"{target:.2f} N per finger: the present grip (no stiffness: {why})",
+                          target_n=round(target, 3))
+                return target, target
             raise ValueError(f"no force target: give target_n or estimate the stiffness first ({why})")
         width = float(stiffness.get("width_mm") or 0.0)
         allowed = self.p.allowed_strain * width if width > 0 else 0.0

@@ -122,3 +122,13 @@ def test_drop_guard_detection_raises_the_target():
     tick(root, rig, 1)
     assert BB.get(K.FORCE_TARGET)["left"] == pytest.approx(0.8905 * 1.25, abs=0.01)
     assert [e.kind for e in hold.events].count("force_boost") == 1
+
+
+def test_fallback_holds_the_present_force_without_an_estimate():
+    root, hold, rig, world = make(0.5, {"class": None, "refused": "poor fit"}, fallback="present")
+    for f in rig.hand.fingers:
+        rig.hand.closure[f] = rig.hand.target[f] = world.contact_closure() + 0.02  # 2.4 mm: 1.2 N
+    BB.set(K.FORCE_N, world.read())
+    tick(root, rig, 20)
+    assert hold.status == Status.RUNNING
+    assert BB.get(K.FORCE_TARGET)["left"] == pytest.approx(1.2, abs=0.01)

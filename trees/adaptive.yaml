@@ -1,0 +1,52 @@
+# Adaptive: ONE recipe for any product (method B on the two-finger cell). After contact a short
+# exploratory squeeze recognises the stiffness (Hooke's law, least squares); the hold force is
+# then chosen from it so that 2 mu F carries the item through the lift acceleration while the
+# predicted deformation F / k stays under the allowed strain, and a force servo keeps that force
+# while the arm lifts, carries and places. No per-product numbers: mass is estimated from the
+# item's size (density 1 g/cm^3), friction is a conservative food-on-rubber assumption.
+# When the probe's fit is refused (poor R^2), the visual squeeze of method A establishes the
+# grasp instead and the servo holds whatever force that squeeze reached.
+# Per-product recipes may `extends: adaptive.yaml` and override a parameter.
+recipe: adaptive
+version: 1
+description: Stiffness recognition, then a force-servoed pick and place for any product.
+extends: base/food.yaml
+object: {sim: sausage}
+params:
+  probe_force_n: 1.2          # the exploratory squeeze stops at this force per finger...
+  probe_strain: 0.06          # ...or at this compression / width, whichever comes first
+  allowed_strain: 0.15        # compression allowed while holding
+  friction: 0.3               # assumed pad / product friction (wet or fatty foods are lower)
+  lift_accel_m_s2: 5.0        # the path's largest acceleration the grip must carry through
+  max_force_n: 12.0           # most force per finger the servo may ask for
+  on_detection: ignore        # the force servo reacts to guard detections (raises its target)
+tree:
+  sequence:
+    memory: true
+    children:
+      - include: subtrees/prepare.yaml
+        with: {grasp_pose: $grasp_pose}
+      - retry:
+          attempts: 3
+          child:
+            sequence:
+              memory: true
+              children:
+                - regrasp: {max_regrasps: $max_regrasps}
+                - close_until_contact: {speed: $contact_speed}
+                - selector:
+                    memory: true
+                    children:
+                      - estimate_stiffness: {probe_force_n: $probe_force_n, max_strain: $probe_strain}
+                      - squeeze: {thresholds: $squeeze, speed: $squeeze_speed, max_travel: $max_travel}
+                - parallel:
+                    policy: success_on_one
+                    children:
+                      - force_hold: {allowed_strain: $allowed_strain, friction: $friction,
+                                     accel_m_s2: $lift_accel_m_s2, max_force_n: $max_force_n,
+                                     fallback: present}
+                      - include: subtrees/transport.yaml
+                        with: {place_pose: $place_pose, lift_mm: $lift_mm, disturbance: $disturbance,
+                               max_accel_mm_s2: $shake_accel_mm_s2, drop_px: $drop_px,
+                               rotation_deg: $rotation_deg, on_detection: $on_detection}
+      - release: {}

@@ -37,7 +37,7 @@ def episode(object_name: str, resolution: str = "424x240", seconds: float = 5.0,
         t0 = time.perf_counter()
         t_sim0 = cell.clock.now()
         here = cell.arm.pose()
-        grasp = Pose(here.x_mm, here.y_mm, max(15.0, world.spec.height_mm / 2), 0.0)
+        grasp = Pose(here.x_mm, here.y_mm, max(20.0, world.spec.height_mm / 2), 0.0)
         cell.arm.move_to(grasp, 200.0)
         fed = closing = False
         path: list = []

@@ -96,7 +96,7 @@ def _snapshot(args: argparse.Namespace) -> int:
     try:
         world = cell.truth.world  # type: ignore[union-attr]
         spec = world.spec
-        z = args.z_mm if args.z_mm is not None else max(15.0, spec.height_mm / 2)
+        z = args.z_mm if args.z_mm is not None else max(20.0, spec.height_mm / 2)
         cell.camera.start()
         here = cell.arm.pose()
         motion = cell.arm.move_to(Pose(here.x_mm, here.y_mm, z, here.r_deg), 200.0)

@@ -99,7 +99,9 @@ class VfBehaviour(py_trees.behaviour.Behaviour):
                 raise ParameterError(k, f"unknown parameter '{k}' for '{cls.tag}'{did_you_mean(k, decl)}")
         out: dict[str, Any] = {}
         for name, p in decl.items():
-            if name in given:
+            if name in given and given[name] is None and p.default is None:
+                out[name] = None  # an optional value left unset (the builder passes defaults back in)
+            elif name in given:
                 out[name] = p.coerce(given[name])
             elif p.required:
                 raise ParameterError(name, f"missing required parameter '{name}' for '{cls.tag}'")

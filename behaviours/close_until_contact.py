@@ -21,11 +21,15 @@ class CloseUntilContact(AsyncAction):
         Param("speed", float, 0.25, "1/s", (0.01, 2.0), "closing speed (closure per second)"),
         Param("overlap_px", float, 0.0, "px", (0.0, None),
               "overlap counted as contact (0: the perception setting contact_threshold_px)"),
+        Param("stall_frames", int, 3, "1", (0, 30),
+              "the finger must also have stopped closing over this many frames (0: vision only, the "
+              "paper's rule; an eye-in-hand view overlaps finger and object before they touch)"),
+        Param("stall_closure", float, 0.004, "1", (0.0, 0.1), "closure change over stall_frames counted as stopped"),
         Param("max_closure", float, 0.95, "1", (0.05, 1.0), "closure at which a finger gives up"),
         Param("timeout_s", float, 8.0, "s", (0.1, 120.0), "fail when not both in contact by then"),
     )
     reads = (K.HAND_STATE, K.CONTACT, K.OBJECT_MODEL)
-    optional_reads = (K.PERCEPTION_SETTINGS, K.ARM_STATE)
+    optional_reads = (K.PERCEPTION_SETTINGS, K.ARM_STATE, K.CAMERA_FRAME)
     writes = (K.CONTACT_CLOSURE, K.GRASP_APPROACH)
     uses = ("hand",)
 
@@ -35,6 +39,8 @@ class CloseUntilContact(AsyncAction):
         self.start_closure = closures(self.read(K.HAND_STATE), self.fingers)
         self.start_t = self.now()
         self.touched: dict[str, float] = {}
+        self.history: dict[str, list[float]] = {f: [] for f in self.fingers}
+        self.last_index: int | None = None
         self.threshold = self.p.overlap_px or settings_of(self).contact_threshold_px
         arm = self.read(K.ARM_STATE)
         if arm is not None:
@@ -47,11 +53,17 @@ class CloseUntilContact(AsyncAction):
         state = self.read(K.HAND_STATE)
         present = closures(state, self.fingers)
         contact = self.read(K.CONTACT)
+        frame = self.read(K.CAMERA_FRAME)
+        new_frame = frame is not None and frame.index != self.last_index
+        if new_frame:
+            self.last_index = frame.index
+            for f in self.fingers:
+                self.history[f] = [*self.history[f], present[f]][-(self.p.stall_frames + 1):]
         for f in self.fingers:
             if f in self.touched or contact is None:
                 continue
             overlap = contact.overlap_px(f)
-            if overlap > self.threshold:
+            if overlap > self.threshold and self._stalled(f):
                 self.touched[f] = present[f]
                 self.emit("contact", f"{f} finger touches the object", snapshot=True, finger=f,
                           overlap_px=int(overlap), closure=round(present[f], 4))
@@ -76,6 +88,11 @@ class CloseUntilContact(AsyncAction):
             return self.fail(f"no contact for {missing} within {self.p.timeout_s:g} s")
         self.feedback_message = f"closing: {fmt_closures(present)}"
         return Status.RUNNING
+
+    def _stalled(self, finger: str) -> bool:
+        n = self.p.stall_frames
+        h = self.history[finger]
+        return n == 0 or (len(h) > n and h[-1] - h[0] <= self.p.stall_closure)
 
     def cancel(self) -> None:
         hand = self.require_cell().hand

@@ -43,8 +43,9 @@ class ForceHold(VfBehaviour):
         Param("max_force_n", float, 12.0, "N", (0.1, 100.0), "most force the hand may apply per finger"),
         Param("kp", float, 0.3, "1", (0.0, 5.0), "proportional gain, normalised by the plant gain"),
         Param("ki", float, 8.0, "1/s", (0.0, 100.0), "integral gain, normalised by the plant gain"),
-        Param("hand_n_per_closure", float, 40.0, "N", (0.1, 10000.0),
-              "the hand's own stiffness: pad force per unit closure against a rigid object"),
+        Param("hand_n_per_closure", float, 25.0, "N", (0.1, 10000.0),
+              "the hand's own stiffness: pad force per unit closure of both fingers on a rigid item "
+              "(25: measured on the simulated cell by vfgrasp calibrate force)"),
         Param("travel_mm_per_closure", float, DEFAULT_TRAVEL_MM_PER_CLOSURE, "mm", (1.0, 1000.0),
               "fingertip travel per unit closure (a property of the hand)"),
         Param("tolerance", float, 0.1, "1", (0.001, 1.0), "force error share counted as on target"),

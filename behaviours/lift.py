@@ -5,11 +5,12 @@ from __future__ import annotations
 from py_trees.common import Status
 
 from vfgrasp_bt import keys as K
-from vfgrasp_bt.perception.guards import DropGuard, GuardReading, RotationGuard
+from vfgrasp_bt.paths import Waypoint
+from vfgrasp_bt.perception.guards import DropGuard, GuardReading, RotationGuard, finger_object_distance_px
 from vfgrasp_bt.types import Pose
 
 from ._common import closures
-from ._path import PATH_PARAMS, Waypoint, plan_path
+from ._path import PATH_PARAMS, plan_path
 from .base import AsyncAction, Param
 
 
@@ -35,6 +36,8 @@ class Lift(AsyncAction):
         Param("max_tightens", int, 3, "1", (0, 50), "tightenings allowed; one more detection fails"),
         Param("max_closure", float, 0.98, "1", (0.05, 1.0), "tightening never closes beyond this"),
         Param("lost_frames", int, 3, "1", (1, 100), "frames in a row without the object that count as lost"),
+        Param("lost_px", float, 40.0, "px", (1.0, 1000.0),
+              "object-to-fingers distance change since the lift began that counts as lost (dropped)"),
     )
     reads = (K.OBSERVATION, K.HAND_STATE, K.ARM_STATE, K.CAMERA_FRAME)
     optional_reads = (K.GRASP_DECISION,)
@@ -56,6 +59,7 @@ class Lift(AsyncAction):
         for g in (self.drop, self.rotation):
             if g is not None:
                 g.start(obs)
+        self.d0_px = finger_object_distance_px(obs)
         self.guard_events: list[dict[str, object]] = []
         self.write(K.GUARD_EVENTS, [])
         self.tightens = 0
@@ -75,8 +79,8 @@ class Lift(AsyncAction):
             self.motion = None
             return False
         w = self.waypoints[self.leg]
-        self.motion = self.require_cell().arm.move_to(w.pose, w.speed_mm_s, w.accel_mm_s2 or None)
-        self.feedback_message = f"leg {self.leg + 1}/{len(self.waypoints)}: {w.label or w.pose}"
+        self.motion = self.require_cell().arm.move_to(w.pose, w.speed_mm_s, w.accel_mm_s2)
+        self.feedback_message = f"leg {self.leg + 1}/{len(self.waypoints)} to {w.pose}"
         return True
 
     def poll(self) -> Status:
@@ -110,6 +114,13 @@ class Lift(AsyncAction):
                 return self.fail(reason)
             return None
         self.unseen = 0
+        d = finger_object_distance_px(obs)
+        if d is not None and self.d0_px is not None and abs(d - self.d0_px) > self.p.lost_px:
+            reason = (f"object left the fingers: {d - self.d0_px:+.1f} px from where it was held "
+                      f"(limit {self.p.lost_px:g} px)")
+            self.write(K.REGRASP_REQUEST, reason)
+            self.emit("object_lost", reason, snapshot=True, value=round(d - self.d0_px, 2))
+            return self.fail(reason)
         readings: list[tuple[str, GuardReading, str]] = []
         if self.drop is not None:
             readings.append(("drop", self.drop.update(obs), "px"))

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from py_trees.common import Status
 
+from vfgrasp_bt.paths import Waypoint
 from vfgrasp_bt.types import Pose
 
-from ._path import Waypoint
 from .base import AsyncAction, Param
 
 
@@ -27,8 +27,8 @@ class Place(AsyncAction):
 
     def start(self) -> Status | None:
         to = self.p.to
-        self.legs = [Waypoint(to.offset(dz_mm=self.p.above_mm), self.p.speed_mm_s, self.p.accel_mm_s2, "above"),
-                     Waypoint(to, self.p.lower_speed_mm_s, self.p.accel_mm_s2, "down")]
+        self.legs = [Waypoint(to.offset(dz_mm=self.p.above_mm), self.p.speed_mm_s, self.p.accel_mm_s2),
+                     Waypoint(to, self.p.lower_speed_mm_s, self.p.accel_mm_s2)]
         if self.p.above_mm <= 0:
             self.legs = self.legs[1:]
         self.leg = -1
@@ -43,7 +43,7 @@ class Place(AsyncAction):
             return False
         w = self.legs[self.leg]
         self.motion = self.require_cell().arm.move_to(w.pose, w.speed_mm_s, w.accel_mm_s2 or None)
-        self.feedback_message = f"placing: {w.label}"
+        self.feedback_message = "placing: " + ("above the place" if self.leg < len(self.legs) - 1 else "down")
         return True
 
     def poll(self) -> Status:

@@ -32,7 +32,6 @@ def test_object_and_contact_after_detection():
                         DetectObject(name="detect")])
     assert bench.run(60) == Status.SUCCESS
     bench.tick()
-    perceive = bench.root.children[1]
     obj = bench.get(K.OBJECT_OBS)
     assert obj is not None and obj.area_px > 1000
     contact = bench.get(K.CONTACT)

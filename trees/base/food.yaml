@@ -20,16 +20,18 @@ limits:
   max_closure_speed_per_s: 1.0
   max_arm_speed_mm_s: 400
 params:
-  grasp_pose: {x_mm: 300, y_mm: 0, z_mm: 22, r_deg: 0}
-  place_pose: {x_mm: 300, y_mm: 120, z_mm: 24, r_deg: 0}
+  grasp_pose: {x_mm: 300, y_mm: 0, z_mm: 16, r_deg: 0}
+  place_pose: {x_mm: 300, y_mm: 120, z_mm: 18, r_deg: 0}
   contact_speed: 0.3
-  squeeze_speed: 0.12
-  squeeze: {ifg1: 0.1, ifg2: 4.0, ifg3: 0.25, ifg4: 0.08}
+  contact_stall_frames: 3      # the finger must also stop closing (eye-in-hand views overlap early)
+  contact_overlap_px: 12
+  squeeze_speed: 0.05
+  squeeze: {ifg1: 0.02, ifg2: 8.0, ifg3: 0.6, ifg4: 0.15}
   max_travel: 0.3
   squeeze_rotation_deg: 0.0
-  lift_mm: 60
-  lift_speed_mm_s: 150
-  lift_accel_mm_s2: 3000
+  lift_mm: 50
+  disturbance: shake          # lift at 1 m/s^2, then quick sideways strokes (paper-like disturbance)
+  shake_accel_mm_s2: 5000      # the strokes' acceleration (0.5 g)
   drop_px: 5.0
   rotation_deg: 8.0
   on_detection: tighten

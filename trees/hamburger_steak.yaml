@@ -1,0 +1,38 @@
+# Hamburger steak: 110 g, fatty (mu ~ 0.2), soft (E ~ 60 kPa), only 20 mm thick so the pads hold
+# it near the fingertips (the paper's failure: small contact area, it slipped during the lift).
+# It needs N >= 0.11 * 14.8 / (2 * 0.2) = 4 N per pad: more than a visual stop leaves, so the drop
+# guard's tightening carries it: small drop threshold, more and larger tightening steps.
+recipe: hamburger_steak
+version: 1
+description: Heavy, slippery, soft patty.
+extends: base/food.yaml
+object: {sim: hamburger_steak}
+params:
+  contact_stall_frames: 0     # soft / light: the finger never stalls before damage; vision alone
+  contact_overlap_px: 40      # ... with a larger overlap, past the eye-in-hand perspective overlap
+  drop_px: 3.0
+  tighten_step: 0.05
+  max_tightens: 5
+tree:
+  sequence:
+    memory: true
+    children:
+      - include: subtrees/prepare.yaml
+        with: {grasp_pose: $grasp_pose}
+      - retry:
+          attempts: 3
+          child:
+            sequence:
+              memory: true
+              children:
+                - include: subtrees/grasp.yaml
+                  with: {thresholds: $squeeze, contact_speed: $contact_speed, contact_stall_frames: $contact_stall_frames,
+                         contact_overlap_px: $contact_overlap_px, squeeze_speed: $squeeze_speed,
+                         max_travel: $max_travel, rotation_deg: $squeeze_rotation_deg,
+                         max_regrasps: $max_regrasps}
+                - include: subtrees/transport.yaml
+                  with: {place_pose: $place_pose, lift_mm: $lift_mm, disturbance: $disturbance,
+                         max_accel_mm_s2: $shake_accel_mm_s2, drop_px: $drop_px, rotation_deg: $rotation_deg,
+                         on_detection: $on_detection, tighten_step: $tighten_step,
+                         max_tightens: $max_tightens}
+      - release: {}

@@ -236,8 +236,9 @@ def build_mjcf(scene: SceneParams, obj: ObjectSpec | None) -> str:
     h = scene.hand
     cam = scene.camera
     half_w, half_h = scene.width / 2 - 0.5, scene.height / 2 - 0.5
-    # MuJoCo's principal offset is measured from the image centre, with y up (sim.md: mind the sign)
-    principal = _f(scene.ppx - half_w, half_h - scene.ppy)
+    # MuJoCo's principal offset is measured from the image centre, sign opposite to OpenCV's
+    # (sim.md; checked by tests/drivers/sim/test_sim_render.py)
+    principal = _f(half_w - scene.ppx, half_h - scene.ppy)
     offw, offh = max(scene.width, 64), max(scene.height, 64)
     fingers = "".join(_finger(n, s, h) for n, s in zip(FINGERS, (-1, 1), strict=True))
     tendons = "\n    ".join(
@@ -268,7 +269,7 @@ def build_mjcf(scene: SceneParams, obj: ObjectSpec | None) -> str:
   <visual>
     <global offwidth="{offw}" offheight="{offh}"/>
     <map znear="0.01" zfar="20"/>
-    <quality shadowsize="0" offsamples="0"/>
+    <quality shadowsize="0" offsamples="0" numslices="48" numstacks="32"/>
     <headlight ambient="0.35 0.35 0.35" diffuse="0.45 0.45 0.45" specular="0.05 0.05 0.05"/>
   </visual>
   <statistic extent="1" center="0.3 0 0"/>

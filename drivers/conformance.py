@@ -66,7 +66,11 @@ def check_camera(camera: Camera, frames: int = 3, timeout_s: float = 2.0) -> Non
     try:
         last: Frame | None = None
         for n in range(frames):
-            f = camera.read(timeout_s)
+            try:
+                f = camera.read(timeout_s)
+            except DeviceTimeout as e:
+                c.expect(False, f"frame {n}: no frame within {timeout_s:g} s ({e})")
+                break
             check_frame(f, c, f"frame {n}")
             if not isinstance(f, Frame):
                 continue

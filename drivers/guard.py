@@ -125,6 +125,13 @@ class GuardedArm:
         if speed_mm_s > lim.max_arm_speed_mm_s:
             self.clamps["max_arm_speed_mm_s"] += 1
             speed_mm_s = lim.max_arm_speed_mm_s
+        if accel_mm_s2 is not None:
+            accel_mm_s2 = float(accel_mm_s2)
+            if not math.isfinite(accel_mm_s2) or accel_mm_s2 <= 0:
+                raise ValueError(f"arm move refused: acceleration {accel_mm_s2} mm/s^2 is not a finite number > 0")
+            if accel_mm_s2 > lim.max_arm_accel_mm_s2:
+                self.clamps["max_arm_accel_mm_s2"] += 1
+                accel_mm_s2 = lim.max_arm_accel_mm_s2
         xyz = []
         for v, lo, hi in zip((pose.x_mm, pose.y_mm, pose.z_mm), lim.workspace_min_mm, lim.workspace_max_mm,
                              strict=True):

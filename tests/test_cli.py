@@ -82,7 +82,7 @@ def test_bench_passes_the_rest_of_the_arguments(fake_bench):
 def test_bench_unknown_name_is_a_usage_error(fake_bench, capsys):
     with pytest.raises(SystemExit) as e:
         cli.main(["bench", "nope"])
-    assert e.value.code == 2
+    assert e.value.code == 1, "a usage mistake is the user's: exit 1"
     assert "invalid choice: 'nope'" in capsys.readouterr().err
 
 

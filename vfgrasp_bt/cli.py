@@ -19,8 +19,16 @@ from .errors import DependencyNotInstalled, DeviceError, FileProblem, ParameterE
 EXIT_OK, EXIT_USER, EXIT_RUN = 0, 1, 2
 
 
+class _Parser(argparse.ArgumentParser):
+    """Usage mistakes are the user's: exit 1, not argparse's 2 (which means a run failed here)."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.print_usage(sys.stderr)
+        self.exit(EXIT_USER, f"{self.prog}: error: {message}\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="vfgrasp", description="Behaviour-tree grasp cells for food products.")
     parser.add_argument("--version", action="version", version=f"vfgrasp-bt {__version__}")
     parser.add_argument("-v", "--verbose", action="store_true", help="log debug messages")

@@ -124,6 +124,8 @@ class RunRecord:
                 "data": base64.b64encode(depth.tobytes()).decode()})
 
     def event(self, payload: dict[str, Any]) -> None:
+        if self.closed:
+            raise RuntimeError(f"run record {self.dir} is closed; event {payload.get('kind')!r} not written")
         line = to_jsonable(payload)
         self._events.write(json.dumps(line) + "\n")
         self._events.flush()

@@ -28,6 +28,8 @@ LIMIT_PARAMS: dict[str, Param] = {p.name: p for p in (
     Param("max_closure_speed_per_s", float, 2.0, "1/s", (0.0, 100.0),
           "fastest change of closure, in closure per second"),
     Param("max_arm_speed_mm_s", float, 300.0, "mm/s", (0.0, 2000.0), "fastest arm speed"),
+    Param("max_arm_accel_mm_s2", float, 5000.0, "mm/s^2", (0.0, 50000.0),
+          "largest arm acceleration (a move without one uses the arm's default)"),
     Param("workspace_min_mm", list[float], (-500.0, -500.0, 0.0), "mm", None,
           "lowest x, y, z the arm may be sent to"),
     Param("workspace_max_mm", list[float], (500.0, 500.0, 400.0), "mm", None,

@@ -312,6 +312,8 @@ class PlaybackCamera:
                 done.wait(0.001)
         drainer = threading.Thread(target=drain, name="playback-drain", daemon=True)
         drainer.start()
+        if self._dev is not None:
+            self._dev.as_playback().resume()  # stopping a paused playback waits for a long timeout
         for sensor in self._sensors:
             for step in (sensor.stop, sensor.close):
                 try:

@@ -1,0 +1,115 @@
+"""The RealSense drivers through pyrealsense2 with no camera: frames are injected through the
+software device, recorded to .db3 with rs.recorder and played back through our driver."""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+import pytest
+
+from drivers import conformance
+from drivers.realsense import (
+    PlaybackCamera,
+    PlaybackSettings,
+    RealSenseCamera,
+    RealSenseSettings,
+    import_rs,
+    record_frames,
+)
+from tests.emulators.realsense_helpers import INTRINSICS, record_synthetic, synthetic_frame
+from vfgrasp_bt.errors import ConnectionLost, DependencyNotInstalled, DeviceTimeout
+
+pytest_plugins = ["tests.emulators.fixtures"]
+
+
+def read_all(cam: PlaybackCamera) -> list:
+    out = []
+    with pytest.raises(DeviceTimeout) as e:
+        while True:
+            out.append(cam.read(0.5))
+    return out, str(e.value)
+
+
+def test_playback_returns_every_recorded_frame_exactly(recording):
+    cam = PlaybackCamera(PlaybackSettings(str(recording)))
+    cam.start()
+    try:
+        frames, end = read_all(cam)
+    finally:
+        cam.stop()
+    # the syncer may deliver frame 0's depth and colour apart; at most that first frame is lost
+    assert [f.index for f in frames] in ([*range(12)], [*range(1, 12)])
+    assert end == f"camera (playback {recording}): the recording ended after {len(frames)} frames"
+    for f in frames:
+        want = synthetic_frame(f.index)
+        assert np.array_equal(f.color_bgr, want.color_bgr) and np.array_equal(f.depth, want.depth)
+        assert f.timestamp_s == pytest.approx(want.timestamp_s, abs=1e-6)
+    assert frames[0].intrinsics == INTRINSICS == cam.intrinsics
+    assert frames[0].depth_scale_m == pytest.approx(1e-4)
+
+
+def test_depth_scale_is_read_from_the_device(tmp_path):
+    path = record_synthetic(tmp_path / "mm.db3", n=3, depth_scale_m=1e-3)
+    cam = PlaybackCamera(PlaybackSettings(str(path)))
+    cam.start()
+    try:
+        assert cam.read(2.0).depth_scale_m == pytest.approx(1e-3)
+    finally:
+        cam.stop()
+
+
+def test_playback_passes_conformance(recording):
+    conformance.check_camera(PlaybackCamera(PlaybackSettings(str(recording))))
+
+
+def test_filters_and_forced_alignment_run(recording):
+    cam = PlaybackCamera(PlaybackSettings(str(recording), align="always", filters=("spatial", "hole_filling")))
+    cam.start()
+    try:
+        f = cam.read(2.0)
+    finally:
+        cam.stop()
+    assert f.depth.shape == (48, 64) and f.depth[2, 3] != 0  # the hole was filled
+
+
+def test_a_paused_stream_is_a_frame_timeout_then_the_safe_state(bus, robot, cell):
+    cam = cell.camera
+    cam.read(2.0)
+    cam.pause()
+    while True:  # frames already queued before the pause
+        try:
+            cam.read(0.2)
+        except DeviceTimeout as e:
+            message = str(e)
+            break
+    assert message in (f"camera (playback {cam.settings.path}): no frame within 0.2 s",
+                       f"camera (playback {cam.settings.path}): the recording ended after "
+                       f"{cam.frames_read} frames")
+    assert cell.make_safe() == []
+    assert robot.queue == [] and "ResetRobot()" in robot.log
+    for s in bus.servos.values():
+        assert bus.wait_until(lambda s=s: s.goal_current == round(150 / 2.69) and s.goal_position == s.position)
+
+
+def test_record_frames_refuses_other_formats(tmp_path):
+    with pytest.raises(ValueError, match="records only .db3"):
+        record_frames([synthetic_frame(0)], tmp_path / "x.bag")
+
+
+def test_a_missing_recording_and_a_missing_camera_are_device_errors(tmp_path):
+    with pytest.raises(ConnectionLost, match="recording not found"):
+        PlaybackCamera(PlaybackSettings(str(tmp_path / "none.db3"))).start()
+    rs = import_rs()
+    if len(rs.context().query_devices()):
+        pytest.skip("a real camera is connected")
+    with pytest.raises(ConnectionLost) as e:
+        RealSenseCamera(RealSenseSettings(serial="123")).start()
+    assert str(e.value) == ("camera (RealSense 123): no RealSense device with serial 123 is connected "
+                            "(found: none); check the USB 3 cable")
+
+
+def test_missing_pyrealsense2_names_the_package(monkeypatch):
+    monkeypatch.setitem(sys.modules, "pyrealsense2", None)
+    with pytest.raises(DependencyNotInstalled, match=r"pip install 'pyrealsense2>=2.55'"):
+        import_rs()

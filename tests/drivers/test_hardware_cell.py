@@ -1,0 +1,79 @@
+"""The hardware cell factory: config checks with file:line, and a cell on the emulators."""
+
+from __future__ import annotations
+
+import io
+
+import pytest
+
+from drivers import conformance
+from drivers.cell import load_cell_config, make_cell
+from drivers.dynamixel_hand import DynamixelHand
+from drivers.hardware import MonotonicClock, OperatorFeeder
+from drivers.mg400 import MG400Arm
+from drivers.realsense import PlaybackCamera, RealSenseCamera
+from vfgrasp_bt.errors import CellConfigError
+
+pytest_plugins = ["tests.emulators.fixtures"]
+
+
+def test_the_documented_example_builds_without_touching_hardware():
+    cell = make_cell("drivers/cells/lab.example.yaml")
+    assert isinstance(cell.camera, RealSenseCamera) and cell.camera.settings.serial == "123456789012"
+    assert isinstance(cell.hand, DynamixelHand) and cell.hand.settings.fingers["right"].servo_id == 2
+    assert isinstance(cell.arm, MG400Arm) and cell.arm.settings.host == "192.168.1.6"
+    assert isinstance(cell.clock, MonotonicClock) and isinstance(cell.feeder, OperatorFeeder)
+    assert cell.safe_state.current_ma == 150.0
+
+
+def test_every_config_problem_is_reported_with_its_line(tmp_path):
+    path = tmp_path / "bad.yaml"
+    path.write_text("kind: hardware\n"
+                    "camera: {driver: realsens}\n"
+                    "hand:\n"
+                    "  driver: dynamixel\n"
+                    "  port: /dev/ttyUSB0\n"
+                    "  retires: 3\n"
+                    "  current_limit_ma: lots\n"
+                    "  fingers: {left: {id: 1}, right: {id: 1}}\n"
+                    "arm: {driver: mg400, speed_factor: 300}\n")
+    with pytest.raises(CellConfigError) as e:
+        make_cell(load_cell_config(path))
+    assert str(e.value).splitlines() == [
+        f"{path}:2:18 camera.driver must be one of realsense, playback, got 'realsens'",
+        f"{path}:6:3 unknown key 'hand.retires' (did you mean 'retries'?)",
+        f"{path}:7:21 hand.current_limit_ma must be a number, got 'lots'",
+        f"{path}:8:35 hand.fingers: both fingers use Dynamixel id 1",
+        f"{path}:9:36 arm.speed_factor must be 1-100 %, got 300",
+    ]
+
+
+def test_relative_paths_are_relative_to_the_config(tmp_path):
+    path = tmp_path / "c.yaml"
+    path.write_text("kind: hardware\ncamera: {driver: playback, path: rec/x.db3}\n"
+                    "hand: {driver: dynamixel, port: /dev/null, fingers: {left: {id: 1}, right: {id: 2}}}\n"
+                    "arm: {driver: mg400}\n")
+    cell = make_cell(load_cell_config(path))
+    assert isinstance(cell.camera, PlaybackCamera) and cell.camera.settings.path == str(tmp_path / "rec/x.db3")
+
+
+def test_operator_feeder_asks_a_person():
+    asked = []
+    out = io.StringIO()
+    feeder = OperatorFeeder("Place the sausage", ask=asked.append, out=out)
+    feeder.request_object()
+    feeder.remove_object()
+    assert asked == ["[operator] Place the sausage: "] and "remove the item" in out.getvalue()
+
+
+def test_a_cell_on_the_emulators_passes_conformance_and_goes_safe(bus, robot, cell):
+    conformance.check_hand(cell.hand, bus.step)
+    conformance.check_arm(cell.arm, lambda: cell.arm.wait_for_feedback(1, 2.0))
+    cell.camera.stop()
+    conformance.check_camera(cell.camera)
+    t0 = cell.clock.now()
+    assert cell.hand.state().timestamp_s >= t0
+    assert cell.make_safe() == []
+    assert "ResetRobot()" in robot.log
+    for s in bus.servos.values():
+        assert bus.wait_until(lambda s=s: s.goal_current == round(150 / 2.69))

@@ -162,7 +162,7 @@ def load_calibration(path: str | Path) -> dict[str, CurrentCalibration]:
         for finger, body in fingers.items():
             key = f"fingers.{finger}"
             if finger not in FINGERS:
-                problems.append(Problem(yamlsafe.loc_of(fingers, finger), f"unknown finger '{finger}'"
+                problems.append(Problem(fingers.key_loc(finger), f"unknown finger '{finger}'"
                                         f"{did_you_mean(str(finger), FINGERS)}", key=key))
                 continue
             if not isinstance(body, Mapping):

@@ -195,12 +195,14 @@ class Runner:
             except KeyError:
                 obs = None
             if obs is not None:
-                lines = [f"{ev.stage}: {ev.kind}"]
+                lines = [f"{short_name(ev.stage)}: {ev.kind}"]
                 lines += [f"{k} = {_fmt(v)}" for k, v in ev.values.items() if _short(v)][:6]
                 image = draw_overlay(frame, obs, text=lines)
         except Exception:  # noqa: BLE001 - a report picture must never stop a run
             pass
-        safe = "".join(c if c.isalnum() or c in "-_" else "_" for c in f"{ev.stage}_{ev.kind}")[-60:]
+        finger = ev.values.get("finger")
+        label = f"{short_name(ev.stage)}_{ev.kind}{f'_{finger}' if isinstance(finger, str) else ''}"
+        safe = "".join(c if c.isalnum() or c in "-_" else "_" for c in label)[:60]
         return record.image(f"{len(record.images):03d}_{safe}.png", image)
 
     def _log_tick(self, now_s: float, record: RunRecord) -> None:
@@ -386,6 +388,11 @@ class Runner:
 
     def _run_dir_text(self) -> str:
         return str(self.run_dir)
+
+
+def short_name(node_path: str) -> str:
+    """The last segment of a node path without its index: 'a/sequence[1]/squeeze' -> 'squeeze'."""
+    return node_path.rsplit("/", 1)[-1].split("[", 1)[0]
 
 
 def _short(v: Any) -> bool:

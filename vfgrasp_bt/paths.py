@@ -75,14 +75,14 @@ def lift_path(start: Pose, to: Pose, disturbance: str | None = None, *, speed_mm
     _check("lift_mm", lift_mm)
     up = start.offset(dz_mm=lift_mm)
     if disturbance == "shake":
-        return ([Waypoint(up, speed, accel)]
-                + _shake(up, axis, amplitude_mm, cycles, fast_speed, fast_accel)
-                + [Waypoint(to, speed, accel)])
+        return [Waypoint(up, speed, accel),
+                *_shake(up, axis, amplitude_mm, cycles, fast_speed, fast_accel),
+                Waypoint(to, speed, accel)]
     # "paper": fast lift, sideways shake, vertical shake, then to the target
-    return ([Waypoint(up, fast_speed, fast_accel)]
-            + _shake(up, axis, amplitude_mm, cycles, fast_speed, fast_accel)
-            + _shake(up, "z", min(amplitude_mm, lift_mm / 2), cycles, fast_speed, fast_accel)
-            + [Waypoint(to, speed, accel)])
+    return [Waypoint(up, fast_speed, fast_accel),
+            *_shake(up, axis, amplitude_mm, cycles, fast_speed, fast_accel),
+            *_shake(up, "z", min(amplitude_mm, lift_mm / 2), cycles, fast_speed, fast_accel),
+            Waypoint(to, speed, accel)]
 
 
 def peak_accel_mm_s2(path: list[Waypoint]) -> float:

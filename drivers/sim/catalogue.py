@@ -145,8 +145,7 @@ class _Checker:
     def keys(self, data: Mapping[str, Any], allowed: tuple[str, ...], prefix: str) -> None:
         for k in data:
             if k not in allowed:
-                self.add(yamlsafe.loc_of(data, k) if isinstance(data, yamlsafe.LocDict)
-                         else Location(self.file),
+                self.add(data.key_loc(k) if isinstance(data, yamlsafe.LocDict) else Location(self.file),
                          f"unknown key '{prefix}{k}'{did_you_mean(str(k), allowed)}", f"{prefix}{k}")
 
     def number(self, data: Mapping[str, Any], key: str, prefix: str = "", *, low: float | None = None,

@@ -43,7 +43,7 @@ def test_squeezing_past_the_limits_marks_damage(name, current_ma):
         truth = cell.truth.ground_truth()
         assert truth["damaged"], truth
         limit = CATALOGUE[name].damage.max_pad_force_n
-        assert any(f"pad force" in why and f"over the limit {limit:g} N" in why for why in truth["damage"])
+        assert any("pad force" in why and f"over the limit {limit:g} N" in why for why in truth["damage"])
     finally:
         cell.close()
 

@@ -466,11 +466,11 @@ class DynamixelHand:
         self._torque_on = False
         self.flush()
 
-    def probe(self) -> list[ServoInfo]:
-        """Read-only look at every servo (model, firmware, mode, errors) without configuring."""
+    def probe(self, fingers: tuple[str, ...] | None = None) -> list[ServoInfo]:
+        """Read-only look at the servos (model, firmware, mode, errors) without configuring."""
         self._open_port()
         infos = []
-        for finger in self.fingers:
+        for finger in fingers or self.fingers:
             number, firmware = self._ping(finger)
             found = MODEL_BY_NUMBER.get(number)
             bits = self._read(finger, ADDR_HARDWARE_ERROR, 1, "read hardware error status")

@@ -83,7 +83,12 @@ def probe_hand(hw: HardwareConfig) -> DeviceReport:
     def probe(r: DeviceReport) -> None:
         hand = DynamixelHand(s)
         try:
-            for info in hand.probe():
+            for finger in hand.fingers:
+                try:
+                    (info,) = hand.probe((finger,))
+                except DeviceError as e:
+                    r.problems.append(f"{finger} finger: {e.message}. {hint(e.message)}".rstrip(". ") + ".")
+                    continue
                 r.found.append(
                     f"{info.finger}: id {info.servo_id} {info.model} (model {info.model_number}), firmware "
                     f"{info.firmware}, mode {info.operating_mode}, torque {'on' if info.torque_on else 'off'}, "

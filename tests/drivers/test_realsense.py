@@ -93,7 +93,7 @@ def test_a_paused_stream_is_a_frame_timeout_then_the_safe_state(bus, robot, cell
 
 
 def test_record_frames_refuses_other_formats(tmp_path):
-    with pytest.raises(ValueError, match="records only .db3"):
+    with pytest.raises(ValueError, match=r"records only \.db3"):
         record_frames([synthetic_frame(0)], tmp_path / "x.bag")
 
 

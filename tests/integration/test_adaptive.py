@@ -1,0 +1,41 @@
+"""Method B on the simulated cell (lean: one rigid item, a few seconds of cell time).
+
+What is checked here: the current -> force calibration on the sim cell, and that the estimator
+built from it reads the pad sensors' force within its stated uncertainty. The full acceptance
+(ranking, 10-seed success table) is `vfgrasp bench adaptive`, not the test suite.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+pytest.importorskip("mujoco")
+
+from drivers.cell import load_cell_config
+from drivers.force import CurrentForceEstimator
+from drivers.sim.cell import make_sim_cell
+from vfgrasp_bt.commands.calibrate import calibrate_force
+
+pytestmark = pytest.mark.sim
+
+
+def test_current_calibration_on_the_sim_cell_matches_the_pads():
+    cell = make_sim_cell(load_cell_config("sim"), object="toy_cake", seed=0)
+    try:
+        cal, samples = calibrate_force(cell, cell.force.read, steps=6, step=0.004, settle_s=0.2)
+        for c in cal.values():
+            assert c.gain_n_per_ma > 0 and c.sigma_n < 0.05
+        # close again a little and compare the estimator with the pads
+        est = CurrentForceEstimator(cell.hand, cal)
+        cell.hand.command({"left": 0.3, "right": 0.3})
+        t0 = cell.clock.now()
+        while cell.clock.now() - t0 < 1.0:
+            cell.camera.read(1.0)
+            cell.act()
+        pads, estimate = cell.force.read(), est.read()
+        for f in cell.hand.fingers:
+            if pads[f] > 0.3:
+                assert estimate[f] == pytest.approx(pads[f], abs=3 * cal[f].uncertainty_n(pads[f]) + 0.05)
+        assert len(samples) == 14
+    finally:
+        cell.close()

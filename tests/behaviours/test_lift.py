@@ -1,0 +1,76 @@
+"""`lift`: follows the path; guards detect slips; tightening reacts, bounded; loss fails."""
+
+from __future__ import annotations
+
+from py_trees.common import Status
+
+from behaviours.capture_background import CaptureBackground
+from behaviours.close_until_contact import CloseUntilContact
+from behaviours.detect_object import DetectObject
+from behaviours.lift import Lift
+from behaviours.squeeze import Squeeze
+from behaviours.wait_for_object import WaitForObject
+from vfgrasp_bt import keys as K
+
+from .conftest import make_scripted_bench
+
+STOP_WHEN_BLOCKED = {"ifg1": 0.05, "ifg2": 1e6, "ifg3": 1e6, "ifg4": 1e6}
+
+
+def _carry(lift):
+    return [CaptureBackground(name="bg", frames=2, settle_frames=0), WaitForObject(name="wait"),
+            DetectObject(name="detect"), CloseUntilContact(name="close", stall_frames=0),
+            Squeeze(name="squeeze", speed=0.1, thresholds=STOP_WHEN_BLOCKED), lift]
+
+
+def test_a_clean_lift_follows_the_path():
+    lift = Lift(name="lift", lift_mm=30, disturbance="shake", amplitude_mm=10, cycles=1)
+    bench = make_scripted_bench(_carry(lift))
+    z0 = bench.rig.arm.pose().z_mm
+    assert bench.run(800) == Status.SUCCESS
+    assert abs(bench.rig.arm.pose().z_mm - (z0 + 30)) < 1e-6
+    ys = [p.y_mm for _, p, _ in bench.rig.arm.moves]
+    assert max(ys) == 10 and min(ys) == -10, "the shake went both ways"
+    assert bench.get(K.GUARD_EVENTS) == []
+    assert bench.events("lifted")
+
+
+def test_a_slip_is_caught_by_tightening():
+    lift = Lift(name="lift", lift_mm=40, speed_mm_s=40, drop_px=3, tighten_step=0.03, max_tightens=3)
+    bench = make_scripted_bench(_carry(lift))
+    bench.world.slip_px_per_frame = 1.5
+    bench.world.slip_stops_at_closure = 0.05   # two tightening steps stop the slip
+    assert bench.run(800) == Status.SUCCESS
+    tightens = bench.events("tighten")
+    assert len(tightens) == 2
+    guards = bench.get(K.GUARD_EVENTS)
+    assert [g["kind"] for g in guards] == ["drop", "drop"]
+    assert all(g["value"] > 3 for g in guards)
+    assert all(e.snapshot for e in bench.events("drop_detected"))
+
+
+def test_a_slip_that_tightening_cannot_stop_fails():
+    lift = Lift(name="lift", lift_mm=40, speed_mm_s=40, drop_px=3, max_tightens=2)
+    bench = make_scripted_bench(_carry(lift))
+    bench.world.slip_px_per_frame = 1.5
+    assert bench.run(800) == Status.FAILURE
+    assert lift.feedback_message == "drop detected again after 2 tightening(s): the grip cannot hold the object"
+    assert bench.get(K.REGRASP_REQUEST) == lift.feedback_message
+    assert bench.rig.arm.stopped, "the arm is stopped when the lift fails"
+
+
+def test_policy_fail_stops_at_the_first_detection():
+    lift = Lift(name="lift", lift_mm=40, speed_mm_s=40, drop_px=3, on_detection="fail")
+    bench = make_scripted_bench(_carry(lift))
+    bench.world.slip_px_per_frame = 1.5
+    assert bench.run(800) == Status.FAILURE
+    assert lift.feedback_message.startswith("drop detected during the lift (+")
+    assert not bench.events("tighten")
+
+
+def test_an_object_lost_from_view_fails():
+    lift = Lift(name="lift", lift_mm=40, speed_mm_s=40)
+    bench = make_scripted_bench(_carry(lift))
+    bench.world.vanish_at_z_mm = bench.rig.arm.pose().z_mm + 10
+    assert bench.run(800) == Status.FAILURE
+    assert lift.feedback_message == "object lost from view for 3 frames during the lift"

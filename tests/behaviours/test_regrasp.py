@@ -1,0 +1,68 @@
+"""`regrasp`: nothing on the first run; on a retry it opens, re-centres and counts, bounded."""
+
+from __future__ import annotations
+
+import py_trees
+from py_trees.common import Status
+
+from behaviours.capture_background import CaptureBackground
+from behaviours.close_until_contact import CloseUntilContact
+from behaviours.detect_object import DetectObject
+from behaviours.regrasp import Regrasp
+from behaviours.squeeze import Squeeze
+from behaviours.wait_for_object import WaitForObject
+from drivers.mock_scene import MockObject
+from vfgrasp_bt import keys as K
+from vfgrasp_bt.perception.synthetic import ObjectSpec, ObjectState
+
+from .conftest import make_scripted_bench
+
+# upright and elongated, so its principal axis stays well defined while it is squashed
+UPRIGHT = ObjectSpec(half_width_m=0.012, half_height_m=0.024)
+WATCH_TURN = {"ifg1": 0.05, "ifg2": 1e6, "ifg3": 1e6, "ifg4": 1e6}
+
+
+def _loop(regrasp, attempts=3):
+    attempt = py_trees.composites.Sequence("attempt", memory=True, children=[
+        regrasp, CloseUntilContact(name="close", stall_frames=0),
+        Squeeze(name="squeeze", speed=0.1, thresholds=WATCH_TURN, rotation_deg=4.0)])
+    retry = py_trees.decorators.Retry("retry", attempt, num_failures=attempts)
+    return [CaptureBackground(name="bg", frames=2, settle_frames=0), WaitForObject(name="wait"),
+            DetectObject(name="detect"), retry]
+
+
+def test_first_run_does_nothing():
+    regrasp = Regrasp(name="regrasp")
+    bench = make_scripted_bench(_loop(regrasp), MockObject(spec=UPRIGHT))
+    assert bench.run(400) == Status.SUCCESS
+    assert regrasp.runs == 1
+    assert bench.get(K.REGRASP_COUNT) == 0
+    assert not bench.events("regrasp")
+
+
+def test_an_off_centre_object_that_turns_is_regrasped_centred_and_then_held():
+    regrasp = Regrasp(name="regrasp", min_shift_mm=1.0)
+    # 6 mm to the right of the hand centre; an off-centre squeeze makes it turn
+    bench = make_scripted_bench(_loop(regrasp), MockObject(spec=UPRIGHT, start=ObjectState(x_m=0.006)))
+    bench.world.turn_deg_per_frame = 0.8
+    x0 = bench.rig.arm.pose().x_mm
+    assert bench.run(1500) == Status.SUCCESS
+    (event,) = bench.events("regrasp")
+    assert event.values["count"] == 1 and event.snapshot
+    assert "turned" in event.message
+    shift = bench.rig.arm.pose().x_mm - x0
+    assert 4.0 < shift < 8.0, f"the approach moved {shift:.1f} mm towards the object (6 mm off)"
+    assert bench.get(K.REGRASP_COUNT) == 1
+    assert bench.get(K.REGRASP_REQUEST) == ""
+    assert bench.get(K.GRASP_DECISION)["index"] == "ifg1", "the second grasp completed"
+    opened = [c for _, c in bench.rig.hand.commands if max(c.values()) == 0.0]
+    assert opened, "the hand was opened before the re-approach"
+
+
+def test_bounded():
+    regrasp = Regrasp(name="regrasp", max_regrasps=1, centre=False)
+    bench = make_scripted_bench(_loop(regrasp, attempts=5), MockObject(spec=UPRIGHT, start=ObjectState(x_m=0.006)))
+    bench.world.turn_deg_per_frame = 0.8   # never centred: keeps turning
+    assert bench.run(3000) == Status.FAILURE
+    assert regrasp.feedback_message.startswith("regrasp limit 1 reached (last: ")
+    assert len(bench.events("regrasp")) == 1

@@ -1,0 +1,65 @@
+"""`squeeze`: closes on after contact, stops at the first satisfied index, fails at its limits."""
+
+from __future__ import annotations
+
+from py_trees.common import Status
+
+from behaviours.capture_background import CaptureBackground
+from behaviours.close_until_contact import CloseUntilContact
+from behaviours.detect_object import DetectObject
+from behaviours.squeeze import Squeeze
+from behaviours.wait_for_object import WaitForObject
+from drivers.mock_scene import MockObject
+from vfgrasp_bt import keys as K
+from vfgrasp_bt.perception.synthetic import ObjectState
+
+from .conftest import make_bench, make_scripted_bench
+
+OUT_OF_REACH = {"ifg1": 0.0, "ifg2": 1e6, "ifg3": 1e6, "ifg4": 1e6}
+
+
+def _grasp(squeeze):
+    return [CaptureBackground(name="bg", frames=2, settle_frames=0), WaitForObject(name="wait"),
+            DetectObject(name="detect"), CloseUntilContact(name="close", stall_frames=0), squeeze]
+
+
+def test_deformation_index_ends_the_squeeze_of_a_squashing_object():
+    squeeze = Squeeze(name="squeeze", speed=0.1, thresholds={**OUT_OF_REACH, "ifg3": 0.1})
+    bench = make_bench(_grasp(squeeze))
+    assert bench.run(400) == Status.SUCCESS
+    decision = bench.get(K.GRASP_DECISION)
+    assert decision["index"] == "ifg3" and decision["value"] > 0.1
+    (event,) = bench.events("grasp_complete")
+    assert event.snapshot and event.values["index"] == "ifg3"
+    assert event.values["thresholds"] == {**OUT_OF_REACH, "ifg3": 0.1}
+    held = dict(bench.rig.hand.target)
+    bench.tick(5)
+    assert bench.rig.hand.target == held, "after the decision the closure is held, not increased"
+    assert bench.get(K.IFG) is None, "the indices are cleared when the squeeze ends"
+
+
+def test_without_a_reachable_index_it_fails_at_the_travel_limit_and_crushes():
+    squeeze = Squeeze(name="squeeze", speed=0.2, thresholds=OUT_OF_REACH, max_travel=0.3)
+    bench = make_bench(_grasp(squeeze), MockObject(max_squash=0.6, damage_squash=0.3))
+    assert bench.run(600) == Status.FAILURE
+    assert squeeze.feedback_message.startswith("closure limit reached (left ")
+    assert squeeze.feedback_message.endswith("before any grasp index was satisfied")
+    assert bench.world.ground_truth()["damaged"] is True
+
+
+def test_a_turning_object_requests_a_regrasp():
+    squeeze = Squeeze(name="squeeze", speed=0.05, thresholds=OUT_OF_REACH, rotation_deg=5.0)
+    bench = make_scripted_bench(_grasp(squeeze), MockObject(start=ObjectState(x_m=0.006)))
+    bench.world.turn_deg_per_frame = 0.8
+    assert bench.run(600) == Status.FAILURE
+    assert squeeze.feedback_message.startswith("object turned +")
+    assert squeeze.feedback_message.endswith("deg during the squeeze (limit 5 deg)")
+    assert bench.get(K.REGRASP_REQUEST) == squeeze.feedback_message
+    assert bench.events("rotation_detected")[0].snapshot
+
+
+def test_times_out():
+    squeeze = Squeeze(name="squeeze", speed=0.001, thresholds=OUT_OF_REACH, timeout_s=0.5)
+    bench = make_bench(_grasp(squeeze))
+    assert bench.run(400) == Status.FAILURE
+    assert squeeze.feedback_message == "no grasp index satisfied within 0.5 s"

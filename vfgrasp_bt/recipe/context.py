@@ -74,19 +74,19 @@ class Context:
         root = self.root.resolve()
         if given.is_absolute():
             self.add(loc, f"{what} path '{text}' is absolute: give a path relative to the recipe "
-                          f"(inside the recipe root {display(root)})", node_path, key)
+                          f"(inside the recipe root {display(root)}/)", node_path, key)
             return None
         candidates = [(from_file.parent / given).resolve(), (root / given).resolve()]
         inside = [c for c in candidates if c.is_relative_to(root)]
         if not inside:
-            self.add(loc, f"{what} path '{text}' is outside the recipe root {display(root)} "
+            self.add(loc, f"{what} path '{text}' is outside the recipe root {display(root)}/ "
                           "(includes and extends must stay inside it)", node_path, key)
             return None
         for c in inside:
             if c.is_file():
                 return c
-        self.add(loc, f"{what} file '{text}' not found (looked in {display(from_file.parent)} and "
-                      f"{display(root)})", node_path, key)
+        dirs = dict.fromkeys(f"{display(d)}/" for d in (from_file.parent.resolve(), root))
+        self.add(loc, f"{what} file '{text}' not found (looked in {' and '.join(dirs)})", node_path, key)
         return None
 
     def load(self, path: Path, loc: Location | None = None) -> Any:

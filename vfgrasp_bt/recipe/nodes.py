@@ -163,7 +163,9 @@ def _parse_control(tag: str, body: LocDict, loc: Location, path: str, label: str
     children: list[NodeSpec] = []
     if composite:
         kids = body.get("children")
-        if "children" not in body:
+        if "children" not in body and "child" in body:
+            pass  # reported as an unknown parameter with a hint
+        elif "children" not in body:
             ctx.add(loc, f"'{tag}' needs 'children:' (a list of at least one node)",
                     path, "children")
         elif not isinstance(kids, LocList):
@@ -178,7 +180,9 @@ def _parse_control(tag: str, body: LocDict, loc: Location, path: str, label: str
                     children.append(node)
     else:
         kid = body.get("child")
-        if "child" not in body:
+        if "child" not in body and "children" in body:
+            pass  # reported as an unknown parameter with a hint
+        elif "child" not in body:
             ctx.add(loc, f"'{tag}' needs 'child:' (exactly one node)", path, "child")
         elif isinstance(kid, list):
             ctx.add(body.value_loc("child"), f"'child' of '{tag}' must be one node, got a list of "

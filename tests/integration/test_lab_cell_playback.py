@@ -49,7 +49,7 @@ def sim_recording(tmp_path_factory) -> tuple:
 
 
 def test_first_stages_on_the_emulated_lab_cell(bus, robot, sim_recording, tmp_path):
-    path, frames = sim_recording
+    path, _frames = sim_recording
     config = tmp_path / "emulated.yaml"
     config.write_text(lab_config_text(bus, robot, path))
     recipe_file = tmp_path / "first_stages.yaml"

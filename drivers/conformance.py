@@ -157,10 +157,14 @@ def check_arm(arm: Arm, advance: Callable[[], None], steps: int = 2000, distance
     for _ in range(3):
         advance()
     arm.stop()
+    # a real arm decelerates and its reported pose lags by a feedback period: let it settle first
+    for _ in range(5):
+        advance()
     stopped = arm.pose()
     for _ in range(20):
         advance()
-    c.expect(arm.pose().distance_mm(stopped) < 1.0, "arm kept moving after stop()")
+    c.expect(arm.pose().distance_mm(stopped) < 1.0,
+             f"arm kept moving after stop() ({stopped} -> {arm.pose()})")
     c.expect(m2.done() or m2.error is not None, "a stopped move must report done or an error")
     c.expect(arm.state().mode != ArmMode.MOVING, "arm state still MOVING after stop()")
     m3 = arm.move_to(p0, speed_mm_s=100.0)

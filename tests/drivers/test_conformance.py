@@ -142,8 +142,9 @@ def test_arm_that_ignores_stop():
     arm = IgnoresStop(clock)
     with pytest.raises(ConformanceError) as e:
         check_arm(arm, lambda: (clock.advance(0.01), arm.step(0.01)))
-    assert problems(e) == ["arm kept moving after stop()", "a stopped move must report done or an error",
-                           "arm state still MOVING after stop()"]
+    found = problems(e)
+    assert found[0].startswith("arm kept moving after stop() (Pose(")
+    assert found[1:] == ["a stopped move must report done or an error", "arm state still MOVING after stop()"]
 
 
 class ArrivesWithError(MockArm):

@@ -59,6 +59,7 @@ def test_passes_conformance(bus, hand):
 
 def test_one_sync_write_and_one_sync_read_per_cycle(bus, hand):
     hand.command({"left": 0.4, "right": 0.6})
+    hand.state()  # a round trip first: set-up writes (no reply) are all counted before `before`
     before = (bus.sync_writes, bus.sync_reads, bus.packets_in)
     for _ in range(5):
         bus.step()

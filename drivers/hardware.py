@@ -19,10 +19,11 @@ from vfgrasp_bt.yamlsafe import Location, loc_of
 
 from .cell import Cell, SafeState, check_keys, parse_safe_state
 from .dynamixel_hand import MODELS, DynamixelHand, DynamixelHandSettings, FingerCalibration
+from .force import make_force_source
 from .mg400 import MG400Arm, MG400Settings
 from .realsense import ALIGN_MODES, FILTERS, PlaybackCamera, PlaybackSettings, RealSenseCamera, RealSenseSettings
 
-TOP_KEYS = ("kind", "cell", "description", "clock", "camera", "hand", "arm", "feeder", "safe_state")
+TOP_KEYS = ("kind", "cell", "description", "clock", "camera", "hand", "arm", "feeder", "safe_state", "force")
 CAMERA_DRIVERS = ("realsense", "playback")
 BAUD_RATES = (57600, 115200, 1000000, 2000000, 3000000, 4000000)
 
@@ -282,5 +283,7 @@ def make_hardware_cell(config: Mapping[str, Any]) -> Cell:
     hw = parse_hardware_config(config)
     clock = MonotonicClock()
     feeder = OperatorFeeder(hw.feeder_prompt) if hw.feeder_prompt else None
-    return Cell(hw.name, make_camera(hw.camera), DynamixelHand(hw.hand, clock), MG400Arm(hw.arm, clock),
-                clock, None, feeder, hw.safe_state, dict(config))
+    hand = DynamixelHand(hw.hand, clock)
+    force = make_force_source(config, hand)  # force: {source: current|tactile, ...}; none by default
+    return Cell(hw.name, make_camera(hw.camera), hand, MG400Arm(hw.arm, clock),
+                clock, force, feeder, hw.safe_state, dict(config))

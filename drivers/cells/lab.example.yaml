@@ -70,3 +70,11 @@ safe_state:                    # what the hand does when a run stops abnormally
 #   real_time: false                   # false = as fast as read; true = at the recorded rate
 #   align: auto
 #   filters: []
+
+# Force source for stiffness recognition and the force servo (optional; none by default):
+#   current: the Dynamixel present current through a calibrated tendon model; make the
+#            calibration with `vfgrasp calibrate force --cell lab.yaml`
+#   tactile: a grip sensor (Tekscan-like) through its link
+# force:
+#   source: current
+#   calibration: force_calibration.yaml   # relative to this file

@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+from drivers.force import make_force_source
 from vfgrasp_bt import yamlsafe
 from vfgrasp_bt.errors import CellConfigError, FileProblem, Location, ObjectFileError, Problem
 
@@ -23,7 +24,7 @@ from .truth import SimTruth
 from .world import RESOLUTIONS, SimWorld
 
 SIM_KEYS = ("kind", "cell", "description", "resolution", "fps", "object", "seed", "depth_noise",
-            "safe_state")
+            "safe_state", "force")
 NOISE_KEYS = ("sigma_mm_at_1m", "hole_fraction", "edge_holes")
 FPS_CHOICES = (6, 15, 30, 60, 90)
 DEFAULT_OBJECT = "sausage"
@@ -122,6 +123,7 @@ def make_sim_cell(config: Mapping[str, Any], object: str | ObjectSpec | None = N
     arm = SimArm(world)
     resolved = dict(config)
     resolved.update({"object": spec.name, "seed": world.seed})
+    force = make_force_source(config, hand, pads=SimForce(world))  # the pads unless `force:` says otherwise
     return Cell(name=str(config.get("cell", "sim")), camera=camera, hand=hand, arm=arm,
-                clock=SimClock(world), force=SimForce(world), feeder=SimFeeder(world),
+                clock=SimClock(world), force=force, feeder=SimFeeder(world),
                 safe_state=safe, config=resolved, truth=SimTruth(world), closers=[world.close])

@@ -17,7 +17,9 @@ import dataclasses
 import enum
 import json
 import math
+import threading
 import time
+from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +34,9 @@ _IMAGE_SCHEMA = json.dumps({
     "properties": {"timestamp": {"type": "object"}, "frame_id": {"type": "string"},
                    "data": {"type": "string", "contentEncoding": "base64"},
                    "format": {"type": "string"}}}).encode()
+
+
+MAX_PENDING_FRAMES = 8
 
 
 def to_jsonable(value: Any, depth: int = 0) -> Any:
@@ -90,6 +95,10 @@ class RunRecord:
         for topic in ("/camera/color", "/camera/depth"):
             self._channels[topic] = self._writer.register_channel(topic, "json", img_schema)
         self._seq = 0
+        self._lock = threading.Lock()
+        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="vfgrasp-record")
+        self._pending = threading.BoundedSemaphore(MAX_PENDING_FRAMES)
+        self.frame_errors: list[str] = []
         self.closed = False
         self.images: list[str] = []
 
@@ -99,13 +108,29 @@ class RunRecord:
         return p
 
     def message(self, topic: str, t_s: float, payload: Any) -> None:
-        self._seq += 1
         data = json.dumps(to_jsonable(payload), separators=(",", ":")).encode()
-        self._writer.add_message(self._channels[topic], _ns(t_s), data, _ns(t_s), self._seq)
+        with self._lock:
+            self._seq += 1
+            self._writer.add_message(self._channels[topic], _ns(t_s), data, _ns(t_s), self._seq)
 
     def frame(self, frame: Frame) -> None:
+        """Queue a frame for the log; PNG encoding runs on a worker thread (cv2 releases the GIL),
+        overlapping the next control cycle. At most `MAX_PENDING_FRAMES` wait, so memory is bounded."""
         if not self.frames_every or frame.index % self.frames_every:
             return
+        if not (frame.color_bgr.flags.owndata and frame.depth.flags.owndata):
+            frame = Frame(frame.color_bgr.copy(), frame.depth.copy(), frame.depth_scale_m, frame.intrinsics,
+                          frame.timestamp_s, frame.index)  # a driver's buffer may be reused
+        self._pending.acquire()
+        future = self._pool.submit(self._write_frame, frame)
+        future.add_done_callback(self._frame_done)
+
+    def _frame_done(self, future: Future) -> None:
+        self._pending.release()
+        if future.exception() is not None:
+            self.frame_errors.append(repr(future.exception()))
+
+    def _write_frame(self, frame: Frame) -> None:
         import base64
 
         ts = {"sec": int(frame.timestamp_s), "nsec": int((frame.timestamp_s % 1) * 1e9)}
@@ -139,6 +164,9 @@ class RunRecord:
 
     def close(self, summary: dict[str, Any]) -> Path:
         """Write summary.json (adding the image list to `summary`) and close the log; safe to call twice."""
+        self._pool.shutdown(wait=True)
+        if self.frame_errors:
+            summary["record_frame_errors"] = self.frame_errors[:10]
         summary["images"] = list(self.images)
         summary["closed_at_unix_s"] = time.time()
         path = self.dir / "summary.json"

@@ -37,7 +37,8 @@ def _node(spec: NodeSpec, parent: ET.Element) -> None:
     if spec.kind == "behaviour":
         el = ET.SubElement(parent, spec.tag, attrs)
         for k, v in spec.params.items():
-            el.set(k, _text(v))
+            if v is not None:  # an unset optional parameter: BT.CPP would read the text 'None'
+                el.set(k, _text(v))
         return
     p = spec.params
     tag = CONTROLS[spec.tag].btcpp or spec.tag

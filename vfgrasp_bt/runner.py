@@ -9,6 +9,7 @@ a run is deterministic and the run timeout does not depend on CPU speed.
 from __future__ import annotations
 
 import datetime as _dt
+import re
 import signal
 import sys
 import threading
@@ -180,7 +181,8 @@ class Runner:
         self.events.append(payload)
         record.event(payload)
         values = ", ".join(f"{k}={_fmt(v)}" for k, v in ev.values.items() if _short(v))
-        self.say(f"[{ev.time_s:7.2f} s] {ev.stage}: {ev.kind} {ev.message}{f' ({values})' if values else ''}")
+        self.say(f"[{ev.time_s:7.2f} s] {readable_name(ev.stage)}: {ev.kind} {ev.message}"
+                 f"{f' ({values})' if values else ''}")
 
     def _snapshot(self, ev: Any, record: RunRecord) -> str | None:
         frame = self.root.children[0].read(K.CAMERA_FRAME) if self.root.children else None
@@ -239,7 +241,7 @@ class Runner:
         if name != self._last_tip:
             self._last_tip = name
             msg = tip.feedback_message if tip is not None else ""
-            self.say(f"[{now_s:7.2f} s] {name}{f': {msg}' if msg else ''}")
+            self.say(f"[{now_s:7.2f} s] {readable_name(name)}{f': {msg}' if msg else ''}")
 
     # the loop --------------------------------------------------------------------------------
     def run(self) -> RunResult:
@@ -345,7 +347,7 @@ class Runner:
             "cell_time_s": round(sim_s, 4),
             "wall_time_s": round(wall_s, 3),
             "ticks": self.ticks,
-            "stages": [vars(s) for s in self.stages.values()],
+            "stages": [{**vars(s), "name": readable_name(s.path)} for s in self.stages.values()],
             "decisions": decisions,
             "failures": [e for e in self.events if e["kind"] == "failure"],
             "limit_clamps": {"hand": dict(self.hand.clamps), "arm": dict(self.arm.clamps)},
@@ -377,7 +379,7 @@ class Runner:
             dur = (st["ended_s"] or 0) - (st["first_running_s"] or 0) if st["ended_s"] else None
             took = f"  {dur:.2f} s" if dur is not None else ""
             runs = f"  x{st['runs']}" if st["runs"] > 1 else ""
-            lines.append(f"   {st['status']:>8}  {st['path']}{took}{runs}")
+            lines.append(f"   {st['status']:>8}  {readable_name(st['path'])}{took}{runs}")
         truth = s.get("ground_truth")
         if truth:
             keys = [k for k in ("lifted", "dropped", "placed", "damaged", "peak_pad_force_n") if k in truth]
@@ -388,6 +390,18 @@ class Runner:
 
     def _run_dir_text(self) -> str:
         return str(self.run_dir)
+
+
+_ANONYMOUS = re.compile(r"^(sequence|selector|parallel)(\[\d+\])?$")
+_INDEX = re.compile(r"\[\d+\]$")
+
+
+def readable_name(node_path: str) -> str:
+    """A node path for people: anonymous composites and list indices dropped.
+    'sequence[1]/retry/sequence[0]/grasp/sequence[1]/close_until_contact' -> 'retry/grasp/close_until_contact'."""
+    segs = node_path.split("/")
+    keep = [_INDEX.sub("", s) for s in segs[:-1] if not _ANONYMOUS.match(s)]
+    return "/".join([*keep, _INDEX.sub("", segs[-1])])
 
 
 def short_name(node_path: str) -> str:

@@ -34,8 +34,12 @@ def recipe(tmp_path: Path) -> Path:
 
 def test_unicode_tree_in_the_terminal(recipe, capsys):
     assert main(["render", str(recipe)]) == 0
-    out = capsys.readouterr().out
-    assert "sequence[1]/retry/move" in out and "{-} sequence" in out
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("pick  (") and lines[0].endswith("pick.yaml)")
+    assert lines[1:] == ["└── {-} sequence  memory",
+                         "    ├── --> wait  duration_s=0.1",
+                         "    └── -^- retry  attempts=2",
+                         "        └── --> move  to=(250, 0, 120, 0)"]
 
 
 @pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz 'dot' is not installed")

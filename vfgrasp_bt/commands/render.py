@@ -24,7 +24,7 @@ def run(args: argparse.Namespace) -> int:
 
     recipe = load_recipe(find_recipe(args.recipe), root=args.root)
     if args.out is None:
-        print(render.unicode_tree(recipe), end="")
+        print(render.text_tree(recipe), end="")
         return 0
     if args.out.suffix.lstrip(".").lower() not in render.FORMATS:
         print(f"error: cannot render '{args.out}': use .svg, .png, .dot or .xml")

@@ -8,10 +8,12 @@ children provide are drawn as written by one client of that name.
 
 from __future__ import annotations
 
+import dataclasses
 import shutil
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 import py_trees
 import pydot
@@ -21,9 +23,11 @@ from py_trees.common import Access
 from behaviours.registry import Registry, default_registry
 from vfgrasp_bt import keys as K
 from vfgrasp_bt.errors import DependencyNotInstalled
+from vfgrasp_bt.types import Pose
 
 from .builder import build_tree
-from .spec import Recipe
+from .paths import display
+from .spec import NodeSpec, Recipe
 
 IMPLICIT_CLIENT = "sense + perceive (implicit)"
 FORMATS = ("dot", "svg", "png", "xml")
@@ -45,9 +49,59 @@ def private_blackboard() -> Iterator[None]:
 
 
 def unicode_tree(recipe: Recipe, registry: Registry | None = None) -> str:
+    """py_trees' own unicode rendering of the built tree (node names are full node paths)."""
     with private_blackboard():
         root = build_tree(recipe, registry)
         return py_trees.display.unicode_tree(root)
+
+
+SYMBOLS = {"sequence": "{-}", "selector": "[o]", "parallel": "/_/"}
+
+
+def _value_text(v: Any) -> str:
+    if isinstance(v, float):
+        return f"{v:g}"
+    if isinstance(v, Pose):
+        return "(" + ", ".join(f"{x:g}" for x in v.as_tuple()) + ")"
+    if dataclasses.is_dataclass(v) and not isinstance(v, type):
+        return "{" + ", ".join(f"{f.name}={_value_text(getattr(v, f.name))}" for f in dataclasses.fields(v)
+                               if getattr(v, f.name) is not None) + "}"
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_value_text(x) for x in v) + "]"
+    return str(v)
+
+
+def _line(node: NodeSpec) -> str:
+    label = node.label or node.tag
+    symbol = SYMBOLS.get(node.tag, "-->" if node.kind == "behaviour" else "-^-")
+    if node.kind == "behaviour" and node.label:
+        label = f"{node.label} ({node.tag})"
+    given = [k for k in node.params if k in node.origins and node.origins[k].location is not None]
+    if node.kind == "composite" and "memory" in node.params:
+        flags = ["memory"] if node.params["memory"] else []
+        given = [k for k in given if k != "memory"]
+    else:
+        flags = []
+    text = " ".join([*flags, *(f"{k}={_value_text(node.params[k])}" for k in given)])
+    if len(text) > 90:
+        text = text[:87] + "..."
+    source = f"  <- {node.include}" if node.include else ""
+    return f"{symbol} {label}{'  ' + text if text else ''}{source}"
+
+
+def text_tree(recipe: Recipe) -> str:
+    """The recipe as a tree for the terminal: each node's tag (or name), the parameters the
+    recipe sets (defaults left out), memory flags and where included subtrees come from."""
+    lines = [f"{recipe.name}  ({display(Path(recipe.path))})"]
+
+    def walk(node: NodeSpec, prefix: str, last: bool) -> None:
+        lines.append(f"{prefix}{'└── ' if last else '├── '}{_line(node)}")
+        child_prefix = prefix + ("    " if last else "│   ")
+        for i, c in enumerate(node.children):
+            walk(c, child_prefix, i == len(node.children) - 1)
+
+    walk(recipe.tree, "", True)
+    return "\n".join(lines) + "\n"
 
 
 def dot_graph(recipe: Recipe, registry: Registry | None = None, blackboard: bool = True) -> pydot.Dot:

@@ -42,6 +42,7 @@ class RunOptions:
     progress: Callable[[str], None] | None = None
     handle_signals: bool = True
     quiet: bool = False
+    progress_period_s: float = 1.0
 
 
 @dataclass
@@ -116,6 +117,8 @@ class Runner:
         self.series: dict[str, list[tuple[float, Any]]] = {}
         self._stop: str | None = None
         self._last_tip: str = ""
+        self._last_msg: str = ""
+        self._last_say_s = -1e9
         self.ticks = 0
 
     # output ----------------------------------------------------------------------------------
@@ -236,11 +239,15 @@ class Runner:
                                         "status": self.tree.status.value})
 
     def _progress(self, now_s: float) -> None:
+        """A line when the running stage changes, and at most once per `progress_period_s` of cell
+        time while it runs, when its feedback (e.g. the grasp indices) has changed."""
         tip = self.tree.tip()
         name = tip.name if tip is not None else ""
-        if name != self._last_tip:
-            self._last_tip = name
-            msg = tip.feedback_message if tip is not None else ""
+        msg = tip.feedback_message if tip is not None else ""
+        changed = name != self._last_tip
+        periodic = msg != self._last_msg and now_s - self._last_say_s >= self.options.progress_period_s
+        if changed or periodic:
+            self._last_tip, self._last_msg, self._last_say_s = name, msg, now_s
             self.say(f"[{now_s:7.2f} s] {readable_name(name)}{f': {msg}' if msg else ''}")
 
     # the loop --------------------------------------------------------------------------------

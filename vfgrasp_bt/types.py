@@ -70,6 +70,11 @@ class Pose:
     def as_tuple(self) -> tuple[float, float, float, float]:
         return (self.x_mm, self.y_mm, self.z_mm, self.r_deg)
 
+    def __str__(self) -> str:
+        """For messages: to 0.1 mm / 0.1 deg (repr keeps every digit)."""
+        return (f"Pose(x_mm={round(self.x_mm, 1)}, y_mm={round(self.y_mm, 1)}, z_mm={round(self.z_mm, 1)}, "
+                f"r_deg={round(self.r_deg, 1)})")
+
     def distance_mm(self, other: Pose) -> float:
         return float(np.hypot(np.hypot(self.x_mm - other.x_mm, self.y_mm - other.y_mm),
                               self.z_mm - other.z_mm))

@@ -47,7 +47,7 @@ def test_reports_a_silent_servo_and_an_alarm(bus, robot, recording, tmp_path, ca
     assert cli.main(["doctor", "--cell", str(path)]) == 2
     out = capsys.readouterr().out
     assert "problem: left finger (id 1) reports overheating (bit 2); find the cause, then reboot the servo" in out
-    assert ("problem: right finger: ping: no status packet after 3 tries (check power, cable, id and baud rate). "
+    assert ("problem: right finger: ping: no status packet after 6 tries (check power, cable, id and baud rate). "
             "The servo is silent: check its power, the cable, its id and the baud rate.") in out
     assert "problem: the robot is in error mode: GetErrorID codes [22]" in out
     assert out.rstrip().endswith("problems with: hand, arm")

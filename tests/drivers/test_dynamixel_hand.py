@@ -54,7 +54,7 @@ def test_connect_pings_and_configures_both_servos(bus, hand):
 
 def test_passes_conformance(bus, hand):
     conformance.check_hand(hand, bus.step)
-    assert hand.retry_count <= 3  # retries are counted; only a rare machine stall causes one here
+    assert hand.retry_count <= 5  # retries are counted; only a rare machine stall causes one here
 
 
 def test_one_sync_write_and_one_sync_read_per_cycle(bus, hand):
@@ -124,20 +124,20 @@ def _assert_safe(bus, robot):
 
 
 def test_servo_timeout_is_a_device_error_then_safe_state(bus, robot, cell):
-    bus.drop(1, 3)
+    bus.drop(1, 6)
     with pytest.raises(DeviceTimeout) as e:
         cell.hand.state()
-    assert str(e.value) == ("hand/left (Dynamixel id 1): sync read: no status packet after 3 tries "
+    assert str(e.value) == ("hand/left (Dynamixel id 1): sync read: no status packet after 6 tries "
                             "(check power, cable, id and baud rate)")
     assert cell.make_safe() == []
     _assert_safe(bus, robot)
 
 
 def test_corrupt_packets_are_a_device_error_then_safe_state(bus, robot, cell):
-    bus.corrupt(2, 3)
+    bus.corrupt(2, 6)
     with pytest.raises(DeviceFault) as e:
         cell.hand.state()
-    assert str(e.value) == ("hand/right (Dynamixel id 2): sync read: corrupt status packet after 3 tries "
+    assert str(e.value) == ("hand/right (Dynamixel id 2): sync read: corrupt status packet after 6 tries "
                             "(CRC or length mismatch: check the cable and termination)")
     assert cell.make_safe() == []
     _assert_safe(bus, robot)

@@ -6,6 +6,12 @@ small steps; after each step settles, the force (the cell's force source) and th
 the stiffness k (N/mm), the contact geometry from the image gives an effective Young's modulus
 E = k L / A, and the modulus gives a class. A poor fit is refused, with the reason, and the
 behaviour fails so that a recipe can fall back (e.g. to the visual squeeze).
+
+Finger travel measures the object and the fingers in series: an underactuated finger also moves
+when it presses a rigid item (its links wrap, its joint springs give). The cell's hand calibration
+(`vfgrasp calibrate hand`: the same probe on rigid items) gives that compliance, which is taken
+off: 1/k_object = 1/k_measured - 1/k_hand. An object whose measured compliance is within the
+calibration's spread of the hand's own is hard (k is then a lower bound).
 """
 
 from __future__ import annotations
@@ -16,6 +22,7 @@ from typing import Any
 import numpy as np
 from py_trees.common import Status
 
+from drivers.force import hand_calibration_for
 from vfgrasp_bt import keys as K
 from vfgrasp_bt import stiffness as S
 from vfgrasp_bt.perception.geometry import object_width_mm
@@ -25,7 +32,6 @@ from .base import AsyncAction, Param
 
 # T-42-like finger of the simulated cell: fingertip pad travel per unit closure (mm); see force_hold.
 DEFAULT_TRAVEL_MM_PER_CLOSURE = 60.0
-LOAD_RISE_N = 0.03  # force rise that marks the pads loading the object
 
 
 class EstimateStiffness(AsyncAction):
@@ -43,6 +49,13 @@ class EstimateStiffness(AsyncAction):
         Param("max_approach_mm", float, 20.0, "mm", (0.0, 100.0),
               "refuse when no force is felt within this compression after the visual contact"),
         Param("min_step", float, 0.0003, "1", (0.00001, 0.1), "smallest closure step"),
+        Param("load_n", float, 0.2, "N", (0.0, 50.0),
+              "mean pad force that marks the pads loading the object (samples below it are not fitted)"),
+        Param("hand_n_per_closure", float, 0.0, "N", (0.0, 100000.0),
+              "the hand's own stiffness: pad force per unit measured closure (both fingers) on a rigid "
+              "item (0: the cell's hand calibration; without one, no series correction)"),
+        Param("hand_spread", float, -1.0, "1", (-1.0, 10.0),
+              "trust share of the hand's stiffness (-1: the calibration's spread)"),
         Param("min_samples", int, 5, "1", (2, 100), "loaded samples wanted before the probe force is reached"),
         Param("settle_s", float, 0.1, "s", (0.0, 2.0), "wait after each step before sampling"),
         Param("max_steps", int, 40, "1", (2, 200), "most steps in one probe"),
@@ -88,6 +101,8 @@ class EstimateStiffness(AsyncAction):
         self.load_index: int | None = None
         self.step_t = self.now()
         self.stop_reason = ""
+        self.last_increment = 0.0
+        self.backoff = 0.0
         self._sample()
         return None
 
@@ -99,8 +114,16 @@ class EstimateStiffness(AsyncAction):
             return Status.RUNNING
         travel, force, _ = self._sample()
         prev_force = self.samples[-2][1] if len(self.samples) >= 2 else force
+        if self.load_index is None and self.steps == 0 and force >= self.p.load_n:
+            # Contact left the pads already pressing: open until the force falls, then probe from there.
+            if self.backoff >= self.p.max_approach_mm / self.p.travel_mm_per_closure:
+                return self._refuse(f"the force stays at {force:.2f} N after opening {self.backoff:.3f} closure")
+            self.backoff += self.p.approach_step
+            self.target = {f: self.target[f] - self.p.approach_step for f in self.fingers}
+            self.samples.clear()
+            return self._next_step()
         if self.load_index is None:
-            if force > self.samples[0][1] + LOAD_RISE_N:
+            if force >= self.p.load_n:
                 self.load_index = max(0, len(self.samples) - 2)
                 self.step = min(self.step, self.p.step)
                 if force >= self.p.probe_force_n and self.step > self.p.min_step:
@@ -172,31 +195,43 @@ class EstimateStiffness(AsyncAction):
         return object_width_mm(frame, obs)
 
     def _measure_size(self) -> tuple[float, float, float]:
-        """Width (closing axis), depth and height in mm from the image and the background's depth."""
+        """Width (closing axis), depth and height in mm from the image and the background's depth;
+        also the item's volume (mm^3) from its height map when the background depth is known."""
         w, d, h = (float(v) for v in self.p.nominal_size_mm)
+        self.volume_mm3: float | None = None
         frame, obs = self.read(K.CAMERA_FRAME), self.read(K.OBJECT_OBS)
         if frame is None or obs is None:
             return (w, d, h)
         width = object_width_mm(frame, obs)
         x0, y0, x1, y1 = obs.roi
-        depth = frame.depth[y0:y1, x0:x1][obs.mask > 0]
+        inside = obs.mask > 0
+        depth_all = frame.depth[y0:y1, x0:x1].astype(float) * frame.depth_scale_m
+        depth = depth_all[inside]
         depth = depth[depth > 0]
         if width is None or depth.size == 0:
             return (w, d, h)
-        z_m = float(np.median(depth)) * frame.depth_scale_m
-        rows = np.flatnonzero((obs.mask > 0).any(axis=1))
+        z_m = float(np.median(depth))
+        rows = np.flatnonzero(inside.any(axis=1))
         d = float(rows.size) * z_m / frame.intrinsics.fy * 1000.0
         background = self.read(K.BACKGROUND)
         bg_depth_m = getattr(background, "depth_m", None)
         if bg_depth_m is not None:
-            table = bg_depth_m[y0:y1, x0:x1][obs.mask > 0]
+            bg = np.asarray(bg_depth_m, dtype=float)[y0:y1, x0:x1]
+            table = bg[inside]
             table = table[table > 0]
             if table.size:
                 # the camera looks down: the table's depth minus the object's top (a low quantile)
-                top_m = float(np.quantile(depth, 0.05)) * frame.depth_scale_m
-                h_mm = (float(np.median(table)) - top_m) * 1000.0
+                h_mm = (float(np.median(table)) - float(np.quantile(depth, 0.05))) * 1000.0
                 if h_mm > 1.0:
                     h = h_mm
+                valid = inside & (depth_all > 0) & (bg > 0)
+                z = depth_all[valid]
+                heights = (bg[valid] - z) * 1000.0
+                area = (z * 1000.0 / frame.intrinsics.fx) * (z * 1000.0 / frame.intrinsics.fy)
+                # pixels hidden by the fingers count at the median height of the visible ones
+                seen = S.volume_mm3(heights, area)
+                share = max(float(valid.sum()) / max(1.0, float(inside.sum())), 0.5)
+                self.volume_mm3 = seen / share
         self.geometry_source = "image"
         return (width, d, h)
 
@@ -222,31 +257,57 @@ class EstimateStiffness(AsyncAction):
         except S.PoorFit as e:
             return self._refuse(str(e))
         w, d, h = self.size_mm
+        measured_k = accepted.stiffness_n_per_mm
+        k, bound, hand_k = measured_k, accepted.bound, None
+        if self.p.deformation == "travel" and not accepted.bound:
+            hand_k, spread = self._hand()
+            if hand_k is not None:
+                corrected = S.remove_hand_compliance(measured_k, hand_k, spread)
+                k, bound = corrected.stiffness_n_per_mm, corrected.bound
         geometry = S.contact_geometry(w, d, h, self.p.pad_width_mm, self.p.pad_length_mm)
-        modulus = S.effective_modulus_pa(accepted.stiffness_n_per_mm, geometry)
+        modulus = S.effective_modulus_pa(k, geometry)
         try:
             bounds = S.ClassBounds(self.p.soft_below_pa, self.p.hard_from_pa)
         except ValueError as e:
             return self._refuse(str(e))
         klass = S.classify(modulus, bounds)
         result: dict[str, Any] = {
-            "stiffness_n_per_mm": accepted.stiffness_n_per_mm, "bound": accepted.bound,
+            "stiffness_n_per_mm": k, "bound": bound, "measured_n_per_mm": measured_k,
+            "hand_n_per_mm": hand_k,
             "modulus_pa": modulus, "class": klass, "r2": fit.r2, "residual_n": fit.residual_rms_n,
             "stderr_n_per_mm": fit.stderr_n_per_mm if math.isfinite(fit.stderr_n_per_mm) else None,
             "confidence": accepted.confidence, "samples": int(keep.sum()),
             "width_mm": w, "depth_mm": d, "height_mm": h, "geometry": self.geometry_source,
-            "mass_g": S.estimate_mass_g(w, d, h), "peak_force_n": float(force.max()),
-            "deformation_mm": float(deformation.max()), "travel_mm_per_closure": self.p.travel_mm_per_closure,
+            "volume_mm3": self.volume_mm3,
+            "mass_g": (self.volume_mm3 / 1000.0 if self.volume_mm3 else S.estimate_mass_g(w, d, h)),
+            "peak_force_n": float(force.max()),
+            "deformation_mm": float(deformation[keep].max() - deformation[keep][0]),
+            "travel_mm_per_closure": self.p.travel_mm_per_closure,
             "stop": self.stop_reason, "refused": "",
         }
         self.write(K.STIFFNESS, result)
-        rel = "at least " if accepted.bound else ""
-        self.feedback_message = f"{klass}: k {rel}{accepted.stiffness_n_per_mm:.3g} N/mm, E ~ {modulus:.3g} Pa"
-        self.emit("stiffness", self.feedback_message, stiffness_n_per_mm=round(accepted.stiffness_n_per_mm, 4),
+        rel = "at least " if bound else ""
+        self.feedback_message = f"{klass}: k {rel}{k:.3g} N/mm, E ~ {modulus:.3g} Pa"
+        self.emit("stiffness", self.feedback_message, stiffness_n_per_mm=round(k, 4),
+                  measured_n_per_mm=round(measured_k, 4), bound=bound,
                   modulus_pa=round(modulus), klass=klass, r2=round(fit.r2, 3),
                   confidence=round(accepted.confidence, 3), samples=int(keep.sum()))
         return Status.SUCCESS
 
+    def _hand(self) -> tuple[float | None, float]:
+        """The hand's own stiffness in N/mm of summed travel, and its trusted spread."""
+        spread = self.p.hand_spread
+        if self.p.hand_n_per_closure > 0:
+            return self.p.hand_n_per_closure / self.p.travel_mm_per_closure, max(0.0, spread)
+        cal = hand_calibration_for(self.require_cell().config)
+        if cal is None or cal.hand_n_per_closure <= 0:
+            return None, 0.0
+        return cal.hand_n_per_closure / self.p.travel_mm_per_closure, cal.spread if spread < 0 else spread
+
     def _refuse(self, reason: str) -> Status:
-        self.write(K.STIFFNESS, {"class": None, "refused": reason, "samples": len(self.samples)})
+        w, d, h = self.size_mm
+        volume = getattr(self, "volume_mm3", None)
+        self.write(K.STIFFNESS, {"class": None, "refused": reason, "samples": len(self.samples),
+                                 "width_mm": w, "depth_mm": d, "height_mm": h, "volume_mm3": volume,
+                                 "mass_g": volume / 1000.0 if volume else S.estimate_mass_g(w, d, h)})
         return self.fail(f"stiffness not classified: {reason}")

@@ -15,12 +15,16 @@ from typing import Any
 
 from py_trees.common import Status
 
+from drivers.force import hand_calibration_for
 from vfgrasp_bt import keys as K
 from vfgrasp_bt import stiffness as S
 
 from ._common import closures
 from .base import Param, VfBehaviour
 from .estimate_stiffness import DEFAULT_TRAVEL_MM_PER_CLOSURE
+
+DEFAULT_SERVO_N_PER_CLOSURE = 25.0
+"""Plant gain used only when the cell has no hand calibration (say so: run `vfgrasp calibrate hand`)."""
 
 
 class ForceHold(VfBehaviour):
@@ -41,11 +45,13 @@ class ForceHold(VfBehaviour):
         Param("mass_g", float, 0.0, "g", (0.0, 5000.0), "object mass (0: estimated from its size)"),
         Param("min_force_n", float, 0.4, "N", (0.0, 50.0), "least hold force (force-sensing resolution)"),
         Param("max_force_n", float, 12.0, "N", (0.1, 100.0), "most force the hand may apply per finger"),
+        Param("current_ma", float, 0.0, "mA", (0.0, 5000.0),
+              "motor current limit while holding (0: leave it; the recipe's limits clamp it)"),
         Param("kp", float, 0.3, "1", (0.0, 5.0), "proportional gain, normalised by the plant gain"),
         Param("ki", float, 8.0, "1/s", (0.0, 100.0), "integral gain, normalised by the plant gain"),
-        Param("hand_n_per_closure", float, 25.0, "N", (0.1, 10000.0),
-              "the hand's own stiffness: pad force per unit closure of both fingers on a rigid item "
-              "(25: measured on the simulated cell by vfgrasp calibrate force)"),
+        Param("hand_n_per_closure", float, 0.0, "N", (0.0, 10000.0),
+              "the servo's plant gain on a rigid item: pad force per unit commanded closure of one finger "
+              "(0: the cell's hand calibration, `vfgrasp calibrate hand`)"),
         Param("travel_mm_per_closure", float, DEFAULT_TRAVEL_MM_PER_CLOSURE, "mm", (1.0, 1000.0),
               "fingertip travel per unit closure (a property of the hand)"),
         Param("tolerance", float, 0.1, "1", (0.001, 1.0), "force error share counted as on target"),
@@ -57,8 +63,11 @@ class ForceHold(VfBehaviour):
         Param("lost_s", float, 0.4, "s", (0.05, 10.0),
               "fail when a finger is at the closure limit with under half the target this long"),
         Param("duration_s", float, 0.0, "s", (0.0, 600.0), "succeed after this long once settled (0: run on)"),
-        Param("fallback", str, "fail", doc="without a usable stiffness estimate: fail, or hold the force present "
-              "at the start (e.g. after a visual squeeze)", choices=("fail", "present")),
+        Param("fallback", str, "fail", doc="without a usable stiffness estimate: fail; hold the force present "
+              "at the start (e.g. after a visual squeeze), or else carry; or the force that carries the "
+              "estimated mass", choices=("fail", "present", "carry")),
+        Param("infeasible", str, "fail", doc="when no force both carries and spares the product: fail, or hold "
+              "at the deformation limit", choices=("fail", "spare")),
     )
     reads = (K.HAND_STATE, K.FORCE_N)
     optional_reads = (K.STIFFNESS, K.CONTACT_CLOSURE, K.HAND_SHIFT, K.GUARD_EVENTS)
@@ -71,6 +80,8 @@ class ForceHold(VfBehaviour):
         self.problem = ""
         cell = self.require_cell()
         self.fingers = tuple(cell.hand.fingers)
+        if self.p.current_ma > 0:
+            cell.hand.set_current_limit_ma(self.p.current_ma)  # the force a servo can reach
         present = closures(self.read(K.HAND_STATE), self.fingers)
         self.base = dict(present)
         contact = self.read(K.CONTACT_CLOSURE) or {}
@@ -89,6 +100,9 @@ class ForceHold(VfBehaviour):
             self.problem = str(e)
             self.target_n, self.target_max_n = 0.0, 0.0
         g_hand = self.p.hand_n_per_closure
+        if g_hand <= 0:
+            cal = hand_calibration_for(cell.config)
+            g_hand = cal.servo_n_per_closure if cal is not None else DEFAULT_SERVO_N_PER_CLOSURE
         if self.k:
             # both fingers close together: the compression grows by twice one finger's travel
             g_object = 2.0 * float(self.k) * self.p.travel_mm_per_closure
@@ -109,6 +123,15 @@ class ForceHold(VfBehaviour):
                 self.emit("force_target", f"{target:.2f} N per finger: the present grip (no stiffness: {why})",
                           target_n=round(target, 3))
                 return target, target
+            mass_g = self.p.mass_g or float(stiffness.get("mass_g") or 0.0)
+            if self.p.fallback in ("present", "carry") and mass_g > 0:
+                # no stiffness: the least force that carries the estimated mass, within the hand limit
+                carry = S.carry_force_n(mass_g / 1000.0, self.p.friction, self.p.accel_m_s2, self.p.safety,
+                                        self.p.min_force_n)
+                target = min(carry, self.p.max_force_n)
+                self.emit("force_target", f"{target:.2f} N per finger: carries ~{mass_g:.0f} g (no stiffness: "
+                                          f"{why})", target_n=round(target, 3), carry_min_n=round(carry, 3))
+                return target, target
             raise ValueError(f"no force target: give target_n or estimate the stiffness first ({why})")
         width = float(stiffness.get("width_mm") or 0.0)
         allowed = self.p.allowed_strain * width if width > 0 else 0.0
@@ -119,9 +142,17 @@ class ForceHold(VfBehaviour):
         mass_g = self.p.mass_g or float(stiffness.get("mass_g") or 0.0)
         if mass_g <= 0:
             raise ValueError("no force target: the object's mass is unknown; set mass_g")
-        hold = S.choose_hold_force(float(stiffness["stiffness_n_per_mm"]), allowed, mass_g / 1000.0,
-                                   self.p.friction, self.p.accel_m_s2, self.p.safety, self.p.max_force_n,
+        try:
+            hold = S.choose_hold_force(float(stiffness["stiffness_n_per_mm"]), allowed, mass_g / 1000.0,
+                                       self.p.friction, self.p.accel_m_s2, self.p.safety, self.p.max_force_n,
+                                       self.p.min_force_n)
+        except S.NoFeasibleForce as e:
+            if self.p.infeasible == "fail":
+                raise
+            # the product comes first: hold at the most the deformation allows, and say so
+            hold = S.gentlest_hold(float(stiffness["stiffness_n_per_mm"]), allowed, self.p.max_force_n,
                                    self.p.min_force_n)
+            self.emit("force_infeasible", f"{e}; holding at {hold.force_n:.2f} N", target_n=round(hold.force_n, 3))
         self.emit("force_target", f"{hold.force_n:.2f} N per finger (carry needs {hold.carry_min_n:.2f} N, "
                                   f"deformation allows {hold.deform_max_n:.2f} N)",
                   target_n=round(hold.force_n, 3), carry_min_n=round(hold.carry_min_n, 3),

@@ -303,7 +303,8 @@ def default_regions(shape: tuple[int, int] = (16, 8)) -> dict[str, Region]:
     return {"left": (0, half, 0, shape[1]), "right": (half, shape[0], 0, shape[1])}
 
 
-_FORCE_KEYS = ("source", "calibration", "link", "link_args", "newtons_per_count", "max_force_n")
+_FORCE_KEYS = ("source", "calibration", "link", "link_args", "newtons_per_count", "max_force_n",
+               "hand_calibration")
 
 
 def _problem(section: Any, key: str, message: str) -> CellConfigError:
@@ -379,3 +380,118 @@ def _make_tactile(section: Mapping[str, Any], file: str, reference: ForceSensor 
         args = section.get("link_args", {}) or {}
         link = link_cls(**dict(args))
     return TactileGripSensor(link, regions, {f: float(scales[f]) for f in FINGERS}, float(max_force))
+
+
+HAND_CALIBRATION_FORMAT = 1
+
+
+@dataclass(frozen=True)
+class HandCalibration:
+    """The hand's own stiffness, measured by closing on rigid items (`vfgrasp calibrate hand`).
+
+    - `servo_n_per_closure`: pad force per unit of *commanded* closure of one finger once the pads
+      press a rigid item: the force servo's plant gain (set by the position servo's stiffness
+      and the current limit, not by the object).
+    - `hand_n_per_closure`: pad force per unit of *measured* closure summed over both fingers on a
+      rigid item: the fingers' own compliance (joint springs, the underactuated links wrapping),
+      which sits in series with the object's during a stiffness probe. 0 means no measurable
+      compliance (a rigid hand: no correction).
+    - `spread`: max/min - 1 of `hand_n_per_closure` over the calibration trials: how far the
+      series correction can be trusted (an object is only softer than the hand when its
+      measured compliance exceeds the hand's by more than this share).
+    - `window_n`: the pad-force range (N per finger) the slopes were fitted in (the probe's).
+    """
+
+    servo_n_per_closure: float
+    hand_n_per_closure: float
+    spread: float
+    window_n: tuple[float, float]
+    trials: int = 1
+    items: tuple[str, ...] = ()
+
+    @property
+    def hand_compliance_per_n(self) -> float:
+        """Measured closure (summed) per newton of pad force due to the hand itself."""
+        return 1.0 / self.hand_n_per_closure if self.hand_n_per_closure > 0 else 0.0
+
+
+def hand_calibration_to_yaml(cal: HandCalibration, note: str = "") -> str:
+    lines = [f"hand_calibration: {HAND_CALIBRATION_FORMAT}"]
+    if note:
+        lines.append(f"note: {note!r}".replace("'", '"'))
+    lines += [f"servo_n_per_closure: {cal.servo_n_per_closure:.6g}",
+              f"hand_n_per_closure: {cal.hand_n_per_closure:.6g}", f"spread: {cal.spread:.6g}",
+              f"window_n: [{cal.window_n[0]:.6g}, {cal.window_n[1]:.6g}]", f"trials: {cal.trials}",
+              f"items: [{', '.join(cal.items)}]"]
+    return "\n".join(lines) + "\n"
+
+
+_HAND_KEYS = ("hand_calibration", "note", "servo_n_per_closure", "hand_n_per_closure", "spread", "window_n",
+              "trials", "items")
+
+
+def load_hand_calibration(path: str | Path) -> HandCalibration:
+    """Read a hand calibration file; every mistake is a CellConfigError with file:line:column."""
+    try:
+        data = yamlsafe.load_file(path)
+    except FileProblem as e:
+        raise CellConfigError(e.problems) from None
+    file = str(path)
+    if not isinstance(data, yamlsafe.LocDict):
+        raise CellConfigError.at(file, "a hand calibration file must be a mapping")
+    problems = check_keys(data, _HAND_KEYS, file)
+    if data.get("hand_calibration") != HAND_CALIBRATION_FORMAT:
+        problems.append(Problem(yamlsafe.loc_of(data, "hand_calibration"),
+                                f"hand_calibration must be {HAND_CALIBRATION_FORMAT} (the format version), "
+                                f"got {data.get('hand_calibration')!r}", key="hand_calibration"))
+    values: dict[str, float] = {}
+    for name in ("servo_n_per_closure", "hand_n_per_closure", "spread"):
+        v = data.get(name)
+        ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v >= 0
+        if not ok or (name == "servo_n_per_closure" and v <= 0):
+            want = "a positive number" if name == "servo_n_per_closure" else "a number >= 0"
+            problems.append(Problem(yamlsafe.loc_of(data, name if name in data else None),
+                                    f"{name} must be {want}, got {v!r}", key=name))
+        else:
+            values[name] = float(v)
+    window = data.get("window_n", [0.0, 0.0])
+    if not (isinstance(window, list) and len(window) == 2
+            and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in window)):
+        problems.append(Problem(yamlsafe.loc_of(data, "window_n" if "window_n" in data else None),
+                                f"window_n must be [low, high] in N, got {window!r}", key="window_n"))
+        window = [0.0, 0.0]
+    if problems:
+        raise CellConfigError(problems)
+    return HandCalibration(values["servo_n_per_closure"], values["hand_n_per_closure"], values["spread"],
+                           (float(window[0]), float(window[1])), int(data.get("trials", 1) or 1),
+                           tuple(str(x) for x in (data.get("items") or [])))
+
+
+def hand_calibration_path(config: Mapping[str, Any]) -> Path | None:
+    """Where a cell's hand calibration lives: `calibration/<cell>.hand.yaml` beside the cell file
+    (written by `vfgrasp calibrate hand`), or `force.hand_calibration` when the config names one."""
+    section = config.get("force")
+    file = config.get("_path")
+    if isinstance(section, Mapping) and isinstance(section.get("hand_calibration"), str):
+        path = Path(section["hand_calibration"])
+        if not path.is_absolute() and file:
+            path = Path(str(file)).parent / path
+        return path
+    if not file:
+        return None
+    cell = str(config.get("cell") or Path(str(file)).stem)
+    return Path(str(file)).parent / "calibration" / f"{cell}.hand.yaml"
+
+
+_HAND_CACHE: dict[tuple[str, float], HandCalibration] = {}
+
+
+def hand_calibration_for(config: Mapping[str, Any]) -> HandCalibration | None:
+    """The cell's hand calibration, or None when it has not been calibrated (cached per file)."""
+    path = hand_calibration_path(config)
+    if path is None or not path.exists():
+        return None
+    key = (str(path), path.stat().st_mtime)
+    if key not in _HAND_CACHE:
+        _HAND_CACHE[key] = load_hand_calibration(path)
+    return _HAND_CACHE[key]

@@ -12,13 +12,14 @@ version: 1
 description: Stiffness recognition, then a force-servoed pick and place for any product.
 extends: base/food.yaml
 object: {sim: sausage}
+limits: {max_current_ma: 1000}   # the servo needs ~8 N per finger on heavy rigid items (pads get ~15 % of the tendon force)
 params:
-  probe_force_n: 1.2          # the exploratory squeeze stops at this force per finger...
+  probe_force_n: 1.0          # the exploratory squeeze stops at this force per finger...
   probe_strain: 0.06          # ...or at this compression / width, whichever comes first
   allowed_strain: 0.15        # compression allowed while holding
   friction: 0.3               # assumed pad / product friction (wet or fatty foods are lower)
   lift_accel_m_s2: 5.0        # the path's largest acceleration the grip must carry through
-  max_force_n: 12.0           # most force per finger the servo may ask for
+  max_force_n: 8.0            # most force per finger the servo may ask for
   on_detection: ignore        # the force servo reacts to guard detections (raises its target)
 tree:
   sequence:
@@ -33,7 +34,7 @@ tree:
               memory: true
               children:
                 - regrasp: {max_regrasps: $max_regrasps}
-                - close_until_contact: {speed: $contact_speed}
+                - close_until_contact: {speed: $contact_speed, stall_frames: $contact_stall_frames}
                 - selector:
                     memory: true
                     children:
@@ -44,7 +45,8 @@ tree:
                     children:
                       - force_hold: {allowed_strain: $allowed_strain, friction: $friction,
                                      accel_m_s2: $lift_accel_m_s2, max_force_n: $max_force_n,
-                                     fallback: present}
+                                     fallback: carry, infeasible: spare,
+                                     current_ma: 1000}
                       - include: subtrees/transport.yaml
                         with: {place_pose: $place_pose, lift_mm: $lift_mm, disturbance: $disturbance,
                                max_accel_mm_s2: $shake_accel_mm_s2, drop_px: $drop_px,

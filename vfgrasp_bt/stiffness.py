@@ -226,3 +226,52 @@ def choose_hold_force(stiffness_n_per_mm: float, allowed_deformation_mm: float, 
             f"no grip force fits: carrying {1000 * mass_kg:.0f} g at {accel_m_s2:g} m/s^2 with friction "
             f"{friction:g} needs at least {carry:.2f} N per finger, but {what}")
     return HoldForce(carry, carry, deform_max, carry / stiffness_n_per_mm)
+
+
+@dataclass(frozen=True)
+class SeriesCorrected:
+    """The object's stiffness once the hand's own compliance in series is taken off."""
+
+    stiffness_n_per_mm: float
+    bound: bool
+    measured_n_per_mm: float
+    hand_n_per_mm: float
+
+
+def remove_hand_compliance(measured_n_per_mm: float, hand_n_per_mm: float, spread: float) -> SeriesCorrected:
+    """1/k_object = 1/k_measured - 1/k_hand (springs in series). When the measured compliance is
+    not above the hand's by more than `spread` (the hand calibration's own scatter), the object is
+    indistinguishable from rigid: k is then the lower bound k_hand / spread (inf when spread is 0).
+    A hand of stiffness 0 or inf means no measurable hand compliance: k is the measured one."""
+    if not (measured_n_per_mm > 0):
+        raise ValueError(f"measured stiffness must be positive, got {measured_n_per_mm!r} N/mm")
+    if not (hand_n_per_mm > 0) or not math.isfinite(hand_n_per_mm):
+        return SeriesCorrected(measured_n_per_mm, False, measured_n_per_mm, math.inf)
+    c_hand = 1.0 / hand_n_per_mm
+    c_object = 1.0 / measured_n_per_mm - c_hand
+    if c_object <= max(0.0, spread) * c_hand:
+        bound = hand_n_per_mm / spread if spread > 0 else math.inf
+        return SeriesCorrected(max(bound, measured_n_per_mm), True, measured_n_per_mm, hand_n_per_mm)
+    return SeriesCorrected(1.0 / c_object, False, measured_n_per_mm, hand_n_per_mm)
+
+
+def volume_mm3(heights_mm: np.ndarray, pixel_area_mm2: np.ndarray) -> float:
+    """An item's volume from a top view: the sum over its pixels of height above the table times
+    the pixel's footprint (both arrays over the item's pixels)."""
+    h = np.clip(np.asarray(heights_mm, dtype=float), 0.0, None)
+    return float(np.sum(h * np.asarray(pixel_area_mm2, dtype=float)))
+
+
+def carry_force_n(mass_kg: float, friction: float, accel_m_s2: float, safety: float = 1.5,
+                  min_force_n: float = 0.0) -> float:
+    """The least force per finger with 2 mu F >= safety m (g + a)."""
+    return max(min_force_n, safety * mass_kg * (G_M_S2 + max(0.0, accel_m_s2)) / (2.0 * friction))
+
+
+def gentlest_hold(stiffness_n_per_mm: float, allowed_deformation_mm: float, hand_max_n: float = math.inf,
+                  min_force_n: float = 0.0) -> HoldForce:
+    """When nothing both carries and spares the product: the most force the deformation allowance
+    (and the hand) permits, never below `min_force_n`."""
+    limit = min(stiffness_n_per_mm * allowed_deformation_mm, hand_max_n)
+    force = max(min_force_n, limit)
+    return HoldForce(force, math.nan, limit, force / stiffness_n_per_mm)

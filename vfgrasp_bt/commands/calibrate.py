@@ -1,4 +1,11 @@
-"""`vfgrasp calibrate force --cell FILE`: calibrate the Dynamixel-current force model per finger.
+"""`vfgrasp calibrate force|hand --cell FILE`: calibrate a cell's force sensing.
+
+`hand`: the hand's own stiffness, from closing on rigid items (`calibrate_hand`): the force
+servo's plant gain (pad force per commanded closure) and the fingers' compliance in series with
+an object during a stiffness probe (pad force per measured closure), with its spread over trials;
+written to `calibration/<cell>.hand.yaml` beside the cell file, where the behaviours find it.
+
+`force`: the Dynamixel-current force model per finger.
 
 Procedure (the hand closes on a rigid calibration item held between the pads; the reference is
 the cell's own force sensing: the simulated pads, a tactile sensor, or a load cell typed in):
@@ -16,6 +23,7 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -25,11 +33,16 @@ from vfgrasp_bt.errors import CellConfigError
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("calibrate", help="calibrate a cell's sensors (force)",
                        description="Calibrate a cell's sensors. `force`: the current -> force model per finger.")
-    p.add_argument("what", choices=("force",), help="what to calibrate")
+    p.add_argument("what", choices=("force", "hand"), help="what to calibrate: the current -> force model, "
+                   "or the hand's own stiffness on rigid items")
     p.add_argument("--cell", default="sim", help="cell config: a name under drivers/cells/ or a path (default sim)")
     p.add_argument("--out", type=Path, help="calibration file to write (default: force_calibration.yaml beside "
                                             "the cell file, or in the current folder for built-in cells)")
-    p.add_argument("--object", help="simulated cell: the calibration item (default toy_cake, rigid)")
+    p.add_argument("--object", help="simulated cell: the calibration item(s), comma-separated (default toy_cake; "
+                                    "hand: toy_cake,toy_cupcake, rigid)")
+    p.add_argument("--trials", type=int, default=3, help="hand: trials per item (default 3)")
+    p.add_argument("--pose", default="300,0,16,0",
+                   help="hand: arm pose x,y,z,r (mm, deg) to calibrate at: the grasp pose (default 300,0,16,0)")
     p.add_argument("--steps", type=int, default=10, help="closure steps after contact (default 10)")
     p.add_argument("--step", type=float, default=0.004, help="closure per step (default 0.004)")
     p.add_argument("--settle-s", type=float, default=0.3, help="settling time per step (default 0.3 s)")
@@ -40,6 +53,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.what == "hand":
+        return run_hand(args)
     from drivers import make_cell
     from drivers.cell import load_cell_config, resolve_cell_path
     from drivers.force import calibration_to_yaml
@@ -148,3 +163,127 @@ def calibrate_force(cell: Any, reference: Callable[[], dict[str, float]], steps:
     cal = {f: fit_current_calibration([i for g, i, _ in samples if g == f], [n for g, _, n in samples if g == f],
                                       contact_n) for f in fingers}
     return cal, samples
+
+
+HAND_WINDOW_N = (0.2, 1.0)
+"""Pad-force window (N per finger) for the hand's slopes: the stiffness probe's range."""
+
+
+def run_hand(args: argparse.Namespace) -> int:
+    from drivers import make_cell
+    from drivers.cell import load_cell_config
+    from drivers.force import hand_calibration_path, hand_calibration_to_yaml
+    from vfgrasp_bt.types import Pose
+
+    config = load_cell_config(args.cell)
+    file = str(config.get("_path", args.cell))
+    try:
+        pose = Pose(*(float(v) for v in args.pose.split(",")))
+    except (TypeError, ValueError):
+        raise CellConfigError.at(file, f"--pose must be x,y,z,r in mm and degrees, got {args.pose!r}") from None
+    sim = config.get("kind") == "sim"
+    items = (args.object or ("toy_cake,toy_cupcake" if sim else "")).split(",")
+    if not sim and args.object:
+        raise CellConfigError.at(file, "--object applies to the simulated cell only")
+    trials: list[HandTrial] = []
+    for item in items:
+        for k in range(args.trials):
+            if sim:
+                config["object"], config["seed"] = item, k
+            cell = make_cell(config)
+            if cell.force is None:
+                raise CellConfigError.at(file, "this cell has no force source to calibrate the hand against")
+            try:
+                trials.append(hand_trial(cell, pose, step=args.step, settle_s=min(args.settle_s, 0.2),
+                                         current_ma=args.current_ma))
+            finally:
+                cell.make_safe()
+                cell.close()
+            t = trials[-1]
+            print(f"{item or 'item'} trial {k}: servo {t.servo_n_per_closure:.1f} N/closure, hand "
+                  f"{t.hand_n_per_closure:.1f} N/closure (both fingers), {t.points} points", file=sys.stderr)
+    cal = combine_hand_trials(trials, tuple(i for i in items if i))
+    out = args.out or hand_calibration_path(config)
+    if out is None:
+        out = Path.cwd() / "hand_calibration.yaml"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(hand_calibration_to_yaml(cal, f"{cal.trials} trials on cell {config.get('cell')}"))
+    print(f"servo {cal.servo_n_per_closure:.1f} N per unit commanded closure; hand {cal.hand_n_per_closure:.1f} N "
+          f"per unit measured closure (both fingers), spread {100 * cal.spread:.0f} % over {cal.trials} trials")
+    print(f"wrote {out}")
+    return 0
+
+
+@dataclass(frozen=True)
+class HandTrial:
+    servo_n_per_closure: float
+    hand_n_per_closure: float
+    points: int
+
+
+def hand_trial(cell: Any, pose: Any = None, step: float = 0.004, settle_s: float = 0.15,
+               current_ma: float = 700.0, window_n: tuple[float, float] = HAND_WINDOW_N,
+               contact_n: float = 0.05, max_closure: float = 0.95) -> HandTrial:
+    """One trial: close on the rigid item until it is felt, then step the commanded closure and
+    record the pad force (mean of the fingers) against the commanded closure (one finger) and the
+    measured closure (summed); least-squares slopes inside `window_n`."""
+    import numpy as np
+
+    hand = cell.hand
+    fingers = tuple(hand.fingers)
+    cell.connect()
+    cell.camera.start()
+    hand.set_current_limit_ma(current_ma)
+    hand.open()
+    if pose is not None:
+        cell.arm.move_to(pose, 200.0)
+        _settle(cell, 1.0)
+    if cell.feeder is not None:
+        cell.feeder.request_object()
+    _settle(cell, 0.3)
+    c = 0.0
+    while max(cell.force.read().values()) <= contact_n:
+        if c >= max_closure:
+            raise CellConfigError.at("calibration", f"no force up to closure {max_closure:g}: is the rigid item "
+                                                    "between the pads?")
+        c = min(max_closure, c + 0.005)
+        hand.command(dict.fromkeys(fingers, c))
+        _settle(cell, 2.0 / 30.0)
+    rows = []
+    while c < max_closure:
+        force = cell.force.read()
+        state = hand.state()
+        f_mean = float(np.mean([force.get(f, 0.0) for f in fingers]))
+        rows.append((c, sum(state.closure(f) for f in fingers), f_mean))
+        if f_mean >= window_n[1]:
+            break
+        c = min(max_closure, c + step)
+        hand.command(dict.fromkeys(fingers, c))
+        _settle(cell, settle_s)
+    hand.open()
+    _settle(cell, 0.2)
+    r = np.array(rows)
+    keep = (r[:, 2] >= window_n[0]) & (r[:, 2] <= window_n[1])
+    if int(keep.sum()) < 3:
+        raise CellConfigError.at("calibration", f"only {int(keep.sum())} samples in the force window "
+                                                f"{window_n[0]:g}-{window_n[1]:g} N: use a smaller --step")
+    servo = float(np.polyfit(r[keep, 0], r[keep, 2], 1)[0])
+    span = float(np.ptp(r[keep, 1]))
+    hand_slope = float(np.polyfit(r[keep, 1], r[keep, 2], 1)[0]) if span > 1e-4 else 0.0
+    return HandTrial(servo, max(0.0, hand_slope), int(keep.sum()))
+
+
+def combine_hand_trials(trials: list[HandTrial], items: tuple[str, ...] = (),
+                        window_n: tuple[float, float] = HAND_WINDOW_N) -> Any:
+    """The median slopes over the trials and the spread (max/min - 1) of the hand's."""
+    import numpy as np
+
+    from drivers.force import HandCalibration
+
+    servo = float(np.median([t.servo_n_per_closure for t in trials]))
+    hands = [t.hand_n_per_closure for t in trials]
+    if any(h <= 0 for h in hands):
+        hand, spread = 0.0, 0.0  # no measurable finger travel on a rigid item: a rigid hand
+    else:
+        hand, spread = float(np.median(hands)), float(max(hands) / min(hands) - 1.0)
+    return HandCalibration(servo, hand, spread, window_n, len(trials), items)

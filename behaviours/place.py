@@ -1,18 +1,24 @@
-"""`place`: carry the object above its place pose and lower it there."""
+"""`place`: carry the object above its place pose and lower it there, still watching the grip."""
 
 from __future__ import annotations
 
 from py_trees.common import Status
 
+from vfgrasp_bt import keys as K
 from vfgrasp_bt.paths import Waypoint
 from vfgrasp_bt.types import Pose
 
+from ._common import closures
+from ._guard import GUARD_PARAMS, HELD_GRIP, GripWatch, react
 from .base import AsyncAction, Param
 
 
 class Place(AsyncAction):
     """Move above the place pose, then lower slowly onto it (the hand keeps its grip; `release`
-    opens it). Fails on an arm error or a timeout."""
+    opens it). The drop guard keeps watching on the way there (a slip tightens the grip like
+    in `lift`); on the final descent the table pushes the item, so only a lost item counts. Fails
+    when the object is dropped or lost, on an arm error or a timeout: a drop during the place is
+    a failed run, never a success."""
 
     tag = "place"
     params = (
@@ -22,8 +28,13 @@ class Place(AsyncAction):
         Param("lower_speed_mm_s", float, 40.0, "mm/s", (1.0, 500.0), "speed of the final descent"),
         Param("accel_mm_s2", float, 0.0, "mm/s^2", (0.0, 20000.0), "acceleration (0: the arm's default)"),
         Param("timeout_s", float, 30.0, "s", (0.1, 600.0), "fail when not placed by then"),
+        Param("watch", bool, True, doc="watch the grip (drop guard, lost object) while placing"),
+        *(p for p in GUARD_PARAMS if p.name != "rotation_deg"),
     )
-    uses = ("arm",)
+    reads = (K.HAND_STATE,)
+    optional_reads = (K.OBSERVATION, K.CAMERA_FRAME, HELD_GRIP, K.GRASP_DECISION)
+    writes = (K.GUARD_EVENTS, K.REGRASP_REQUEST, HELD_GRIP)
+    uses = ("arm", "hand", "camera")
 
     def start(self) -> Status | None:
         to = self.p.to
@@ -31,6 +42,18 @@ class Place(AsyncAction):
                      Waypoint(to, self.p.lower_speed_mm_s, self.p.accel_mm_s2)]
         if self.p.above_mm <= 0:
             self.legs = self.legs[1:]
+        self.watch: GripWatch | None = None
+        self.motion = None
+        self.last_index = None
+        if self.p.watch:
+            obs = self.read(K.OBSERVATION)
+            if obs is None or obs.obj is None or obs.hand.mean_centroid_px is None:
+                return self.fail("the object is not seen in the hand at the start of the place")
+            fingers = tuple(self.require_cell().hand.fingers)
+            present = closures(self.read(K.HAND_STATE), fingers)
+            held = self.read(HELD_GRIP) or (self.read(K.GRASP_DECISION) or {}).get("closure") or present
+            grip = {f: float(held.get(f, present[f])) for f in fingers}
+            self.watch = GripWatch(_NoRotation(self.p), obs, grip, "place")
         self.leg = -1
         self.motion = None
         self._next()
@@ -48,6 +71,15 @@ class Place(AsyncAction):
 
     def poll(self) -> Status:
         assert self.motion is not None
+        if self.watch is not None:
+            self.require_cell().hand.command(self.watch.grip)
+            frame, obs = self.read(K.CAMERA_FRAME), self.read(K.OBSERVATION)
+            if frame is not None and obs is not None and frame.index != self.last_index:
+                self.last_index = frame.index
+                descending = self.leg == len(self.legs) - 1
+                status = react(self, self.watch.update(obs, self.now(), self.leg + 1, watch_guards=not descending))
+                if status is not None:
+                    return status
         if self.motion.error is not None:
             return self.fail(f"arm move failed: {self.motion.error}")
         if self.motion.done() and not self._next():
@@ -58,5 +90,16 @@ class Place(AsyncAction):
         return Status.RUNNING
 
     def cancel(self) -> None:
-        if self.motion is not None:
+        if getattr(self, "motion", None) is not None:
             self.motion.cancel()
+
+
+class _NoRotation:
+    """The place parameters with the rotation guard off (an item turning on the way down is harmless)."""
+
+    def __init__(self, p):
+        self._p = p
+        self.rotation_deg = 0.0
+
+    def __getattr__(self, name):
+        return getattr(self._p, name)

@@ -11,6 +11,7 @@ from vfgrasp_bt.perception.geometry import axis_angle_diff_deg
 from vfgrasp_bt.perception.ifg import INDEX_NAMES, GraspIndexMonitor, IfGThresholds, IfGValues
 
 from ._common import closures, fmt_closures, settings_of
+from ._guard import elongation
 from .base import AsyncAction, Param
 
 
@@ -35,6 +36,9 @@ class Squeeze(AsyncAction):
         Param("signed_ifg2", bool, False, doc="use the paper's signed sum for IfG2 instead of the norm"),
         Param("rotation_deg", float, 0.0, "deg", (0.0, 90.0),
               "object turn during the squeeze that requests a regrasp (0: not watched)"),
+        Param("min_elongation", float, 1.25, "1", (1.0, 10.0),
+              "the turn is not judged while the region is nearly round (major / minor axis ratio below "
+              "this): its principal axis is noise and flips when the item is squashed"),
         Param("timeout_s", float, 20.0, "s", (0.1, 300.0), "fail when no index is satisfied by then"),
     )
     reads = (K.CAMERA_FRAME, K.OBSERVATION, K.HAND_STATE, K.CONTACT_CLOSURE, K.OBJECT_MODEL)
@@ -85,7 +89,9 @@ class Squeeze(AsyncAction):
         self.write(K.IFG, {**values.as_dict(), "thresholds": thresholds_dict(th)})
         if values.fired is not None:
             return self._complete(values)
-        if self.p.rotation_deg > 0 and obs.obj is not None:
+        if self.p.rotation_deg > 0 and obs.obj is not None and elongation(obs) < self.p.min_elongation:
+            self.angle0 = obs.obj.orientation_deg  # round: follow the axis silently
+        elif self.p.rotation_deg > 0 and obs.obj is not None:
             turned = axis_angle_diff_deg(obs.obj.orientation_deg, self.angle0)
             if abs(turned) > self.p.rotation_deg:
                 reason = f"object turned {turned:+.1f} deg during the squeeze (limit {self.p.rotation_deg:g} deg)"

@@ -12,7 +12,7 @@ params:
   contact_stall_frames: 0     # soft / light: the finger never stalls before damage; vision alone
   contact_overlap_px: 40      # ... with a larger overlap, past the eye-in-hand perspective overlap
   grasp_pose: {x_mm: 300, y_mm: 0, z_mm: 21, r_deg: 0}   # pads at half the 42 mm height
-  place_pose: {x_mm: 300, y_mm: 120, z_mm: 23, r_deg: 0}
+  place_pose: {x_mm: 300, y_mm: 120, z_mm: 21, r_deg: 0}   # the grasp height: set down, not dropped
   squeeze_speed: 0.04
   squeeze: {ifg1: 0.01, ifg2: 8.0, ifg3: 0.35, ifg4: 0.08}
 tree:

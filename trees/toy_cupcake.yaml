@@ -8,7 +8,7 @@ extends: base/food.yaml
 object: {sim: toy_cupcake}
 params:
   grasp_pose: {x_mm: 300, y_mm: 0, z_mm: 25, r_deg: 0}
-  place_pose: {x_mm: 300, y_mm: 120, z_mm: 27, r_deg: 0}
+  place_pose: {x_mm: 300, y_mm: 120, z_mm: 25, r_deg: 0}   # the grasp height
 tree:
   sequence:
     memory: true

@@ -46,6 +46,13 @@ class HandGeometry:
     q1_max_rad: float = 1.6
     q2_max_rad: float = 1.6
     q2_out_rad: float = 0.6    # the distal link may tilt outward to lie flat on an object
+    # ... but the distal pads always converge towards the tips by at least this angle: a stop
+    # (a limited fixed tendon) keeps q1 + q2 >= min_pad_convergence_rad. Without it a pad pressed
+    # near its tip tilts out (the pad force's lever beats the tendon's r2 = 5 mm), the two pads
+    # form a wedge widening downward, and a low slippery item (a fatty patty, mu 0.2 < tan of the
+    # wedge angle) was squeezed out downward whatever the force. Pads converging slightly carry
+    # the item from below instead. None: no stop (the free 0.6 rad outward tilt).
+    min_pad_convergence_rad: float | None = 0.05
     tendon_kp_n_m: float = 4000.0
     max_tendon_force_n: float = 60.0
     palm_half_m: tuple[float, float, float] = (0.085, 0.030, 0.015)
@@ -244,6 +251,10 @@ def build_mjcf(scene: SceneParams, obj: ObjectSpec | None) -> str:
     tendons = "\n    ".join(
         f'<fixed name="{n}_tendon"><joint joint="{n}_j1" coef="{-h.r1_m}"/>'
         f'<joint joint="{n}_j2" coef="{-h.r2_m}"/></fixed>' for n in FINGERS)
+    if h.min_pad_convergence_rad is not None:
+        tendons += "".join(
+            f'\n    <fixed name="{n}_pad_stop" limited="true" range="{h.min_pad_convergence_rad:g} 10">'
+            f'<joint joint="{n}_j1" coef="1"/><joint joint="{n}_j2" coef="1"/></fixed>' for n in FINGERS)
     actuators = "\n    ".join(
         f'<position name="{n}_motor" tendon="{n}_tendon" kp="{h.tendon_kp_n_m:g}" dampratio="1" '
         f'ctrlrange="{h.closed_length_m:.6g} 0" forcelimited="true" '

@@ -13,7 +13,7 @@ TO = {"x_mm": 250, "y_mm": 60, "z_mm": 30}
 
 
 def test_approaches_from_above_then_lowers():
-    place = Place(name="place", to=TO, above_mm=40, speed_mm_s=200, lower_speed_mm_s=50)
+    place = Place(name="place", to=TO, above_mm=40, speed_mm_s=200, lower_speed_mm_s=50, watch=False)
     bench = make_bench([place])
     assert bench.run(300) == Status.SUCCESS
     moves = [(p, v) for _, p, v in bench.rig.arm.moves]
@@ -23,7 +23,7 @@ def test_approaches_from_above_then_lowers():
 
 
 def test_times_out():
-    place = Place(name="place", to=TO, speed_mm_s=1.0, timeout_s=0.5)
+    place = Place(name="place", to=TO, speed_mm_s=1.0, timeout_s=0.5, watch=False)
     bench = make_bench([place])
     assert bench.run(300) == Status.FAILURE
     assert place.feedback_message == "not placed within 0.5 s"

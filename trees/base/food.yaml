@@ -21,7 +21,7 @@ limits:
   max_arm_speed_mm_s: 400
 params:
   grasp_pose: {x_mm: 300, y_mm: 0, z_mm: 16, r_deg: 0}
-  place_pose: {x_mm: 300, y_mm: 120, z_mm: 18, r_deg: 0}
+  place_pose: {x_mm: 300, y_mm: 120, z_mm: 16, r_deg: 0}   # at the grasp height: set down, not dropped
   contact_speed: 0.3
   contact_stall_frames: 3      # the finger must also stop closing (eye-in-hand views overlap early)
   contact_overlap_px: 12

@@ -10,6 +10,10 @@ object: {sim: hamburger_steak}
 params:
   contact_stall_frames: 0     # soft / light: the finger never stalls before damage; vision alone
   contact_overlap_px: 40      # ... with a larger overlap, past the eye-in-hand perspective overlap
+  # the soft patty keeps yielding slowly after contact: count the hand as stopped (IfG1) only when
+  # each finger centroid moves under ~0.045 px per frame (IfG1 < 0.004 px^2), i.e. the pads bear
+  # the ~4 N it needs instead of stopping at the first slow-down (0.02 left ~2 N: it slipped out)
+  squeeze: {ifg1: 0.004, ifg2: 8.0, ifg3: 0.6, ifg4: 0.15}
   drop_px: 3.0
   tighten_step: 0.05
   max_tightens: 5

@@ -127,8 +127,11 @@ class Runner:
             return
         if self.options.progress is not None:
             self.options.progress(text)
-        else:
+            return
+        try:
             print(text, file=sys.stderr, flush=True)
+        except OSError:  # a closed pipe (`| head`) must not stop the cell: go quiet instead
+            self.options.quiet = True
 
     # signals ---------------------------------------------------------------------------------
     @contextmanager
@@ -315,6 +318,12 @@ class Runner:
                 except Exception as e:  # noqa: BLE001 - a plot must never lose the record
                     summary["plots_error"] = str(e)
                 record.close(summary)
+                try:
+                    from .report_html import write_html
+
+                    write_html(record.dir)
+                except Exception as e:  # noqa: BLE001 - the record is complete without the page
+                    self.say(f"warning: report.html not written: {e}")
                 self.cell.close()
         self.say(self._summary_text(summary))
         return RunResult(outcome, reason, run_dir, summary)

@@ -98,3 +98,17 @@ def test_no_feasible_force_is_a_clear_error():
 def test_mass_estimate_from_size():
     assert S.estimate_mass_g(10, 10, 10, fill=1.0) == pytest.approx(1.0)
     assert S.estimate_mass_g(50, 50, 40) == pytest.approx(100 * 50 * 40 / 1000 * math.pi / 6 / 2)
+
+
+def test_series_hand_compliance_is_removed_and_a_hand_like_reading_is_hard():
+    # object 2 N/mm in series with a 3 N/mm hand reads 1.2 N/mm
+    c = S.remove_hand_compliance(1.2, 3.0, spread=0.2)
+    assert c.stiffness_n_per_mm == pytest.approx(2.0) and c.bound is False
+    hard = S.remove_hand_compliance(2.9, 3.0, spread=0.2)
+    assert hard.bound is True and hard.stiffness_n_per_mm == pytest.approx(15.0)
+    assert S.remove_hand_compliance(1.2, 0.0, spread=0.2).stiffness_n_per_mm == 1.2  # a rigid hand
+
+
+def test_gentlest_hold_and_carry_force():
+    assert S.carry_force_n(0.1, 0.5, 0.19, safety=1.0) == pytest.approx(1.0)
+    assert S.gentlest_hold(0.5, 2.0, hand_max_n=8.0, min_force_n=0.4).force_n == pytest.approx(1.0)

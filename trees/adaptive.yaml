@@ -40,6 +40,12 @@ tree:
                     children:
                       - estimate_stiffness: {probe_force_n: $probe_force_n, max_strain: $probe_strain}
                       - squeeze: {thresholds: $squeeze, speed: $squeeze_speed, max_travel: $max_travel}
+                - timeout:                # reach the grip force before the arm moves
+                    duration_s: 1.5
+                    child:
+                      force_hold: {allowed_strain: $allowed_strain, friction: $friction,
+                                   accel_m_s2: $lift_accel_m_s2, max_force_n: $max_force_n,
+                                   fallback: carry, infeasible: spare, current_ma: 1000, duration_s: 0.2}
                 - parallel:
                     policy: success_on_one
                     children:

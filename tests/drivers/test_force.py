@@ -132,3 +132,25 @@ def test_factory_errors_point_at_the_config(text, message):
     with pytest.raises(CellConfigError) as e:
         make_force_source(cfg(text), rig.hand)
     assert str(e.value).startswith(message)
+
+
+def test_hand_calibration_round_trips_and_is_found_beside_the_cell(tmp_path):
+    from drivers.force import HandCalibration, hand_calibration_for, hand_calibration_to_yaml, load_hand_calibration
+
+    cal = HandCalibration(25.9, 92.2, 0.55, (0.2, 1.0), 6, ("toy_cake", "toy_cupcake"))
+    (tmp_path / "calibration").mkdir()
+    path = tmp_path / "calibration" / "lab.hand.yaml"
+    path.write_text(hand_calibration_to_yaml(cal, "test"))
+    assert load_hand_calibration(path) == cal
+    assert hand_calibration_for({"_path": str(tmp_path / "lab.yaml"), "cell": "lab"}) == cal
+    assert hand_calibration_for({"_path": str(tmp_path / "other.yaml"), "cell": "other"}) is None
+
+
+def test_hand_calibration_errors_name_the_key(tmp_path):
+    from drivers.force import load_hand_calibration
+
+    path = tmp_path / "bad.yaml"
+    path.write_text("hand_calibration: 1\nservo_n_per_closure: -1\nhand_n_per_closure: 0\nspread: 0\n")
+    with pytest.raises(CellConfigError) as e:
+        load_hand_calibration(path)
+    assert "servo_n_per_closure must be a positive number, got -1" in str(e.value)

@@ -18,12 +18,19 @@ from pathlib import Path
 from typing import Any
 
 
-def run_one(recipe: Any, object_name: str, seed: int, run_dir: Path, timeout_s: float) -> dict[str, Any]:
+def run_one(recipe: Any, object_name: str, seed: int, run_dir: Path, timeout_s: float,
+            hand_calibration: Path | None = None) -> dict[str, Any]:
+    import py_trees
+
     from drivers.cell import load_cell_config
     from drivers.sim.cell import make_sim_cell
     from vfgrasp_bt.runner import RunOptions, run_recipe
 
-    cell = make_sim_cell(load_cell_config("sim"), object=object_name, seed=seed)
+    py_trees.blackboard.Blackboard.clear()  # runs in one process must not see each other's keys
+    config = load_cell_config("sim")
+    if hand_calibration is not None:
+        config["force"] = {"hand_calibration": str(hand_calibration)}
+    cell = make_sim_cell(config, object=object_name, seed=seed)
     t0 = time.perf_counter()
     result = run_recipe(recipe, cell, RunOptions(timeout_s=timeout_s, run_dir=run_dir, frames_every=0,
                                                  quiet=True, handle_signals=False))
@@ -32,14 +39,26 @@ def run_one(recipe: Any, object_name: str, seed: int, run_dir: Path, timeout_s: 
     stiff = next((e["values"] for e in reversed(s.get("decisions", [])) if e["kind"] == "stiffness"), {})
     target = next((e["values"].get("target_n") for e in reversed(s.get("decisions", []))
                    if e["kind"] == "force_target"), None)
+    settled = next((e["values"] for e in s.get("decisions", []) if e["kind"] == "force_settled"), {})
     ok = (result.ok and bool(truth.get("lifted")) and bool(truth.get("placed")) and not truth.get("dropped")
           and not truth.get("damaged"))
     return {"object": object_name, "seed": seed, "success": ok, "outcome": result.outcome,
             "reason": result.reason, "lifted": truth.get("lifted"), "placed": truth.get("placed"),
             "dropped": truth.get("dropped"), "damaged": truth.get("damaged"), "damage": truth.get("damage"),
             "peak_pad_force_n": truth.get("peak_pad_force_n"), "stiffness_n_per_mm": stiff.get("stiffness_n_per_mm"),
-            "modulus_pa": stiff.get("modulus_pa"), "class": stiff.get("klass"), "target_n": target,
+            "measured_n_per_mm": stiff.get("measured_n_per_mm"), "modulus_pa": stiff.get("modulus_pa"),
+            "class": stiff.get("klass"), "target_n": target, "settle_time_s": settled.get("settle_time_s"),
             "wall_s": round(time.perf_counter() - t0, 2)}
+
+
+def calibrate_hand(out: Path) -> Path:
+    """Measure the simulated hand first (`vfgrasp calibrate hand --cell sim`): the hand may change."""
+    from vfgrasp_bt.cli import main as cli_main
+
+    code = cli_main(["calibrate", "hand", "--cell", "sim", "--out", str(out)])
+    if code != 0:
+        raise SystemExit(f"error: hand calibration failed (exit {code})")
+    return out
 
 
 def spread(values: list[float]) -> float | None:
@@ -74,15 +93,20 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--objects", help="comma-separated catalogue names (default: all)")
     p.add_argument("--timeout-s", type=float, default=60.0, help="cell-time limit per run (default 60 s)")
     p.add_argument("--keep", type=Path, help="keep the run folders here (default: a temporary folder)")
+    p.add_argument("--no-calibrate", action="store_true",
+                   help="use the cell's stored hand calibration instead of measuring the hand first")
     args = p.parse_args(argv)
     names = args.objects.split(",") if args.objects else sorted(f.stem for f in OBJECTS_DIR.glob("*.yaml"))
     recipe = load_recipe(trees_root() / "adaptive.yaml")
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         root = args.keep or Path(tmp)
+        hand_cal = None
+        if not args.no_calibrate:
+            hand_cal = calibrate_hand(Path(tmp) / "sim.hand.yaml")
         for name in names:
             for seed in range(args.seeds):
-                row = run_one(recipe, name, seed, root / f"{name}-{seed}", args.timeout_s)
+                row = run_one(recipe, name, seed, root / f"{name}-{seed}", args.timeout_s, hand_cal)
                 rows.append(row)
                 print(f"{name} seed {seed}: {'ok' if row['success'] else 'FAIL'} ({row['outcome']}"
                       f"{': ' + row['reason'] if row['reason'] else ''}) k={row['stiffness_n_per_mm']} "

@@ -28,3 +28,31 @@ def test_times_out():
     assert bench.run(300) == Status.FAILURE
     assert place.feedback_message == "not placed within 0.5 s"
     assert bench.rig.arm.motion is None, "the running move is cancelled"
+
+
+def _carry_then_place(place):
+    from behaviours.capture_background import CaptureBackground
+    from behaviours.close_until_contact import CloseUntilContact
+    from behaviours.detect_object import DetectObject
+    from behaviours.lift import Lift
+    from behaviours.squeeze import Squeeze
+    from behaviours.wait_for_object import WaitForObject
+
+    stop = {"ifg1": 0.05, "ifg2": 1e6, "ifg3": 1e6, "ifg4": 1e6}
+    return [CaptureBackground(name="bg", frames=2, settle_frames=0), WaitForObject(name="wait"),
+            DetectObject(name="detect"), CloseUntilContact(name="close", stall_frames=0),
+            Squeeze(name="squeeze", speed=0.1, thresholds=stop), Lift(name="lift", lift_mm=10, speed_mm_s=40),
+            place]
+
+
+def test_an_object_lost_during_the_place_fails_the_run():
+    from .conftest import make_bench, make_scripted_bench
+
+    here = make_bench([]).rig.arm.pose()   # the place is straight below the lift: no image shift
+    place = Place(name="place", to={"x_mm": here.x_mm, "y_mm": here.y_mm, "z_mm": here.z_mm},
+                  above_mm=60, speed_mm_s=40)
+    bench = make_scripted_bench(_carry_then_place(place))
+    bench.world.vanish_at_z_mm = bench.rig.arm.pose().z_mm + 30   # above the lift, below the approach
+    assert bench.run(1200) == Status.FAILURE
+    assert place.feedback_message == "object lost from view for 3 frames during the place"
+    assert not bench.events("placed")

@@ -1,12 +1,18 @@
-"""Acceptance on the simulated cell: the six paper recipes, the IfG stop, regrasp, the drop guard.
+"""Acceptance on the simulated cell: the six paper recipes, the IfG stop, regrasp, the drop guard,
+and no false success: a run never reports success when ground truth says dropped, not placed or
+damaged.
 
-Each run is a full pick-and-place at 424x240 / 30 fps with no frame log (a few seconds of wall
-time each). Outcomes are judged by the sim's ground truth, which the behaviours never see.
+Each run is a full pick-and-place at 424x240 / 30 fps with no frame log (5-10 s of wall time
+each). The runs are independent, so one module fixture runs them all in a pool of two processes
+(this machine's cores) and the tests read the summaries. Outcomes are judged by the sim's ground
+truth, which the behaviours never see.
 """
 
 from __future__ import annotations
 
+import os
 import shutil
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -15,32 +21,41 @@ pytestmark = [pytest.mark.sim, pytest.mark.slow]
 
 TREES = Path(__file__).resolve().parents[2] / "trees"
 OBJECTS = ("toy_cake", "toy_cupcake", "sausage", "potato_chip", "cream_puff", "hamburger_steak")
-KNOWN = {
-    "hamburger_steak": "110 g at mu 0.2 needs ~4 N per pad; tightening reaches the patty's 20 N damage "
-                       "limit before the slip stops",
-}
+NO_IFG_STOP = "  squeeze: {ifg1: 0, ifg2: 1.0e6, ifg3: 1.0e6, ifg4: 1.0e6}\n"
 
 
-def run(recipe_path: Path, tmp_path: Path, seed: int = 0) -> dict:
+def run(recipe_path: str, run_dir: str, seed: int = 0) -> dict:
     from drivers import make_cell
     from vfgrasp_bt.commands.run import cell_config_for
     from vfgrasp_bt.recipe.loader import load_recipe
     from vfgrasp_bt.runner import RunOptions, run_recipe
 
-    recipe = load_recipe(recipe_path)
+    recipe = load_recipe(Path(recipe_path))
     cell = make_cell(cell_config_for("sim", recipe, None, seed))
-    result = run_recipe(recipe, cell, RunOptions(run_dir=tmp_path / "run", quiet=True, frames_every=0,
+    result = run_recipe(recipe, cell, RunOptions(run_dir=Path(run_dir), quiet=True, frames_every=0,
                                                  handle_signals=False, timeout_s=60.0))
     return result.summary
 
 
-def variant(tmp_path: Path, base: str, params: str) -> Path:
-    """A recipe extending a built-in one with other params, in a copy of trees/ (the root)."""
-    root = tmp_path / "trees"
-    shutil.copytree(TREES, root)
-    path = root / f"{base}_variant.yaml"
-    path.write_text(f"recipe: {base}-variant\nversion: 1\nextends: {base}.yaml\nparams:\n{params}")
+def variant(root: Path, base: str, name: str, params: str) -> Path:
+    """A recipe extending a built-in one with other params, in the copy of trees/ at `root`."""
+    path = root / f"{name}.yaml"
+    path.write_text(f"recipe: {name}\nversion: 1\nextends: {base}.yaml\nparams:\n{params}")
     return path
+
+
+@pytest.fixture(scope="module")
+def summaries(tmp_path_factory) -> dict[str, dict]:
+    tmp = tmp_path_factory.mktemp("recipes")
+    root = tmp / "trees"
+    shutil.copytree(TREES, root)
+    runs = {name: root / f"{name}.yaml" for name in OBJECTS}
+    runs["cream_puff_no_ifg"] = variant(root, "cream_puff", "cream_puff_no_ifg", NO_IFG_STOP)
+    runs["hamburger_no_guard"] = variant(root, "hamburger_steak", "hamburger_no_guard", "  drop_px: 0\n")
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        futures = {k: pool.submit(run, str(p), str(tmp / k)) for k, p in runs.items()}
+        return {k: f.result() for k, f in futures.items()}
 
 
 def kinds(summary: dict, kind: str) -> list[dict]:
@@ -53,24 +68,40 @@ def carried(summary: dict) -> bool:
             and not t["damaged"])
 
 
-@pytest.mark.parametrize("name", [pytest.param(o, marks=pytest.mark.xfail(reason=KNOWN[o], strict=True))
-                                  if o in KNOWN else o for o in OBJECTS])
-def test_recipe_picks_and_places_its_object(name, tmp_path):
-    s = run(TREES / f"{name}.yaml", tmp_path)
+@pytest.mark.parametrize("name", OBJECTS)
+def test_recipe_picks_and_places_its_object(name, summaries):
+    s = summaries[name]
     assert kinds(s, "grasp_complete"), "an IfG index ended the squeeze"
+    assert kinds(s, "lifted"), "the disturbing path was followed to its end"
     assert carried(s), (s["outcome"], s["failure_reason"], s["ground_truth"])
 
 
-def test_without_the_ifg_stop_a_soft_object_is_damaged(tmp_path):
+def test_no_run_reports_success_against_ground_truth(summaries):
+    for name, s in summaries.items():
+        t = s["ground_truth"]
+        if s["outcome"] == "success":
+            assert t["lifted"] and t["placed"] and not t["dropped"] and not t["damaged"], (name, t)
+
+
+def test_without_the_ifg_stop_a_soft_object_is_damaged(summaries):
     # same cream puff recipe, thresholds out of reach: the squeeze only ends at its travel limit
-    path = variant(tmp_path, "cream_puff", "  squeeze: {ifg1: 0, ifg2: 1.0e6, ifg3: 1.0e6, ifg4: 1.0e6}\n")
-    s = run(path, tmp_path)
+    s = summaries["cream_puff_no_ifg"]
     assert not kinds(s, "grasp_complete")
     assert s["ground_truth"]["damaged"], s["ground_truth"]
+    assert not summaries["cream_puff"]["ground_truth"]["damaged"]
 
 
-def test_a_turning_potato_chip_is_regrasped_and_then_carried(tmp_path):
-    s = run(TREES / "potato_chip.yaml", tmp_path)
+def test_a_turning_potato_chip_is_regrasped_and_then_carried(summaries):
+    s = summaries["potato_chip"]
     assert kinds(s, "rotation_detected"), "the chip turned during the squeeze"
     assert kinds(s, "regrasp")
     assert carried(s), (s["failure_reason"], s["ground_truth"])
+
+
+def test_the_drop_guard_saves_a_slipping_hamburger_steak(summaries):
+    guarded, unguarded = summaries["hamburger_steak"], summaries["hamburger_no_guard"]
+    assert kinds(guarded, "tighten"), "the drop guard tightened the grip"
+    assert carried(guarded)
+    assert unguarded["ground_truth"]["dropped"] or not unguarded["ground_truth"]["placed"], \
+        unguarded["ground_truth"]
+    assert unguarded["outcome"] != "success"

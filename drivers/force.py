@@ -139,20 +139,28 @@ _CAL_TOP = ("force_calibration", "source", "reference", "note", "fingers")
 _CAL_FINGER = ("gain_n_per_ma", "offset_ma", "deadband_ma", "sigma_n", "relative_sigma", "points", "range_ma")
 
 
-def load_calibration(path: str | Path) -> dict[str, CurrentCalibration]:
-    """Read a calibration file; every mistake is a CellConfigError with file:line:column."""
+def _load_versioned(path: str | Path, format_key: str, version: int, keys: tuple[str, ...], what: str
+                    ) -> tuple[yamlsafe.LocDict, str, list[Problem]]:
+    """A calibration file's mapping, with the problems of its keys and format version so far."""
     try:
         data = yamlsafe.load_file(path)
     except FileProblem as e:
         raise CellConfigError(e.problems) from None
     file = str(path)
     if not isinstance(data, yamlsafe.LocDict):
-        raise CellConfigError.at(file, "a force calibration file must be a mapping")
-    problems = check_keys(data, _CAL_TOP, file)
-    if data.get("force_calibration") != CALIBRATION_FORMAT:
-        problems.append(Problem(yamlsafe.loc_of(data, "force_calibration"),
-                                f"force_calibration must be {CALIBRATION_FORMAT} (the format version), "
-                                f"got {data.get('force_calibration')!r}", key="force_calibration"))
+        raise CellConfigError.at(file, f"a {what} file must be a mapping")
+    problems = check_keys(data, keys, file)
+    if data.get(format_key) != version:
+        problems.append(Problem(yamlsafe.loc_of(data, format_key),
+                                f"{format_key} must be {version} (the format version), "
+                                f"got {data.get(format_key)!r}", key=format_key))
+    return data, file, problems
+
+
+def load_calibration(path: str | Path) -> dict[str, CurrentCalibration]:
+    """Read a calibration file; every mistake is a CellConfigError with file:line:column."""
+    data, file, problems = _load_versioned(path, "force_calibration", CALIBRATION_FORMAT, _CAL_TOP,
+                                           "force calibration")
     fingers = data.get("fingers")
     out: dict[str, CurrentCalibration] = {}
     if not isinstance(fingers, Mapping):
@@ -432,18 +440,8 @@ _HAND_KEYS = ("hand_calibration", "note", "servo_n_per_closure", "hand_n_per_clo
 
 def load_hand_calibration(path: str | Path) -> HandCalibration:
     """Read a hand calibration file; every mistake is a CellConfigError with file:line:column."""
-    try:
-        data = yamlsafe.load_file(path)
-    except FileProblem as e:
-        raise CellConfigError(e.problems) from None
-    file = str(path)
-    if not isinstance(data, yamlsafe.LocDict):
-        raise CellConfigError.at(file, "a hand calibration file must be a mapping")
-    problems = check_keys(data, _HAND_KEYS, file)
-    if data.get("hand_calibration") != HAND_CALIBRATION_FORMAT:
-        problems.append(Problem(yamlsafe.loc_of(data, "hand_calibration"),
-                                f"hand_calibration must be {HAND_CALIBRATION_FORMAT} (the format version), "
-                                f"got {data.get('hand_calibration')!r}", key="hand_calibration"))
+    data, _file, problems = _load_versioned(path, "hand_calibration", HAND_CALIBRATION_FORMAT, _HAND_KEYS,
+                                            "hand calibration")
     values: dict[str, float] = {}
     for name in ("servo_n_per_closure", "hand_n_per_closure", "spread"):
         v = data.get(name)

@@ -130,7 +130,20 @@ class _Converter:
                      timestamp_s=color.get_timestamp() / 1000.0, index=int(color.get_frame_number()))
 
 
-class RealSenseCamera:
+class _StreamCamera:
+    """What both cameras share: intrinsics come from the stream profile once started."""
+
+    device: str
+    _intrinsics: Intrinsics | None
+
+    @property
+    def intrinsics(self) -> Intrinsics:
+        if self._intrinsics is None:
+            raise DeviceError(self.device, "intrinsics are known once start() has run")
+        return self._intrinsics
+
+
+class RealSenseCamera(_StreamCamera):
     """A live D405 (or any D400) by serial number; `record_to` also records the session (.db3)."""
 
     def __init__(self, settings: RealSenseSettings):
@@ -140,11 +153,6 @@ class RealSenseCamera:
         self._conv: _Converter | None = None
         self._intrinsics: Intrinsics | None = None
 
-    @property
-    def intrinsics(self) -> Intrinsics:
-        if self._intrinsics is None:
-            raise DeviceError(self.device, "intrinsics are known once start() has run")
-        return self._intrinsics
 
     def start(self) -> None:
         if self._pipe is not None:
@@ -203,7 +211,7 @@ class RealSenseCamera:
                 self._pipe = None
 
 
-class PlaybackCamera:
+class PlaybackCamera(_StreamCamera):
     """Frames from a recording, as fast as read (default) or in real time."""
 
     def __init__(self, settings: PlaybackSettings):
@@ -217,11 +225,6 @@ class PlaybackCamera:
         self._intrinsics: Intrinsics | None = None
         self._pending: dict[str, Any] = {}
 
-    @property
-    def intrinsics(self) -> Intrinsics:
-        if self._intrinsics is None:
-            raise DeviceError(self.device, "intrinsics are known once start() has run")
-        return self._intrinsics
 
     def start(self) -> None:
         if self._dev is not None:

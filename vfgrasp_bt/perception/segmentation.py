@@ -369,6 +369,21 @@ def split_column(width: int, settings: PerceptionSettings) -> int:
     return round(width * settings.finger_split_x)
 
 
+def largest_filled_contour(mask: np.ndarray, min_area_px: float) -> tuple[np.ndarray, np.ndarray] | None:
+    """The largest outer contour of a binary mask and that region filled (holes closed), or None
+    when there is none of at least `min_area_px`."""
+    contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    if not contours:
+        return None
+    areas = [cv2.contourArea(c) for c in contours]
+    best = int(np.argmax(areas))
+    if areas[best] < min_area_px:
+        return None
+    filled = np.zeros_like(mask)
+    cv2.drawContours(filled, contours, best, 255, thickness=cv2.FILLED)
+    return contours[best], filled
+
+
 def object_observation(mask: np.ndarray, roi: Rect, settings: PerceptionSettings,
                        kernel: np.ndarray | None = None) -> ObjectObservation | None:
     """The object from its colour mask inside `roi`: opened, largest outer contour, filled."""
@@ -376,16 +391,10 @@ def object_observation(mask: np.ndarray, roi: Rect, settings: PerceptionSettings
         kernel = ellipse_kernel(settings.morph_kernel_px)
     if settings.morph_kernel_px > 1:
         mask = cv2.morphologyEx(mask, cv2.MORPH_OPEN, kernel)
-    contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
-    if not contours:
+    largest = largest_filled_contour(mask, settings.min_object_area_px)
+    if largest is None:
         return None
-    areas = [cv2.contourArea(c) for c in contours]
-    best = int(np.argmax(areas))
-    if areas[best] < settings.min_object_area_px:
-        return None
-    contour = contours[best]
-    filled = np.zeros_like(mask)
-    cv2.drawContours(filled, contours, best, 255, thickness=cv2.FILLED)
+    contour, filled = largest
     area, cx, cy, angle = region_moments(filled, (roi[0], roi[1]))
     bx, by, bw, bh = cv2.boundingRect(contour)
     return ObjectObservation(filled, roi, contour + np.array([roi[0], roi[1]], np.int32), (cx, cy), area,
@@ -436,22 +445,17 @@ def detect_object(background: Background, frame: Frame, settings: PerceptionSett
         k = ellipse_kernel(settings.morph_kernel_px)
         diff = cv2.morphologyEx(diff, cv2.MORPH_OPEN, k)
         diff = cv2.morphologyEx(diff, cv2.MORPH_CLOSE, k)
-    contours, _ = cv2.findContours(diff, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
-    if not contours:
+    largest = largest_filled_contour(diff, settings.min_object_area_px)
+    if largest is None:
         return None
-    areas = [cv2.contourArea(c) for c in contours]
-    best = int(np.argmax(areas))
-    if areas[best] < settings.min_object_area_px:
-        return None
-    filled = np.zeros_like(diff)
-    cv2.drawContours(filled, contours, best, 255, thickness=cv2.FILLED)
+    contour, filled = largest
     area, cx, cy, _ = region_moments(filled)
     inner = cv2.erode(filled, ellipse_kernel(3)) if area > 50 else filled
     inner &= cv2.bitwise_not(excluded)
     pixels = hsv[inner > 0]
     bg_sample = _background_sample_outside(background, filled)
     model = ObjectModel.from_pixels(pixels, settings, hand, bg_sample)
-    return Detection(contours[best], filled, (cx, cy), area, model)
+    return Detection(contour, filled, (cx, cy), area, model)
 
 
 def _background_sample_outside(background: Background, object_mask: np.ndarray) -> np.ndarray:

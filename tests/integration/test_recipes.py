@@ -10,6 +10,7 @@ truth, which the behaviours never see.
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 import shutil
 from concurrent.futures import ProcessPoolExecutor
@@ -53,7 +54,9 @@ def summaries(tmp_path_factory) -> dict[str, dict]:
     runs["cream_puff_no_ifg"] = variant(root, "cream_puff", "cream_puff_no_ifg", NO_IFG_STOP)
     runs["hamburger_no_guard"] = variant(root, "hamburger_steak", "hamburger_no_guard", "  drop_px: 0\n")
     os.environ.setdefault("MUJOCO_GL", "egl")
-    with ProcessPoolExecutor(max_workers=2) as pool:
+    # spawn, not fork: a forked child inherits the parent's threads' locks (run-record writers,
+    # emulator threads, EGL) and can hang forever
+    with ProcessPoolExecutor(max_workers=2, mp_context=multiprocessing.get_context("spawn")) as pool:
         futures = {k: pool.submit(run, str(p), str(tmp / k)) for k, p in runs.items()}
         return {k: f.result() for k, f in futures.items()}
 

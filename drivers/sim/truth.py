@@ -5,7 +5,13 @@ item pose, compressive strain of its flex edges, the lift / drop / place state m
 
 - held: both fingers touch the item;
 - lifted: the item was held off the table (no table contact, centre 10 mm above its rest height);
-- dropped: after a lift it lost both fingers while off the table;
+- dropped: after a lift it left the hand before it was set down: no finger touches it, it is
+  not supported by the table (no table contact and its centre more than SUPPORT_MM above its rest
+  height), and either it has fallen more than DROP_FALL_MM relative to the hand since it was last
+  held or it stayed out of the fingers for DROP_FRAMES frames in a row. One frame instant without
+  a finger contact (contacts flicker on a held item: a pad and a face chatter at the sampled step)
+  is not a drop; an item falling out of the hand is within a frame or two (free fall covers 5 mm
+  in one 1/30 s frame, 22 mm in two);
 - placed: after a lift, not dropped, it rests on the table again and the fingers let go;
 - slip_mm: the largest displacement of the item relative to the hand since the grasp formed;
 - damaged: pad force or strain over the item's limits, or a permanent (plastic) set.
@@ -25,6 +31,16 @@ if TYPE_CHECKING:
     from .world import SimWorld
 
 LIFT_MM = 10.0
+# A fall of the item relative to the hand (after the last frame it was held) that means it left
+# the hand: half the lift clearance, far more than the sub-millimetre wobble of a held item and
+# what free fall covers in one frame at 30 fps (5.4 mm).
+DROP_FALL_MM = 5.0
+# Frames in a row out of both fingers (and off the table) that count as a drop even without a
+# measured fall (e.g. it slid off sideways): 0.1 s at 30 fps.
+DROP_FRAMES = 3
+# An item whose centre is this close to its rest height is standing on the table (a table contact
+# may flicker at the sampled instant like a finger contact): letting go of it there is a place.
+SUPPORT_MM = 3.0
 PLASTIC_EPS = 1e-4
 
 
@@ -45,6 +61,9 @@ class TruthTracker:
         self.placed = False
         self.slip_mm = 0.0
         self._grip_offset: np.ndarray | None = None
+        self._held_offset: np.ndarray | None = None  # item centre - TCP at the last held frame
+        self.free_frames = 0  # frames in a row without any finger contact
+        self.fall_mm = 0.0  # fall relative to the hand since it was last held
         self.rest_z_mm = 0.0
         self.max_height_mm = 0.0
         self.plastic = False
@@ -163,17 +182,26 @@ class TruthTracker:
         if held and off_table:
             self.lifted = True
         tcp = w.arm.pose[:3]
+        offset = centre_mm - tcp
         if held:
-            offset = centre_mm - tcp
             if self._grip_offset is None:
                 self._grip_offset = offset
             self.slip_mm = max(self.slip_mm, float(np.linalg.norm(offset - self._grip_offset)))
-        if self.lifted and not self.dropped and not any(touching.values()) and not table:
+            self._held_offset = offset
+        touched = any(touching.values())
+        self.free_frames = 0 if touched else self.free_frames + 1
+        self.fall_mm = (float(self._held_offset[2] - offset[2])
+                        if not touched and self._held_offset is not None else 0.0)
+        supported = table or centre_mm[2] - self.rest_z_mm <= SUPPORT_MM
+        if (self.lifted and not self.dropped and not touched and not supported
+                and (self.fall_mm > DROP_FALL_MM or self.free_frames >= DROP_FRAMES)):
             self.dropped = True
-        if self.lifted and not self.dropped and table and not any(touching.values()):
+        if self.lifted and not self.dropped and supported and not touched:
             self.placed = True
-        if not any(touching.values()):
+        if self.free_frames >= DROP_FRAMES or (not touched and supported):
+            # the grasp is over (let go, or lost): the next one measures its slip afresh
             self._grip_offset = None
+            self._held_offset = None
         self.held, self.touching, self.on_table = held, touching, table
 
     def damage(self) -> list[str]:

@@ -26,6 +26,7 @@ from drivers.force import hand_calibration_for
 from vfgrasp_bt import keys as K
 from vfgrasp_bt import stiffness as S
 from vfgrasp_bt.perception.geometry import object_width_mm
+from vfgrasp_bt.perception.pads import contact_rows, measure_pad_gap
 
 from ._common import closures
 from .base import AsyncAction, Param
@@ -62,8 +63,9 @@ class EstimateStiffness(AsyncAction):
         Param("probe_force_n", float, 1.5, "N", (0.05, 50.0), "stop the probe once a finger feels this force"),
         Param("max_deformation_mm", float, 4.0, "mm", (0.1, 50.0), "stop the probe at this total compression"),
         Param("max_strain", float, 0.08, "1", (0.005, 0.5), "stop the probe at this compression / width"),
-        Param("deformation", str, "travel", doc="what measures the compression: finger travel, or the object's "
-              "width from depth", choices=("travel", "width")),
+        Param("deformation", str, "travel", doc="what measures the compression: finger travel, the object's "
+              "width from depth, or the gap between the pads in the image (sub-pixel inner edges)",
+              choices=("travel", "width", "image")),
         Param("travel_mm_per_closure", float, DEFAULT_TRAVEL_MM_PER_CLOSURE, "mm", (1.0, 1000.0),
               "fingertip travel per unit closure (a property of the hand)"),
         Param("min_r2", float, 0.85, "1", (0.0, 1.0), "refuse fits with a lower R^2"),
@@ -93,6 +95,8 @@ class EstimateStiffness(AsyncAction):
         self.contact = {f: float(contact.get(f, present[f])) for f in self.fingers}
         self.target = dict(self.contact)
         self.geometry_source = "nominal"
+        self.pad_rows: tuple[int, int] | None = None
+        self.mm_per_px: float | None = None
         self.size_mm = self._measure_size()
         self.width0_mm = self._width_now()
         self.samples: list[tuple[float, float, float | None]] = []  # travel mm, force N, width mm
@@ -190,9 +194,31 @@ class EstimateStiffness(AsyncAction):
 
     def _width_now(self) -> float | None:
         frame, obs = self.read(K.CAMERA_FRAME), self.read(K.OBJECT_OBS)
+        if self.p.deformation == "image":
+            return self._pad_gap_mm(frame, obs)
         if frame is None or obs is None:
             return None
         return object_width_mm(frame, obs)
+
+    def _pad_gap_mm(self, frame: Any, obs: Any) -> float | None:
+        """The pads' gap in the image, over the rows and with the mm scale of the first frame
+        (the same rows every sample: only the gap's change matters)."""
+        if frame is None:
+            return None
+        split = float(obs.centroid_px[0]) if obs is not None else float(frame.intrinsics.ppx)
+        if self.pad_rows is None:
+            mask = obs.full_mask(frame.color_bgr.shape) if obs is not None else None
+            self.pad_rows = contact_rows(frame.color_bgr, mask, split)
+            if self.pad_rows is None:
+                return None
+        gap = measure_pad_gap(frame, split, self.pad_rows)
+        if gap is None:
+            return None
+        if self.mm_per_px is None:
+            if gap.mm_per_px is None:
+                return None
+            self.mm_per_px = gap.mm_per_px
+        return gap.gap_px * self.mm_per_px
 
     def _measure_size(self) -> tuple[float, float, float]:
         """Width (closing axis), depth and height in mm from the image and the background's depth;
@@ -239,10 +265,12 @@ class EstimateStiffness(AsyncAction):
     def _finish(self) -> Status:
         travel = np.array([s[0] for s in self.samples])
         force = np.array([s[1] for s in self.samples])
-        if self.p.deformation == "width":
+        if self.p.deformation in ("width", "image"):
             widths = [s[2] for s in self.samples]
             if self.width0_mm is None or any(wd is None for wd in widths):
-                return self._refuse("the object's width from depth is not available for every sample")
+                what = ("the pads' gap in the image" if self.p.deformation == "image"
+                        else "the object's width from depth")
+                return self._refuse(f"{what} is not available for every sample")
             deformation = np.array([self.width0_mm - float(wd) for wd in widths])  # type: ignore[arg-type]
         else:
             deformation = travel

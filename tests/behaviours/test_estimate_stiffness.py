@@ -92,3 +92,43 @@ def test_width_deformation_needs_depth():
     assert probe.status == Status.FAILURE
     assert probe.feedback_message == ("stiffness not classified: the object's width from depth is not "
                                       "available for every sample")
+
+
+def image_squeeze_cell(k_n_per_mm: float):
+    """A SqueezeWorld whose camera renders the synthetic hand at the mock hand's closures: each
+    finger of the synthetic scene moves 50 mm per unit closure in its plane (0.05 m half gap)."""
+    from drivers.mock import make_rig
+    from vfgrasp_bt.perception.synthetic import SyntheticScene
+
+    from .force_world import SqueezeWorld
+
+    scene = SyntheticScene(width=848, height=480, seed=7)
+    holder = {}
+
+    def render(index, t_s):
+        return scene.render(dict(holder["rig"].hand.closure), index=index, timestamp_s=t_s)
+
+    rig = make_rig(source=render, width=848, height=480)
+    holder["rig"] = rig
+    world = SqueezeWorld(rig, k_n_per_mm=k_n_per_mm, travel_mm_per_closure=50.0, gap_mm=100.0)
+    rig.force = world  # type: ignore[assignment]
+    return cell_from_rig(rig), rig, world
+
+
+def test_image_deformation_measures_the_pads_not_the_travel_model():
+    cell, rig, world = image_squeeze_cell(k_n_per_mm=0.5)
+    # a wrong travel model (80 mm per closure): the image still sees the true compression
+    probe, result = run_probe(cell, rig, world.contact_closure(), deformation="image",
+                              travel_mm_per_closure=80.0, resolution_mm=0.1)
+    assert probe.status == Status.SUCCESS, probe.feedback_message
+    # the synthetic fingers' edges are whole pixels (~0.3 mm at 848 px): a few per cent
+    assert result["stiffness_n_per_mm"] == pytest.approx(0.5, rel=0.1)
+    assert result["r2"] > 0.95 and result["bound"] is False
+
+
+def test_image_deformation_needs_the_fingers_in_view():
+    cell, rig, world = squeeze_cell(k_n_per_mm=0.5)  # blank frames: no hand to see
+    probe, _result = run_probe(cell, rig, world.contact_closure(), deformation="image")
+    assert probe.status == Status.FAILURE
+    assert probe.feedback_message == ("stiffness not classified: the pads' gap in the image is not "
+                                      "available for every sample")

@@ -15,6 +15,9 @@ params:
   # the ~4 N it needs instead of stopping at the first slow-down (0.02 left ~2 N: it slipped out)
   squeeze: {ifg1: 0.004, ifg2: 8.0, ifg3: 0.6, ifg4: 0.15}
   drop_px: 3.0
+  shake_speed_mm_s: 300       # the disturbing legs' top speed, stroke and count (transport's defaults)
+  shake_amplitude_mm: 15
+  shake_cycles: 2
   tighten_step: 0.05
   max_tightens: 5
 tree:
@@ -36,7 +39,8 @@ tree:
                          max_regrasps: $max_regrasps}
                 - include: subtrees/transport.yaml
                   with: {place_pose: $place_pose, lift_mm: $lift_mm, disturbance: $disturbance,
-                         max_accel_mm_s2: $shake_accel_mm_s2, drop_px: $drop_px, rotation_deg: $rotation_deg,
+                         max_accel_mm_s2: $shake_accel_mm_s2, max_speed_mm_s: $shake_speed_mm_s,
+                         amplitude_mm: $shake_amplitude_mm, cycles: $shake_cycles, drop_px: $drop_px, rotation_deg: $rotation_deg,
                          on_detection: $on_detection, tighten_step: $tighten_step,
                          max_tightens: $max_tightens}
       - release: {}

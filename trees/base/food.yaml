@@ -2,15 +2,20 @@
 #
 # Why these numbers (simulated cell: D405 at 424x240 px, 30 fps, ~12 cm from the fingertips,
 # so ~1.8 px per mm at the object; T-42-like fingers travel ~60 mm from open to closed):
-# - squeeze speed 0.12 closure/s moves a free finger ~7 mm/s = ~0.43 px per frame, so a hand that
-#   still closes has IfG1 ~ 2 * 0.43^2 = 0.37 px^2 per frame; a blocked hand well under 0.1.
-#   IfG1's threshold sits between: 0.1 px^2 (held for the window of frames in the perception
-#   settings, after the warm-up).
-# - IfG2 (object pushed by the passive joints) 4 px: ~2 mm of object travel, more than contact
-#   jitter (the overlap band is 2 px) and far less than a finger width.
-# - IfG3 (3D deformation, mean per-frame point motion) 0.25 mm: the pads advance ~0.2 mm per
-#   frame, so a surface moving at least that fast with them is being dented.
-# - IfG4 (hand hidden by a bulging object) 0.08 of the object's area.
+# - squeeze speed 0.05 closure/s moves a free finger ~3 mm/s = ~0.1 mm = ~0.18 px per frame, so a
+#   hand that still closes freely has IfG1 ~ 2 * 0.18^2 = 0.065 px^2 per frame. A blocked hand is
+#   not at 0: the compliant fingers keep bending and the centroids jitter; measured on the rigid
+#   potato chip (0.03 closure/s) 0.010-0.031 px^2 per frame while the pad force rose ~1 N/s.
+#   IfG1's threshold 0.02 px^2 (held for the window of frames in the perception settings, after
+#   the warm-up) sits between the two, closer to the blocked side: a factor ~3 below free closing.
+# - IfG2 (object pushed by the passive joints) 8 px: ~4.4 mm of object travel, more than contact
+#   jitter (the overlap band is 2 px) and well under a finger width.
+# - IfG3 (3D deformation, mean per-frame point motion) 0.6 mm: the pads advance only ~0.1 mm per
+#   frame, so the index passes 0.6 mm only when the surface moves ~6x faster than the pads close
+#   (a dent / bulge giving way). Caveat measured on rigid items: the first squeeze frames, while
+#   the item settles between the pads, read 0.4-0.7 mm (a rigid body moving, not deforming); a
+#   recipe for a rigid brittle item should not rely on IfG3.
+# - IfG4 (hand hidden by a bulging object) 0.15 of the object's area.
 recipe: food-base
 version: 1
 description: Defaults and limits for food items on the visual-feedback cell.

@@ -21,6 +21,8 @@ params:
   lift_accel_m_s2: 5.0        # the path's largest acceleration the grip must carry through
   max_force_n: 8.0            # most force per finger the servo may ask for
   on_detection: ignore        # the force servo reacts to guard detections (raises its target)
+  deformation: travel         # travel | width | image (the pads' gap in the image; use a fine camera, e.g. the sim_848 cell)
+  deformation_resolution_mm: 0.05   # squeezes below this are "hard" (a lower bound on k)
 tree:
   sequence:
     memory: true
@@ -38,7 +40,8 @@ tree:
                 - selector:
                     memory: true
                     children:
-                      - estimate_stiffness: {probe_force_n: $probe_force_n, max_strain: $probe_strain}
+                      - estimate_stiffness: {probe_force_n: $probe_force_n, max_strain: $probe_strain,
+                                             deformation: $deformation, resolution_mm: $deformation_resolution_mm}
                       - squeeze: {thresholds: $squeeze, speed: $squeeze_speed, max_travel: $max_travel}
                 - timeout:                # reach the grip force before the arm moves
                     duration_s: 1.5

@@ -19,7 +19,7 @@ from typing import Any
 
 
 def run_one(recipe: Any, object_name: str, seed: int, run_dir: Path, timeout_s: float,
-            hand_calibration: Path | None = None) -> dict[str, Any]:
+            hand_calibration: Path | None = None, cell_name: str = "sim") -> dict[str, Any]:
     import py_trees
 
     from drivers.cell import load_cell_config
@@ -27,7 +27,7 @@ def run_one(recipe: Any, object_name: str, seed: int, run_dir: Path, timeout_s: 
     from vfgrasp_bt.runner import RunOptions, run_recipe
 
     py_trees.blackboard.Blackboard.clear()  # runs in one process must not see each other's keys
-    config = load_cell_config("sim")
+    config = load_cell_config(cell_name)
     if hand_calibration is not None:
         config["force"] = {"hand_calibration": str(hand_calibration)}
     cell = make_sim_cell(config, object=object_name, seed=seed)
@@ -92,12 +92,14 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--seeds", type=int, default=10, help="seeds per object (default 10)")
     p.add_argument("--objects", help="comma-separated catalogue names (default: all)")
     p.add_argument("--timeout-s", type=float, default=60.0, help="cell-time limit per run (default 60 s)")
+    p.add_argument("--cell", default="sim", help="simulated cell config (default sim; sim_848 for deformation: image)")
+    p.add_argument("--recipe", type=Path, help="the recipe to run (default trees/adaptive.yaml)")
     p.add_argument("--keep", type=Path, help="keep the run folders here (default: a temporary folder)")
     p.add_argument("--no-calibrate", action="store_true",
                    help="use the cell's stored hand calibration instead of measuring the hand first")
     args = p.parse_args(argv)
     names = args.objects.split(",") if args.objects else sorted(f.stem for f in OBJECTS_DIR.glob("*.yaml"))
-    recipe = load_recipe(trees_root() / "adaptive.yaml")
+    recipe = load_recipe(args.recipe or trees_root() / "adaptive.yaml")
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         root = args.keep or Path(tmp)
@@ -106,7 +108,7 @@ def main(argv: list[str] | None = None) -> int:
             hand_cal = calibrate_hand(Path(tmp) / "sim.hand.yaml")
         for name in names:
             for seed in range(args.seeds):
-                row = run_one(recipe, name, seed, root / f"{name}-{seed}", args.timeout_s, hand_cal)
+                row = run_one(recipe, name, seed, root / f"{name}-{seed}", args.timeout_s, hand_cal, args.cell)
                 rows.append(row)
                 print(f"{name} seed {seed}: {'ok' if row['success'] else 'FAIL'} ({row['outcome']}"
                       f"{': ' + row['reason'] if row['reason'] else ''}) k={row['stiffness_n_per_mm']} "

@@ -267,6 +267,9 @@ class Runner:
         safe_problems: list[str] = []
         with self._signals():
             try:
+                # values left by an earlier run in this process (the py_trees blackboard is global)
+                # must not leak into this one; the clients this tree registered stay
+                py_trees.blackboard.Blackboard.storage.clear()
                 self.cell.connect()
                 t0 = self.cell.clock.now()
                 for node in self.root.iterate():

@@ -24,7 +24,7 @@ def test_empty_table_compiles_with_camera_sensors_and_tendons():
     assert any("left" in n for n in names) and any("right" in n for n in names), names
     assert m.ntendon >= 2 and m.ncam >= 1
     assert m.cam_resolution[0].tolist() == [424, 240]
-    b, g, r = HAND_APPEARANCE.color_bgr
+    b, _g, r = HAND_APPEARANCE.color_bgr
     assert f"{r / 255:.3g}" in xml and f"{b / 255:.3g}" in xml, "fingers painted the known hand colour"
 
 

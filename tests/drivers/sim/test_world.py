@@ -29,7 +29,7 @@ def test_placement_is_within_the_ranges_and_below_the_hand(world):
     got = world.place_object()
     assert world.object_present
     assert p.x_mm[0] <= got["dx_mm"] <= p.x_mm[1] and p.y_mm[0] <= got["dy_mm"] <= p.y_mm[1]
-    x, y, _, r = world.arm.pose
+    x, y, _, _r = world.arm.pose
     assert math.hypot(got["x_mm"] - x, got["y_mm"] - y) == pytest.approx(math.hypot(got["dx_mm"], got["dy_mm"]))
     second = world.place_object()
     assert second != got or p.x_mm[0] == p.x_mm[1], "each feed draws a new offset"

@@ -17,7 +17,7 @@ from behaviours.release import Release
 from drivers.mock import Fault, cell_from_rig, make_rig
 from vfgrasp_bt.errors import DeviceFault
 from vfgrasp_bt.record import read_mcap_topics
-from vfgrasp_bt.runner import RunOptions, Runner
+from vfgrasp_bt.runner import Runner, RunOptions
 from vfgrasp_bt.types import Limits
 
 

@@ -15,7 +15,7 @@ from drivers.mock_scene import attach_synthetic_scene
 from drivers.replay import load_ticks
 from vfgrasp_bt import keys as K
 from vfgrasp_bt.errors import CellConfigError, DeviceTimeout
-from vfgrasp_bt.runner import RunOptions, Runner
+from vfgrasp_bt.runner import Runner, RunOptions
 from vfgrasp_bt.types import Limits
 
 
@@ -56,7 +56,7 @@ def test_ticks_match_the_recording(recorded):
 
 
 def test_replay_cell_reports_recorded_states(recorded):
-    run_dir, frames, rig = recorded
+    run_dir, frames, _rig = recorded
     cell = make_cell({"kind": "replay", "run": str(run_dir), "_path": "test"})
     sense = Sense(name="sense")
     sense.setup(cell=cell)

@@ -18,6 +18,9 @@ from .base import Param
 HELD_GRIP = K.register_key(K.Key("/hand/held_grip", "dict",
                                  "finger closures the lift ended with (tightenings included), for place")).path
 
+ITEM_DROPPED = K.register_key(K.Key("/grasp/item_dropped", "str",
+                                   "why the item was seen leaving the hand after the lift began ('' when not)")).path
+
 GUARD_PARAMS: tuple[Param, ...] = (
     Param("drop_px", float, 6.0, "px", (0.0, 500.0),
           "object-to-fingers distance change counted as slipping (0: drop guard off)"),
@@ -36,6 +39,11 @@ GUARD_PARAMS: tuple[Param, ...] = (
     Param("lost_frames", int, 3, "1", (1, 100), "frames in a row without the object that count as lost"),
     Param("lost_px", float, 40.0, "px", (1.0, 1000.0),
           "object-to-fingers distance change since the watch began that counts as lost (dropped)"),
+    Param("fall_px", float, 6.0, "px", (0.0, 500.0),
+          "where the guards are off (the place's final descent), a growth of the object-to-fingers "
+          "distance in one frame that counts as the item falling out: the run fails (0: not watched). "
+          "Free fall covers 5 mm (~9 px) in a frame; the table pushes the item up into the hand, which "
+          "shrinks the distance (measured -9 px on a sausage) and is not a fall"),
 )
 
 
@@ -60,6 +68,7 @@ class Verdict:
     failure: str | None = None
     regrasp: bool = False
     tightened: bool = False
+    dropped: bool = False  # the item left the hand: a run with a drop is not a success
 
 
 class GripWatch:
@@ -73,6 +82,7 @@ class GripWatch:
         self.rotation = RotationGuard(p.rotation_deg, p.orientation) if p.rotation_deg > 0 else None
         self._rebaseline(obs)
         self.d0_px = finger_object_distance_px(obs)
+        self.d_last_px = self.d0_px
         self.tightens = 0
         self.unseen = 0
         self.settle = 0
@@ -89,7 +99,7 @@ class GripWatch:
             self.unseen += 1
             if self.unseen >= self.p.lost_frames:
                 v.failure = f"object lost from view for {self.unseen} frames during the {self.what}"
-                v.regrasp = True
+                v.regrasp = v.dropped = True
                 v.events.append(("object_lost", v.failure, {}))
             return v
         self.unseen = 0
@@ -97,8 +107,16 @@ class GripWatch:
         if d is not None and self.d0_px is not None and abs(d - self.d0_px) > self.p.lost_px:
             v.failure = (f"object left the fingers during the {self.what}: {d - self.d0_px:+.1f} px from "
                          f"where it was held (limit {self.p.lost_px:g} px)")
-            v.regrasp = True
+            v.regrasp = v.dropped = True
             v.events.append(("object_lost", v.failure, {"value": round(d - self.d0_px, 2)}))
+            return v
+        jump = None if d is None or self.d_last_px is None else d - self.d_last_px
+        self.d_last_px = d
+        if not watch_guards and jump is not None and self.p.fall_px > 0 and jump > self.p.fall_px:
+            v.failure = (f"object fell out of the fingers during the {self.what}: {jump:+.1f} px in one frame "
+                         f"(limit {self.p.fall_px:g} px)")
+            v.regrasp = v.dropped = True
+            v.events.append(("object_lost", v.failure, {"value": round(jump, 2)}))
             return v
         if self.settle > 0:
             self.settle -= 1
@@ -162,5 +180,7 @@ def react(b: Any, v: Verdict) -> Any:
     if v.failure is not None:
         if v.regrasp:
             b.write(K.REGRASP_REQUEST, v.failure)
+        if v.dropped:
+            b.write(ITEM_DROPPED, v.failure)
         return b.fail(v.failure)
     return None

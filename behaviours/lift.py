@@ -9,7 +9,7 @@ from vfgrasp_bt.paths import Waypoint
 from vfgrasp_bt.types import Pose
 
 from ._common import closures
-from ._guard import GUARD_PARAMS, HELD_GRIP, GripWatch, react
+from ._guard import GUARD_PARAMS, HELD_GRIP, ITEM_DROPPED, GripWatch, react
 from ._path import PATH_PARAMS, plan_path
 from .base import AsyncAction
 
@@ -26,7 +26,7 @@ class Lift(AsyncAction):
     params = (*PATH_PARAMS, *GUARD_PARAMS)
     reads = (K.OBSERVATION, K.HAND_STATE, K.ARM_STATE, K.CAMERA_FRAME)
     optional_reads = (K.GRASP_DECISION,)
-    writes = (K.GUARD_EVENTS, K.REGRASP_REQUEST, HELD_GRIP)
+    writes = (K.GUARD_EVENTS, K.REGRASP_REQUEST, HELD_GRIP, ITEM_DROPPED)
     uses = ("arm", "hand", "camera")
 
     def start(self) -> Status | None:

@@ -9,7 +9,7 @@ from vfgrasp_bt.paths import Waypoint
 from vfgrasp_bt.types import Pose
 
 from ._common import closures
-from ._guard import GUARD_PARAMS, HELD_GRIP, GripWatch, react
+from ._guard import GUARD_PARAMS, HELD_GRIP, ITEM_DROPPED, GripWatch, react
 from .base import AsyncAction, Param
 
 
@@ -33,7 +33,7 @@ class Place(AsyncAction):
     )
     reads = (K.HAND_STATE,)
     optional_reads = (K.OBSERVATION, K.CAMERA_FRAME, HELD_GRIP, K.GRASP_DECISION)
-    writes = (K.GUARD_EVENTS, K.REGRASP_REQUEST, HELD_GRIP)
+    writes = (K.GUARD_EVENTS, K.REGRASP_REQUEST, HELD_GRIP, ITEM_DROPPED)
     uses = ("arm", "hand", "camera")
 
     def start(self) -> Status | None:

@@ -11,6 +11,7 @@ from vfgrasp_bt import keys as K
 from vfgrasp_bt.perception.geometry import sample_depth_m
 
 from ._common import closures
+from ._guard import ITEM_DROPPED
 from .base import AsyncAction, Param
 
 
@@ -31,11 +32,15 @@ class Regrasp(AsyncAction):
         Param("settle_frames", int, 4, "1", (0, 100), "frames to wait after opening before looking"),
         Param("speed_mm_s", float, 60.0, "mm/s", (1.0, 1000.0), "arm speed of the re-approach"),
         Param("timeout_s", float, 10.0, "s", (0.1, 120.0), "fail when the regrasp is not done by then"),
+        Param("recover_drops", bool, False,
+              doc="regrasp an item that was dropped after the lift began (success means 'grasped and not "
+                  "dropped', so by default a drop fails the run; when allowed, the run records that it "
+                  "recovered from a drop)"),
     )
     reads = (K.HAND_STATE, K.OBJECT_MODEL)
     optional_reads = (K.REGRASP_REQUEST, K.GRASP_APPROACH, K.OBJECT_OBS, K.HAND_OBS, K.CAMERA_FRAME,
-                      K.ARM_STATE, K.PERCEPTION_SETTINGS, K.REGRASP_COUNT)
-    writes = (K.REGRASP_COUNT, K.REGRASP_REQUEST)
+                      K.ARM_STATE, K.PERCEPTION_SETTINGS, K.REGRASP_COUNT, ITEM_DROPPED)
+    writes = (K.REGRASP_COUNT, K.REGRASP_REQUEST, ITEM_DROPPED)
     uses = ("hand", "arm", "camera")
 
     def __init__(self, name: str | None = None, **params):
@@ -51,6 +56,10 @@ class Regrasp(AsyncAction):
             self.feedback_message = "first attempt: nothing to redo"
             return Status.SUCCESS
         self.reason = self.read(K.REGRASP_REQUEST) or "the previous attempt failed"
+        self.dropped = self.read(ITEM_DROPPED) or ""
+        if self.dropped and not self.p.recover_drops:
+            return self.fail(f"the item was dropped ({self.dropped}): a run with a drop is not a success "
+                             f"(recover_drops is off)")
         if count >= self.p.max_regrasps:
             return self.fail(f"regrasp limit {self.p.max_regrasps} reached (last: {self.reason})")
         cell = self.require_cell()
@@ -136,6 +145,10 @@ class Regrasp(AsyncAction):
         count = int(self.read(K.REGRASP_COUNT) or 0) + 1
         self.write(K.REGRASP_COUNT, count)
         self.write(K.REGRASP_REQUEST, "")
+        if self.dropped:
+            self.write(ITEM_DROPPED, "")
+            self.emit("recovered_from_drop", f"recovered from a drop (recover_drops): regrasping after {self.dropped}",
+                      snapshot=False)
         self.emit("regrasp", f"regrasp {count}/{self.p.max_regrasps}: {self.reason}", snapshot=True,
                   count=count, shift_mm=round(self.shift_mm, 2),
                   offset_px=round(offset_px, 1) if math.isfinite(offset_px) else None)

@@ -39,6 +39,9 @@ class Squeeze(AsyncAction):
         Param("min_elongation", float, 1.25, "1", (1.0, 10.0),
               "the turn is not judged while the region is nearly round (major / minor axis ratio below "
               "this): its principal axis is noise and flips when the item is squashed"),
+        Param("settle_frames", int, 0, "1", (0, 100),
+              "frames after contact before the indices start (baselines taken then): an item settling "
+              "between the pads moves as a whole, which IfG2/IfG3 would read as a push or a deformation"),
         Param("timeout_s", float, 20.0, "s", (0.1, 300.0), "fail when no index is satisfied by then"),
     )
     reads = (K.CAMERA_FRAME, K.OBSERVATION, K.HAND_STATE, K.CONTACT_CLOSURE, K.OBJECT_MODEL)
@@ -54,7 +57,9 @@ class Squeeze(AsyncAction):
             return self.fail("the object is not seen at the start of the squeeze")
         self.write(K.GRASP_DECISION, None)
         self.monitor = GraspIndexMonitor(self.p.thresholds, settings_of(self), signed_ifg2=self.p.signed_ifg2)
-        self.monitor.start(frame, obs)
+        self.settling = self.p.settle_frames
+        if self.settling == 0:
+            self.monitor.start(frame, obs)
         contact = self.read(K.CONTACT_CLOSURE) or {}
         present = closures(self.read(K.HAND_STATE), self.fingers)
         self.base = {f: float(contact.get(f, present[f])) for f in self.fingers}
@@ -84,6 +89,17 @@ class Squeeze(AsyncAction):
             self.require_cell().hand.command(self.command)
             return Status.RUNNING
         self.last_index = frame.index
+        if self.settling > 0:
+            self.settling -= 1
+            if self.settling == 0:
+                if obs.obj is None:
+                    return self.fail("the object is not seen once it settled between the pads")
+                self.monitor.start(frame, obs)  # the turn is still judged from the contact frame
+            if self._at_limit():
+                return self.fail(f"closure limit reached ({fmt_closures(self.command)}) while the object settled")
+            self._advance()
+            self.feedback_message = f"settling ({self.settling} frame(s) to go)"
+            return Status.RUNNING
         values = self.monitor.update(frame, obs)
         th = self.p.thresholds
         self.write(K.IFG, {**values.as_dict(), "thresholds": thresholds_dict(th)})

@@ -14,6 +14,7 @@ params:
   squeeze_speed: 0.03
   max_travel: 0.12
   squeeze_rotation_deg: 8.0
+  squeeze_settle_frames: 4   # IfG3 read 0.4-0.7 mm on the chip's first-frame settling (a rigid move)
   squeeze: {ifg1: 0.01, ifg2: 5.0, ifg3: 0.4, ifg4: 0.1}
 tree:
   sequence:
@@ -31,7 +32,7 @@ tree:
                   with: {thresholds: $squeeze, contact_speed: $contact_speed, contact_stall_frames: $contact_stall_frames,
                          contact_overlap_px: $contact_overlap_px, squeeze_speed: $squeeze_speed,
                          max_travel: $max_travel, rotation_deg: $squeeze_rotation_deg,
-                         max_regrasps: $max_regrasps}
+                         max_regrasps: $max_regrasps, settle_frames: $squeeze_settle_frames}
                 - include: subtrees/transport.yaml
                   with: {place_pose: $place_pose, lift_mm: $lift_mm, disturbance: $disturbance,
                          max_accel_mm_s2: $shake_accel_mm_s2, drop_px: $drop_px, rotation_deg: $rotation_deg,

@@ -66,3 +66,52 @@ def test_bounded():
     assert bench.run(3000) == Status.FAILURE
     assert regrasp.feedback_message.startswith("regrasp limit 1 reached (last: ")
     assert len(bench.events("regrasp")) == 1
+
+
+def _dropped_loop(regrasp):
+    import py_trees as pt
+
+    from behaviours._guard import ITEM_DROPPED
+
+    class LoseItem(pt.behaviour.Behaviour):
+        """Stands in for a lift that saw the item leave the hand: records the drop and fails once."""
+
+        def __init__(self):
+            super().__init__("lose")
+            self.bb = self.attach_blackboard_client("lose")
+            self.bb.register_key(ITEM_DROPPED, access=pt.common.Access.WRITE)
+            self.bb.register_key(K.REGRASP_REQUEST, access=pt.common.Access.WRITE)
+            self.failed = False
+
+        def update(self):
+            if self.failed:
+                return Status.SUCCESS
+            self.failed = True
+            self.bb.set(ITEM_DROPPED, "object left the fingers during the lift")
+            self.bb.set(K.REGRASP_REQUEST, "object left the fingers during the lift")
+            return Status.FAILURE
+
+    attempt = py_trees.composites.Sequence("attempt", memory=True, children=[regrasp, LoseItem()])
+    return [CaptureBackground(name="bg", frames=2, settle_frames=0), WaitForObject(name="wait"),
+            DetectObject(name="detect"), py_trees.decorators.Retry("retry", attempt, num_failures=3)]
+
+
+def test_a_dropped_item_is_not_regrasped_by_default():
+    regrasp = Regrasp(name="regrasp")
+    bench = make_scripted_bench(_dropped_loop(regrasp), MockObject(spec=UPRIGHT))
+    assert bench.run(800) == Status.FAILURE
+    assert regrasp.feedback_message == ("the item was dropped (object left the fingers during the lift): a run "
+                                        "with a drop is not a success (recover_drops is off)")
+    assert not bench.events("regrasp")
+
+
+def test_recover_drops_regrasps_and_records_the_recovery():
+    from behaviours._guard import ITEM_DROPPED
+
+    regrasp = Regrasp(name="regrasp", recover_drops=True, centre=False)
+    bench = make_scripted_bench(_dropped_loop(regrasp), MockObject(spec=UPRIGHT))
+    assert bench.run(800) == Status.SUCCESS
+    (event,) = bench.events("recovered_from_drop")
+    assert event.message == ("recovered from a drop (recover_drops): regrasping after object left the "
+                             "fingers during the lift")
+    assert bench.get(ITEM_DROPPED) == ""

@@ -63,3 +63,16 @@ def test_times_out():
     bench = make_bench(_grasp(squeeze))
     assert bench.run(400) == Status.FAILURE
     assert squeeze.feedback_message == "no grasp index satisfied within 0.5 s"
+
+
+def test_settle_frames_start_the_indices_later():
+    squeeze = Squeeze(name="squeeze", speed=0.1, thresholds={**OUT_OF_REACH, "ifg3": 0.1}, settle_frames=5)
+    bench = make_bench(_grasp(squeeze))
+    assert bench.run(400) == Status.SUCCESS
+    decision = bench.get(K.GRASP_DECISION)
+    assert decision["index"] == "ifg3"
+    plain = Squeeze(name="squeeze", speed=0.1, thresholds={**OUT_OF_REACH, "ifg3": 0.1})
+    other = make_bench(_grasp(plain))
+    assert other.run(400) == Status.SUCCESS
+    later, first = decision["closure"], other.get(K.GRASP_DECISION)["closure"]
+    assert all(later[f] > first[f] for f in first), "the fingers kept closing while the item settled"

@@ -71,8 +71,10 @@ def carried(summary: dict) -> bool:
             and not t["damaged"])
 
 
-CHIP_OPEN = ("open (issue 5): the squeeze ends on the chip's settling motion (IfG3) at ~0.3 N and the chip is lost "
-             "in the lift or flips out during the unguarded final descent of the place")
+CHIP_OPEN = ("open (issue 5): the squeeze now starts its indices after the chip settles and ends by IfG4 at "
+             "1.6-2.0 N (IfG1 never fires: at 0.03 closure/s free closing reads ~0.02 px^2, like the blocked "
+             "hand), but the chip held by its rim pivots out of the pads in the shake or the place's first "
+             "leg (seeds 0-4); the run now fails honestly instead of reporting success")
 
 
 @pytest.mark.parametrize("name", [pytest.param(o, marks=pytest.mark.xfail(strict=True, reason=CHIP_OPEN))
@@ -84,8 +86,9 @@ def test_recipe_picks_and_places_its_object(name, summaries):
     assert carried(s), (s["outcome"], s["failure_reason"], s["ground_truth"])
 
 
-@pytest.mark.xfail(strict=True, reason=CHIP_OPEN + "; it is re-grabbed on the table and reported placed")
 def test_no_run_reports_success_against_ground_truth(summaries):
+    # success is "grasped and not dropped": a drop after the lift fails the run (regrasp refuses to
+    # recover it unless recover_drops), and a fall in the place's unguarded final descent fails it
     for name, s in summaries.items():
         t = s["ground_truth"]
         if s["outcome"] == "success":

@@ -12,6 +12,7 @@ params:
   max_travel: 0.3
   rotation_deg: 0.0           # object turn during the squeeze that asks for a regrasp (0: off)
   max_regrasps: 2
+  settle_frames: 0            # frames after contact before the indices start (the item settles)
 tree:
   sequence:
     memory: true
@@ -20,4 +21,4 @@ tree:
       - close_until_contact: {speed: $contact_speed, stall_frames: $contact_stall_frames,
                               overlap_px: $contact_overlap_px}
       - squeeze: {thresholds: $thresholds, speed: $squeeze_speed, max_travel: $max_travel,
-                  rotation_deg: $rotation_deg}
+                  rotation_deg: $rotation_deg, settle_frames: $settle_frames}

@@ -18,6 +18,7 @@ params:
   shake_speed_mm_s: 300       # the disturbing legs' top speed, stroke and count (transport's defaults)
   shake_amplitude_mm: 15
   shake_cycles: 2
+  shake_axis: y
   tighten_step: 0.05
   max_tightens: 5
 tree:
@@ -40,7 +41,7 @@ tree:
                 - include: subtrees/transport.yaml
                   with: {place_pose: $place_pose, lift_mm: $lift_mm, disturbance: $disturbance,
                          max_accel_mm_s2: $shake_accel_mm_s2, max_speed_mm_s: $shake_speed_mm_s,
-                         amplitude_mm: $shake_amplitude_mm, cycles: $shake_cycles, drop_px: $drop_px, rotation_deg: $rotation_deg,
+                         amplitude_mm: $shake_amplitude_mm, cycles: $shake_cycles, axis: $shake_axis, drop_px: $drop_px, rotation_deg: $rotation_deg,
                          on_detection: $on_detection, tighten_step: $tighten_step,
                          max_tightens: $max_tightens}
       - release: {}

@@ -7,12 +7,15 @@ item pose, compressive strain of its flex edges, the lift / drop / place state m
 - lifted: the item was held off the table (no table contact, centre 10 mm above its rest height);
 - dropped: after a lift it left the hand before it was set down: no finger touches it, it is
   not supported by the table (no table contact and its centre more than SUPPORT_MM above its rest
-  height), and either it has fallen more than DROP_FALL_MM relative to the hand since it was last
-  held or it stayed out of the fingers for DROP_FRAMES frames in a row. One frame instant without
-  a finger contact (contacts flicker on a held item: a pad and a face chatter at the sampled step)
-  is not a drop; an item falling out of the hand is within a frame or two (free fall covers 5 mm
-  in one 1/30 s frame, 22 mm in two);
-- placed: after a lift, not dropped, it rests on the table again and the fingers let go;
+  height; or the fingers last touched it more than LIFT_MM above its rest height: a long item
+  falling out tilted touches the table with one end while its centre is still high), and either
+  it has fallen more than DROP_FALL_MM relative to the hand since it was last held or it stayed
+  out of the fingers for DROP_FRAMES frames in a row. One frame instant without a finger contact
+  (contacts flicker on a held item: a pad and a face chatter at the sampled step) is not a drop;
+  an item falling out of the hand is within a frame or two (free fall covers 5 mm in one 1/30 s
+  frame, 22 mm in two);
+- placed: after a lift, not dropped, it rests on the table again and the fingers let go of it
+  there (not in the air);
 - slip_mm: the largest displacement of the item relative to the hand since the grasp formed;
 - damaged: pad force or strain over the item's limits, or a permanent (plastic) set.
 """
@@ -64,6 +67,7 @@ class TruthTracker:
         self._held_offset: np.ndarray | None = None  # item centre - TCP at the last held frame
         self.free_frames = 0  # frames in a row without any finger contact
         self.fall_mm = 0.0  # fall relative to the hand since it was last held
+        self.touch_height_mm: float | None = None  # item centre above rest at the last frame a finger touched it
         self.rest_z_mm = 0.0
         self.max_height_mm = 0.0
         self.plastic = False
@@ -189,10 +193,16 @@ class TruthTracker:
             self.slip_mm = max(self.slip_mm, float(np.linalg.norm(offset - self._grip_offset)))
             self._held_offset = offset
         touched = any(touching.values())
+        height_mm = float(centre_mm[2] - self.rest_z_mm)
+        if touched:
+            self.touch_height_mm = height_mm
+        # let go in the air: the fingers lost it while it was still lifted clear of the table. A
+        # table contact then is a tilted end touching the table as it falls, not support
+        left_high = not touched and self.touch_height_mm is not None and self.touch_height_mm > LIFT_MM
         self.free_frames = 0 if touched else self.free_frames + 1
         self.fall_mm = (float(self._held_offset[2] - offset[2])
                         if not touched and self._held_offset is not None else 0.0)
-        supported = table or centre_mm[2] - self.rest_z_mm <= SUPPORT_MM
+        supported = (table or height_mm <= SUPPORT_MM) and not left_high
         if (self.lifted and not self.dropped and not touched and not supported
                 and (self.fall_mm > DROP_FALL_MM or self.free_frames >= DROP_FRAMES)):
             self.dropped = True
@@ -202,6 +212,8 @@ class TruthTracker:
             # the grasp is over (let go, or lost): the next one measures its slip afresh
             self._grip_offset = None
             self._held_offset = None
+            if supported:
+                self.touch_height_mm = None
         self.held, self.touching, self.on_table = held, touching, table
 
     def damage(self) -> list[str]:

@@ -10,6 +10,7 @@ params:
   disturbance: paper          # none | fast | shake | paper
   amplitude_mm: 15
   cycles: 2
+  axis: y                     # the shake's direction: x | y | z (z: up and down, with gravity)
   max_speed_mm_s: 300
   max_accel_mm_s2: 10000
   drop_px: 5.0
@@ -22,7 +23,7 @@ tree:
     memory: true
     children:
       - lift: {lift_mm: $lift_mm, disturbance: $disturbance, amplitude_mm: $amplitude_mm, cycles: $cycles,
-               max_speed_mm_s: $max_speed_mm_s, max_accel_mm_s2: $max_accel_mm_s2,
+               axis: $axis, max_speed_mm_s: $max_speed_mm_s, max_accel_mm_s2: $max_accel_mm_s2,
                drop_px: $drop_px, rotation_deg: $rotation_deg, on_detection: $on_detection,
                tighten_step: $tighten_step, max_tightens: $max_tightens}
       - place: {to: $place_pose, above_mm: $carry_height_mm}

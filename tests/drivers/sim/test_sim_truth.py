@@ -82,3 +82,12 @@ def test_letting_go_on_the_table_is_a_place_even_if_the_table_contact_flickers(c
     run_frames(carried, 15)
     truth = carried.truth.ground_truth()
     assert truth["placed"] and not truth["dropped"], truth
+
+
+def test_an_item_let_go_in_the_air_is_a_drop_even_if_one_end_touches_the_table(carried):
+    # a long item sliding out tilted: its low end touches the table while its centre is still
+    # high (measured on a sausage: the table contact 35 mm up); that is not support, not a place
+    carried.hand.command({f: 0.0 for f in carried.hand.fingers})
+    _blind_contacts(carried, DROP_FRAMES, table=True)
+    truth = carried.truth.ground_truth()
+    assert truth["dropped"] and not truth["placed"], truth

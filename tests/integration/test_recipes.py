@@ -112,8 +112,11 @@ def test_a_turning_potato_chip_is_regrasped_and_then_carried(summaries):
     assert carried(s), (s["failure_reason"], s["ground_truth"])
 
 
-@pytest.mark.xfail(strict=True, reason="open (issue 5): with the converging pads the steak holds at ~5 N without "
-                                       "any tightening, so the path does not yet separate guard from no guard")
+@pytest.mark.xfail(strict=True, reason="open (issue 5): no path found yet that separates guard from no guard. "
+                   "2*mu*N >= m*sqrt(g^2+a^2) (110 g, mu 0.2) asks 4.9 N at 1.5 g sideways, yet the ~5 N grip "
+                   "holds 2 g sideways and the paper path at 20000 mm/s^2 on seeds 0-4 without tightening; "
+                   "a weaker grip (IfG1 0.01: ~3.5 N) slips at lift-off and tightening (0.05-0.12 steps) comes "
+                   "too late; a vertical shake at 400 mm/s drops s0 and s2 with or without the guard")
 def test_the_drop_guard_saves_a_slipping_hamburger_steak(summaries):
     guarded, unguarded = summaries["hamburger_steak"], summaries["hamburger_no_guard"]
     assert kinds(guarded, "tighten"), "the drop guard tightened the grip"

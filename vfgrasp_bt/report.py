@@ -43,6 +43,11 @@ def plot_ifg(series: list[tuple[float, Any]], decision: dict[str, Any] | None, p
             ax.axhline(th, color="tab:red", ls="--", lw=1, label=f"threshold {th:g}")
         if t_dec is not None:
             ax.axvline(t_dec, color="k" if name == fired else "0.7", lw=1.2 if name == fired else 0.8)
+            value = (decision or {}).get("values", {}).get("value")
+            if name == fired and isinstance(value, (int, float)):
+                # the deciding frame's value (the squeeze ends on it, so the series may stop a frame short)
+                ax.plot([t_dec], [value], marker="*", ms=12, color="tab:red", ls="none",
+                        label=f"decision {value:.3g}")
         side = "below" if name == "ifg1" else "above"
         ax.set_ylabel(f"{name.upper()}\n(satisfied {side})")
         if ax.get_legend_handles_labels()[0]:  # an index with no values and no threshold has nothing to label

@@ -63,6 +63,9 @@ class ForceHold(VfBehaviour):
         Param("lost_s", float, 0.4, "s", (0.05, 10.0),
               "fail when a finger is at the closure limit with under half the target this long"),
         Param("duration_s", float, 0.0, "s", (0.0, 600.0), "succeed after this long once settled (0: run on)"),
+        Param("handoff_s", float, 0.2, "s", (0.0, 10.0),
+              "continue from a force servo that ran this recently (bumpless: its last closure command, not the "
+              "fingers' present closure, which lags it under load; 0: always start from the present closure)"),
         Param("fallback", str, "fail", doc="without a usable stiffness estimate: fail; hold the force present "
               "at the start (e.g. after a visual squeeze), or else carry; or the force that carries the "
               "estimated mass", choices=("fail", "present", "carry")),
@@ -84,6 +87,14 @@ class ForceHold(VfBehaviour):
             cell.hand.set_current_limit_ma(self.p.current_ma)  # the force a servo can reach
         present = closures(self.read(K.HAND_STATE), self.fingers)
         self.base = dict(present)
+        previous = self.read(K.FORCE_SERVO) or {}
+        handed = previous.get("closure") or {}
+        if (self.p.handoff_s > 0 and set(handed) >= set(self.fingers)
+                and self.started_s - float(previous.get("time_s", -1e9)) <= self.p.handoff_s):
+            # a loaded finger sits short of its command: restarting from the present closure would
+            # drop the grip, so continue from the last command (less any in-hand shift offset)
+            shift = self.read(K.HAND_SHIFT) or {}
+            self.base = {f: float(handed[f]) - float(shift.get(f, 0.0)) for f in self.fingers}
         contact = self.read(K.CONTACT_CLOSURE) or {}
         self.floor = {f: max(0.0, float(contact.get(f, present[f])) - self.p.open_margin) for f in self.fingers}
         self.integral = dict.fromkeys(self.fingers, 0.0)

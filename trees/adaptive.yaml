@@ -52,12 +52,14 @@ tree:
                 - parallel:
                     policy: success_on_one
                     children:
-                      - force_hold: {allowed_strain: $allowed_strain, friction: $friction,
-                                     accel_m_s2: $lift_accel_m_s2, max_force_n: $max_force_n,
-                                     fallback: carry, infeasible: spare,
-                                     current_ma: 1000}
                       - include: subtrees/transport.yaml
                         with: {place_pose: $place_pose, lift_mm: $lift_mm, disturbance: $disturbance,
                                max_accel_mm_s2: $shake_accel_mm_s2, drop_px: $drop_px,
                                rotation_deg: $rotation_deg, on_detection: $on_detection}
+                      # ticked after the transport: lift and place command the grasp's closure each
+                      # tick, and the hand sends the last command, so the servo's closure wins
+                      - force_hold: {allowed_strain: $allowed_strain, friction: $friction,
+                                     accel_m_s2: $lift_accel_m_s2, max_force_n: $max_force_n,
+                                     fallback: carry, infeasible: spare,
+                                     current_ma: 1000}
       - release: {}

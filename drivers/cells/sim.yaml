@@ -7,6 +7,8 @@ resolution: 424x240   # 424x240 | 640x480 | 848x480
 fps: 30               # D405 profiles: 6, 15, 30, 60, 90
 object: sausage       # a name from `vfgrasp sim objects`, or a path to an object YAML file
 seed: 0               # placement offsets and depth noise
+placement_offset_mm: [0, 0]  # fixed [dx, dy] (mm, each within +-50) added to every drawn placement,
+                      # in the hand's frame: x along the closing axis, y across the fingers
 depth_noise:          # stereo-like depth error and holes (all off by default)
   sigma_mm_at_1m: 0.0 # depth error sigma at 1 m, grows with z^2
   hole_fraction: 0.0  # random dropouts

@@ -2,13 +2,16 @@
 
 Keys: `resolution` ("424x240" default, "640x480", "848x480"), `fps` (30; D405 profiles 6, 15, 30,
 60, 90), `object` (catalogue name or object YAML path, default sausage), `seed` (placement and
-noise), `depth_noise` {sigma_mm_at_1m, hole_fraction, edge_holes}, `safe_state`. The runner and
+noise), `placement_offset_mm` [dx, dy] (a fixed offset added to every drawn placement, in the
+hand's frame: x along the closing axis, y across the fingers; default [0, 0]), `depth_noise`
+{sigma_mm_at_1m, hole_fraction, edge_holes}, `safe_state`. The runner and
 tests override the object and seed without editing the file: `make_sim_cell(config,
 object="tofu", seed=3)`.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -24,10 +27,11 @@ from .truth import SimTruth
 from .world import RESOLUTIONS, SimWorld
 
 SIM_KEYS = ("kind", "cell", "description", "resolution", "fps", "object", "seed", "depth_noise",
-            "safe_state", "force")
+            "safe_state", "force", "placement_offset_mm")
 NOISE_KEYS = ("sigma_mm_at_1m", "hole_fraction", "edge_holes")
 FPS_CHOICES = (6, 15, 30, 60, 90)
 DEFAULT_OBJECT = "sausage"
+MAX_PLACEMENT_OFFSET_MM = 50.0
 
 
 def _where(config: Mapping[str, Any], key: str, file: str) -> Location:
@@ -45,6 +49,16 @@ def parse_resolution(value: Any) -> tuple[int, int] | None:
     if isinstance(value, list) and len(value) == 2 and all(isinstance(v, int) for v in value):
         return (value[0], value[1]) if (value[0], value[1]) in RESOLUTIONS else None
     return None
+
+
+def parse_placement_offset(value: Any) -> tuple[float, float] | None:
+    """[dx, dy] in millimetres, each within +-MAX_PLACEMENT_OFFSET_MM; None when malformed."""
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        return None
+    if not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+               and abs(v) <= MAX_PLACEMENT_OFFSET_MM for v in value):
+        return None
+    return float(value[0]), float(value[1])
 
 
 def _parse(config: Mapping[str, Any], file: str) -> dict[str, Any]:
@@ -69,6 +83,12 @@ def _parse(config: Mapping[str, Any], file: str) -> dict[str, Any]:
         problems.append(Problem(_where(config, "object", file),
                                 f"object must be a catalogue name ({', '.join(object_names())}), "
                                 f"got {obj!r}", key="object"))
+    offset = parse_placement_offset(config.get("placement_offset_mm", [0.0, 0.0]))
+    if offset is None:
+        problems.append(Problem(_where(config, "placement_offset_mm", file),
+                                f"placement_offset_mm must be [dx, dy] with numbers in "
+                                f"[-{MAX_PLACEMENT_OFFSET_MM:g}, {MAX_PLACEMENT_OFFSET_MM:g}] mm, "
+                                f"got {config.get('placement_offset_mm')!r}", key="placement_offset_mm"))
     noise_raw = config.get("depth_noise", {}) or {}
     noise = DepthNoise()
     if not isinstance(noise_raw, Mapping):
@@ -93,7 +113,8 @@ def _parse(config: Mapping[str, Any], file: str) -> dict[str, Any]:
             noise = DepthNoise(float(sigma), float(holes), bool(edges))
     if problems:
         raise CellConfigError(problems)
-    return {"resolution": res, "fps": float(fps), "seed": int(seed), "object": obj, "noise": noise}
+    return {"resolution": res, "fps": float(fps), "seed": int(seed), "object": obj, "noise": noise,
+            "placement_offset_mm": offset}
 
 
 def make_sim_cell(config: Mapping[str, Any], object: str | ObjectSpec | None = None,  # noqa: A002
@@ -117,7 +138,8 @@ def make_sim_cell(config: Mapping[str, Any], object: str | ObjectSpec | None = N
             raise CellConfigError(e.problems) from None
     safe = parse_safe_state(config)  # type: ignore[arg-type]
     width, height = opts["resolution"]
-    world = SimWorld(spec, width, height, opts["fps"], opts["seed"] if seed is None else int(seed))
+    world = SimWorld(spec, width, height, opts["fps"], opts["seed"] if seed is None else int(seed),
+                     placement_offset_mm=opts["placement_offset_mm"])
     camera = SimCamera(world, opts["noise"] if opts["noise"].active else None)
     hand = SimHand(world)
     arm = SimArm(world)

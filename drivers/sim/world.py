@@ -78,12 +78,13 @@ class SimWorld:
 
     def __init__(self, obj: ObjectSpec | None, width: int = 424, height: int = 240, fps: float = 30.0,
                  seed: int = 0, hand: HandGeometry | None = None, arm_limits: ArmLimits | None = None,
-                 servo: ServoModel | None = None):
+                 servo: ServoModel | None = None, placement_offset_mm: tuple[float, float] = (0.0, 0.0)):
         mj = _mujoco()
         self.mj = mj
         self.spec = obj
         self.fps = float(fps)
         self.seed = int(seed)
+        self.placement_offset_mm = (float(placement_offset_mm[0]), float(placement_offset_mm[1]))
         self.intrinsics = d405_intrinsics(width, height)
         self.substeps = max(1, math.ceil((1.0 / self.fps) / MAX_PHYSICS_STEP_S - 1e-9))
         self.timestep_s = (1.0 / self.fps) / self.substeps
@@ -311,7 +312,8 @@ class SimWorld:
 
     def place_object(self) -> dict[str, float]:
         """Put a fresh item on the table below the hand, between the open fingers, offset within
-        the item's randomisation ranges (deterministic in seed and feed count)."""
+        the item's randomisation ranges (deterministic in seed and feed count) plus the cell's fixed
+        `placement_offset_mm` (hand frame: x along the closing axis, y across the fingers)."""
         if self.spec is None:
             raise RuntimeError("this world has no object")
         self.feeds += 1
@@ -320,6 +322,8 @@ class SimWorld:
         dx = float(rng.uniform(*p.x_mm)) if p.x_mm[1] > p.x_mm[0] else p.x_mm[0]
         dy = float(rng.uniform(*p.y_mm)) if p.y_mm[1] > p.y_mm[0] else p.y_mm[0]
         dyaw = float(rng.uniform(*p.yaw_deg)) if p.yaw_deg[1] > p.yaw_deg[0] else p.yaw_deg[0]
+        dx += self.placement_offset_mm[0]
+        dy += self.placement_offset_mm[1]
         x, y, _, r = self.arm.pose
         cr, sr = math.cos(math.radians(r)), math.sin(math.radians(r))
         cx = x + cr * dx - sr * dy

@@ -68,3 +68,33 @@ def test_depth_noise_options(tmp_path):
         assert 0.0 < err.std() < 0.005
     finally:
         cell.close()
+
+
+def _placed(config, seed: int = 0) -> dict[str, float]:
+    cell = make_sim_cell(config, object="potato_chip", seed=seed)
+    try:
+        cell.feeder.request_object()
+        return dict(cell.feeder.world.placement)
+    finally:
+        cell.close()
+
+
+def test_placement_offset_is_added_to_the_drawn_placement(tmp_path):
+    plain, _ = _config(tmp_path, "")
+    drawn = _placed(plain, seed=3)
+    config, _ = _config(tmp_path, "placement_offset_mm: [12, -7.5]\n")
+    shifted = _placed(config, seed=3)
+    # same draw (same seed, first feed), plus the fixed offset in the hand's frame (r = 0: world axes)
+    assert shifted["dx_mm"] == pytest.approx(drawn["dx_mm"] + 12.0)
+    assert shifted["dy_mm"] == pytest.approx(drawn["dy_mm"] - 7.5)
+    assert shifted["x_mm"] == pytest.approx(drawn["x_mm"] + 12.0)
+    assert shifted["y_mm"] == pytest.approx(drawn["y_mm"] - 7.5)
+    assert shifted["dyaw_deg"] == pytest.approx(drawn["dyaw_deg"])
+
+
+@pytest.mark.parametrize("value", ["[12]", "[0, 60]", "[a, 1]", "7", "[true, 0]", "[.nan, 0]"])
+def test_a_bad_placement_offset_names_its_line(tmp_path, value):
+    config, p = _config(tmp_path, f"seed: 1\nplacement_offset_mm: {value}\n")
+    with pytest.raises(CellConfigError) as e:
+        make_sim_cell(config)
+    assert f"{p}:3:22 placement_offset_mm must be [dx, dy] with numbers in [-50, 50] mm, got " in str(e.value)

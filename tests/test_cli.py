@@ -150,3 +150,17 @@ def test_a_yaml_mistake_in_a_subprocess_is_one_line_without_traceback(tmp_path):
     assert lines[0].startswith("error: bad.yaml:3:1 YAML syntax error: "), lines[0]
     assert "Traceback" not in r.stderr
     assert not (tmp_path / "runs").exists()
+
+
+def test_a_closed_pipe_is_not_a_traceback():
+    """`vfgrasp behaviours | head -1`: the reader leaving early is not an error."""
+    import subprocess
+    import sys
+
+    proc = subprocess.Popen([sys.executable, "-m", "vfgrasp_bt.cli", "behaviours", "--markdown"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.readline()
+    proc.stdout.close()  # like `head -1` exiting
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=60) == 0
+    assert "Traceback" not in err and "BrokenPipe" not in err

@@ -23,16 +23,23 @@ pytestmark = [pytest.mark.sim, pytest.mark.slow]
 TREES = Path(__file__).resolve().parents[2] / "trees"
 OBJECTS = ("toy_cake", "toy_cupcake", "sausage", "potato_chip", "cream_puff", "hamburger_steak")
 NO_IFG_STOP = "  squeeze: {ifg1: 0, ifg2: 1.0e6, ifg3: 1.0e6, ifg4: 1.0e6}\n"
+# The off-centre chip: placed 22 mm across the fingers (the pads' 20 mm width meets it near one end
+# of its 55 mm length, off the pads' centre line), seed 1. Measured on this sim (y offsets 18-25 mm,
+# seeds 0-4): the chip turns past the 8 deg limit in the squeeze only here; elsewhere it is pushed
+# aside without turning or stays too round in view (major / minor < 1.25) for its turn to be judged.
+OFF_CENTRE_CHIP = {"seed": 1, "cell": {"placement_offset_mm": [0.0, 22.0]}}
 
 
-def run(recipe_path: str, run_dir: str, seed: int = 0) -> dict:
+def run(recipe_path: str, run_dir: str, seed: int = 0, cell_overrides: dict | None = None) -> dict:
     from drivers import make_cell
     from vfgrasp_bt.commands.run import cell_config_for
     from vfgrasp_bt.recipe.loader import load_recipe
     from vfgrasp_bt.runner import RunOptions, run_recipe
 
     recipe = load_recipe(Path(recipe_path))
-    cell = make_cell(cell_config_for("sim", recipe, None, seed))
+    config = cell_config_for("sim", recipe, None, seed)
+    config.update(cell_overrides or {})
+    cell = make_cell(config)
     result = run_recipe(recipe, cell, RunOptions(run_dir=Path(run_dir), quiet=True, frames_every=0,
                                                  handle_signals=False, timeout_s=60.0))
     return result.summary
@@ -58,6 +65,9 @@ def summaries(tmp_path_factory) -> dict[str, dict]:
     # emulator threads, EGL) and can hang forever
     with ProcessPoolExecutor(max_workers=2, mp_context=multiprocessing.get_context("spawn")) as pool:
         futures = {k: pool.submit(run, str(p), str(tmp / k)) for k, p in runs.items()}
+        futures["potato_chip_off_centre"] = pool.submit(
+            run, str(runs["potato_chip"]), str(tmp / "potato_chip_off_centre"), OFF_CENTRE_CHIP["seed"],
+            OFF_CENTRE_CHIP["cell"])
         return {k: f.result() for k, f in futures.items()}
 
 
@@ -103,11 +113,41 @@ def test_without_the_ifg_stop_a_soft_object_is_damaged(summaries):
     assert not summaries["cream_puff"]["ground_truth"]["damaged"]
 
 
-@pytest.mark.xfail(strict=True, reason="open (issue 5): with the parallel-closing pads the chip no longer turns "
-                                       "during the squeeze; an off-centre placement option is not built yet")
-def test_a_turning_potato_chip_is_regrasped_and_then_carried(summaries):
-    s = summaries["potato_chip"]
-    assert kinds(s, "rotation_detected"), "the chip turned during the squeeze"
+def after(summary: dict, event: dict) -> list[dict]:
+    return summary["decisions"][summary["decisions"].index(event) + 1:]
+
+
+def test_an_off_centre_potato_chip_turns_in_the_squeeze_and_is_regrasped_re_centred(summaries):
+    s = summaries["potato_chip_off_centre"]
+    turns = [e for e in kinds(s, "rotation_detected") if e["stage"].endswith("/squeeze")]
+    assert turns, "the chip turned during the squeeze"
+    turn = turns[0]
+    assert abs(turn["values"]["angle_deg"]) > turn["values"]["threshold_deg"]
+    regrasps = [e for e in after(s, turn) if e["kind"] == "regrasp"]
+    assert regrasps, "the turn asked for a regrasp"
+    regrasp = regrasps[0]
+    assert "during the squeeze" in regrasp["message"], regrasp["message"]
+    # the approach was shifted along the closing axis onto the chip: what is left of the object's
+    # offset from the fingers' midline after the shift is within ~2 mm (3 px at its depth)
+    assert abs(regrasp["values"]["shift_mm"]) >= 1.0, regrasp["values"]
+    assert abs(regrasp["values"]["offset_px"]) < 3.0, regrasp["values"]
+    later = after(s, regrasp)
+    contacts = [e["values"]["finger"] for e in later if e["kind"] == "contact"]
+    assert sorted(contacts[:2]) == ["left", "right"], contacts
+    second = [e for e in later if e["kind"] in ("grasp_complete", "rotation_detected", "failure")]
+    assert second and second[0]["kind"] == "grasp_complete", second[:1]
+
+
+CHIP_CARRY_OPEN = ("open (issue 5): after the regrasp the second squeeze ends by IfG3 (1.45 mm) with the chip "
+                   "centred along the closing axis but still ~28 mm across the pads (ground truth; regrasp only "
+                   "corrects along the closing axis, the cell has no hand-eye calibration for the other): held by "
+                   "its end, it slips in the lift (drop guard 5.7 then 7.0 px, two tightenings) and is lost at "
+                   "42 px; the centred chip pivots out of the pads too (CHIP_OPEN)")
+
+
+@pytest.mark.xfail(strict=True, reason=CHIP_CARRY_OPEN)
+def test_the_regrasped_off_centre_potato_chip_is_then_carried(summaries):
+    s = summaries["potato_chip_off_centre"]
     assert kinds(s, "regrasp")
     assert carried(s), (s["failure_reason"], s["ground_truth"])
 

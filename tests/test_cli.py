@@ -152,15 +152,19 @@ def test_a_yaml_mistake_in_a_subprocess_is_one_line_without_traceback(tmp_path):
     assert not (tmp_path / "runs").exists()
 
 
-def test_a_closed_pipe_is_not_a_traceback():
+def test_a_closed_pipe_is_not_a_traceback(monkeypatch):
     """`vfgrasp behaviours | head -1`: the reader leaving early is not an error."""
-    import subprocess
-    import sys
+    import os
 
-    proc = subprocess.Popen([sys.executable, "-m", "vfgrasp_bt.cli", "behaviours", "--markdown"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    proc.stdout.readline()
-    proc.stdout.close()  # like `head -1` exiting
-    err = proc.stderr.read().decode()
-    assert proc.wait(timeout=60) == 0
-    assert "Traceback" not in err and "BrokenPipe" not in err
+    r, w = os.pipe()
+    os.close(r)  # the reader has gone: every write now fails with EPIPE
+    out = os.fdopen(w, "w", buffering=1)
+    monkeypatch.setattr("sys.stdout", out)
+    try:
+        assert cli.main(["behaviours"]) == 0
+    finally:
+        monkeypatch.undo()
+        try:
+            out.close()
+        except OSError:
+            pass

@@ -43,5 +43,7 @@ tree:
                          max_accel_mm_s2: $shake_accel_mm_s2, max_speed_mm_s: $shake_speed_mm_s,
                          amplitude_mm: $shake_amplitude_mm, cycles: $shake_cycles, axis: $shake_axis, drop_px: $drop_px, rotation_deg: $rotation_deg,
                          on_detection: $on_detection, tighten_step: $tighten_step,
-                         max_tightens: $max_tightens}
+                         max_tightens: $max_tightens, place_drop_px: $place_drop_px,
+                         place_on_detection: $place_on_detection, place_tighten_step: $place_tighten_step,
+                         place_max_tightens: $place_max_tightens}
       - release: {}

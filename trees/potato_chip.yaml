@@ -37,5 +37,7 @@ tree:
                   with: {place_pose: $place_pose, lift_mm: $lift_mm, disturbance: $disturbance,
                          max_accel_mm_s2: $shake_accel_mm_s2, drop_px: $drop_px, rotation_deg: $rotation_deg,
                          on_detection: $on_detection, tighten_step: $tighten_step,
-                         max_tightens: $max_tightens}
+                         max_tightens: $max_tightens, place_drop_px: $place_drop_px,
+                         place_on_detection: $place_on_detection, place_tighten_step: $place_tighten_step,
+                         place_max_tightens: $place_max_tightens}
       - release: {}

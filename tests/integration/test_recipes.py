@@ -23,6 +23,7 @@ pytestmark = [pytest.mark.sim, pytest.mark.slow]
 TREES = Path(__file__).resolve().parents[2] / "trees"
 OBJECTS = ("toy_cake", "toy_cupcake", "sausage", "potato_chip", "cream_puff", "hamburger_steak")
 NO_IFG_STOP = "  squeeze: {ifg1: 0, ifg2: 1.0e6, ifg3: 1.0e6, ifg4: 1.0e6}\n"
+NO_GUARD = "  drop_px: 0\n  place_drop_px: 0\n"   # the lift's and the place's drop guards off
 # The off-centre chip: placed 22 mm across the fingers (the pads' 20 mm width meets it near one end
 # of its 55 mm length, off the pads' centre line), seed 1. Measured on this sim (y offsets 18-25 mm,
 # seeds 0-4): the chip turns past the 8 deg limit in the squeeze only here; elsewhere it is pushed
@@ -59,7 +60,7 @@ def summaries(tmp_path_factory) -> dict[str, dict]:
     shutil.copytree(TREES, root)
     runs = {name: root / f"{name}.yaml" for name in OBJECTS}
     runs["cream_puff_no_ifg"] = variant(root, "cream_puff", "cream_puff_no_ifg", NO_IFG_STOP)
-    runs["hamburger_no_guard"] = variant(root, "hamburger_steak", "hamburger_no_guard", "  drop_px: 0\n")
+    runs["hamburger_no_guard"] = variant(root, "hamburger_steak", "hamburger_no_guard", NO_GUARD)
     os.environ.setdefault("MUJOCO_GL", "egl")
     # spawn, not fork: a forked child inherits the parent's threads' locks (run-record writers,
     # emulator threads, EGL) and can hang forever
@@ -69,6 +70,28 @@ def summaries(tmp_path_factory) -> dict[str, dict]:
             run, str(runs["potato_chip"]), str(tmp / "potato_chip_off_centre"), OFF_CENTRE_CHIP["seed"],
             OFF_CENTRE_CHIP["cell"])
         return {k: f.result() for k, f in futures.items()}
+
+
+@pytest.mark.parametrize("name", OBJECTS)
+def test_the_guard_settings_reach_the_place(name, tmp_path):
+    # no sim run: the transport subtree passes the place's guard settings through, so a 'guard
+    # off' variant turns off the place's drop guard too, and a recipe keeps the place's defaults
+    from vfgrasp_bt.recipe.loader import load_recipe
+
+    def place(recipe_path: Path) -> dict:
+        nodes = [n for n in load_recipe(recipe_path).nodes() if n.tag == "place"]
+        assert len(nodes) == 1
+        return nodes[0].params
+
+    root = tmp_path / "trees"
+    shutil.copytree(TREES, root)
+    default = place(root / f"{name}.yaml")
+    assert (default["drop_px"], default["on_detection"], default["tighten_step"], default["max_tightens"]) \
+        == (6.0, "tighten", 0.03, 3)
+    assert place(variant(root, name, f"{name}_no_guard", NO_GUARD))["drop_px"] == 0
+    tuned = "  place_on_detection: fail\n  place_tighten_step: 0.05\n  place_max_tightens: 1\n"
+    p = place(variant(root, name, f"{name}_tuned", tuned))
+    assert (p["on_detection"], p["tighten_step"], p["max_tightens"]) == ("fail", 0.05, 1)
 
 
 def kinds(summary: dict, kind: str) -> list[dict]:

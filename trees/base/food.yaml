@@ -42,4 +42,8 @@ params:
   on_detection: tighten
   tighten_step: 0.03
   max_tightens: 3
+  place_drop_px: 6.0           # the place's own drop guard (0: off); a 'guard off' variant sets both
+  place_on_detection: tighten
+  place_tighten_step: 0.03
+  place_max_tightens: 3
   max_regrasps: 2

@@ -18,6 +18,10 @@ params:
   on_detection: tighten       # tighten | fail | ignore
   tighten_step: 0.03
   max_tightens: 3
+  place_drop_px: 6.0          # the drop guard while placing (0: off), before the final descent
+  place_on_detection: tighten # tighten | fail | ignore
+  place_tighten_step: 0.03
+  place_max_tightens: 3
 tree:
   sequence:
     memory: true
@@ -26,4 +30,6 @@ tree:
                axis: $axis, max_speed_mm_s: $max_speed_mm_s, max_accel_mm_s2: $max_accel_mm_s2,
                drop_px: $drop_px, rotation_deg: $rotation_deg, on_detection: $on_detection,
                tighten_step: $tighten_step, max_tightens: $max_tightens}
-      - place: {to: $place_pose, above_mm: $carry_height_mm}
+      - place: {to: $place_pose, above_mm: $carry_height_mm, drop_px: $place_drop_px,
+                on_detection: $place_on_detection, tighten_step: $place_tighten_step,
+                max_tightens: $place_max_tightens}

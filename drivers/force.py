@@ -408,6 +408,9 @@ class HandCalibration:
       series correction can be trusted (an object is only softer than the hand when its
       measured compliance exceeds the hand's by more than this share).
     - `window_n`: the pad-force range (N per finger) the slopes were fitted in (the probe's).
+    - `travel_mm_per_closure`: fingertip travel (mm) per unit closure of one finger, measured in the
+      image while the fingers close freely; None when the file does not hold it (an optional key of
+      format 1: files written before it still load, and the behaviours use their default and say so).
     """
 
     servo_n_per_closure: float
@@ -416,6 +419,7 @@ class HandCalibration:
     window_n: tuple[float, float]
     trials: int = 1
     items: tuple[str, ...] = ()
+    travel_mm_per_closure: float | None = None
 
     @property
     def hand_compliance_per_n(self) -> float:
@@ -431,11 +435,13 @@ def hand_calibration_to_yaml(cal: HandCalibration, note: str = "") -> str:
               f"hand_n_per_closure: {cal.hand_n_per_closure:.6g}", f"spread: {cal.spread:.6g}",
               f"window_n: [{cal.window_n[0]:.6g}, {cal.window_n[1]:.6g}]", f"trials: {cal.trials}",
               f"items: [{', '.join(cal.items)}]"]
+    if cal.travel_mm_per_closure is not None:
+        lines.append(f"travel_mm_per_closure: {cal.travel_mm_per_closure:.6g}")
     return "\n".join(lines) + "\n"
 
 
 _HAND_KEYS = ("hand_calibration", "note", "servo_n_per_closure", "hand_n_per_closure", "spread", "window_n",
-              "trials", "items")
+              "trials", "items", "travel_mm_per_closure")
 
 
 def load_hand_calibration(path: str | Path) -> HandCalibration:
@@ -458,11 +464,18 @@ def load_hand_calibration(path: str | Path) -> HandCalibration:
         problems.append(Problem(yamlsafe.loc_of(data, "window_n" if "window_n" in data else None),
                                 f"window_n must be [low, high] in N, got {window!r}", key="window_n"))
         window = [0.0, 0.0]
+    travel = data.get("travel_mm_per_closure")
+    if travel is not None and not (isinstance(travel, (int, float)) and not isinstance(travel, bool)
+                                   and math.isfinite(travel) and travel > 0):
+        problems.append(Problem(yamlsafe.loc_of(data, "travel_mm_per_closure"),
+                                f"travel_mm_per_closure must be a positive number (mm), got {travel!r}",
+                                key="travel_mm_per_closure"))
     if problems:
         raise CellConfigError(problems)
     return HandCalibration(values["servo_n_per_closure"], values["hand_n_per_closure"], values["spread"],
                            (float(window[0]), float(window[1])), int(data.get("trials", 1) or 1),
-                           tuple(str(x) for x in (data.get("items") or [])))
+                           tuple(str(x) for x in (data.get("items") or [])),
+                           None if travel is None else float(travel))
 
 
 def hand_calibration_path(config: Mapping[str, Any]) -> Path | None:

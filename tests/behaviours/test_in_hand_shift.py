@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import dataclasses
+from types import SimpleNamespace
+
+import numpy as np
 import py_trees
 import pytest
 from py_trees.common import ParallelPolicy, Status
 
 from behaviours.force_hold import ForceHold
-from behaviours.in_hand_shift import InHandShift
+from behaviours.in_hand_shift import InHandShift, object_x_mm
 from behaviours.sense import Sense
 from vfgrasp_bt import keys as K
 
@@ -16,13 +20,15 @@ from .force_world import squeeze_cell
 BB = py_trees.blackboard.Blackboard
 
 
-def make(distance_mm, with_servo=True):
+def make(distance_mm, with_servo=True, config=None, eye=None, **params):
     cell, rig, world = squeeze_cell(k_n_per_mm=0.5)
+    if config is not None:
+        cell = dataclasses.replace(cell, config=config)
     c0 = world.contact_closure()
     for f in rig.hand.fingers:
         rig.hand.closure[f] = rig.hand.target[f] = c0
     BB.set(K.CONTACT_CLOSURE, dict.fromkeys(rig.hand.fingers, c0))
-    shift = InHandShift(name="shift", distance_mm=distance_mm)
+    shift = InHandShift(name="shift", distance_mm=distance_mm, **params)
     hold = ForceHold(name="hold", target_n=1.0, hand_n_per_closure=1e4)
     hold.k = None
     BB.set(K.STIFFNESS, {"stiffness_n_per_mm": 0.5, "width_mm": 50.0, "mass_g": 20.0, "refused": ""})
@@ -31,7 +37,8 @@ def make(distance_mm, with_servo=True):
                                              children=[hold, shift])
     else:
         stage = shift
-    root = py_trees.composites.Sequence("root", memory=False, children=[Sense(name="sense"), stage])
+    first = [Sense(name="sense")] + ([eye(world)] if eye is not None else [])
+    root = py_trees.composites.Sequence("root", memory=False, children=[*first, stage])
     for node in root.iterate():
         node.setup(cell=cell)
     rig.camera.start()
@@ -82,7 +89,7 @@ def test_times_out_when_the_fingers_cannot_follow():
     run(root, stage, rig)
     assert shift.status == Status.FAILURE
     assert shift.feedback_message.startswith("shift reached +0.")
-    assert shift.feedback_message.endswith("of +10.0 mm within 1.5 s")
+    assert shift.feedback_message.endswith("of +10.0 mm within 1.5 s (closure)")
 
 
 def test_waits_for_the_grip_force_to_settle():
@@ -92,3 +99,96 @@ def test_waits_for_the_grip_force_to_settle():
     run(root, stage, rig)
     assert shift.status == Status.FAILURE
     assert shift.feedback_message == "the grip force did not settle within 0.5 s"
+
+
+MM_PER_PX = 0.5  # the fake camera: 200 mm deep, fx 400 px
+
+
+def fake_frame(width=320, height=240, depth_mm=200):
+    return SimpleNamespace(depth=np.full((height, width), depth_mm, np.uint16), depth_scale_m=0.001,
+                           intrinsics=SimpleNamespace(fx=400.0, fy=400.0, ppx=width / 2, ppy=height / 2))
+
+
+def fake_object(x_px, seen=True):
+    mask = np.ones((10, 10), np.uint8) if seen else np.zeros((10, 10), np.uint8)
+    return SimpleNamespace(mask=mask, roi=(int(x_px) - 5, 100, int(x_px) + 5, 110), centroid_px=(x_px, 105.0))
+
+
+class Eye(py_trees.behaviour.Behaviour):
+    """Writes the camera frame and the object's observation as the 1-D world's object moves."""
+
+    def __init__(self, world, seen=True):
+        super().__init__("eye")
+        self.world, self.seen = world, seen
+
+    def update(self):
+        frame = fake_frame()
+        BB.set(K.CAMERA_FRAME, frame)
+        BB.set(K.OBJECT_OBS, fake_object(frame.intrinsics.ppx + self.world.centre_mm / MM_PER_PX, self.seen))
+        return Status.SUCCESS
+
+
+def test_object_x_mm_converts_pixels_at_the_object_depth():
+    frame = fake_frame()
+    assert object_x_mm(frame, fake_object(180.0)) == pytest.approx(20 * MM_PER_PX)
+    assert object_x_mm(frame, fake_object(180.0, seen=False)) is None
+    assert object_x_mm(fake_frame(depth_mm=0), fake_object(180.0)) is None
+    assert object_x_mm(None, fake_object(180.0)) is None
+
+
+@pytest.mark.parametrize("distance_mm", [10.0, -10.0])
+def test_vision_closes_the_loop_when_the_hand_constant_is_wrong(distance_mm):
+    # the behaviour believes 150 mm per closure, the world moves 60: the closures alone would stop at 4 mm
+    root, stage, shift, _hold, rig, world = make(distance_mm, eye=Eye, travel_mm_per_closure=150.0)
+    centre0 = world.centre_mm
+    run(root, stage, rig, 400)
+    assert shift.status == Status.SUCCESS, shift.feedback_message
+    (ev,) = [e for e in shift.events if e.kind == "shifted"]
+    assert ev.values["measured_by"] == "vision"
+    assert world.centre_mm - centre0 == pytest.approx(distance_mm, abs=0.5 + 1e-9)
+    assert ev.values["commanded_mm"] == pytest.approx(2.5 * distance_mm, rel=0.1)
+
+
+def test_vision_required_but_unseen_fails_clearly():
+    root, stage, shift, _hold, rig, _world = make(10.0, eye=lambda w: Eye(w, seen=False), measure="vision")
+    run(root, stage, rig, 200)
+    assert shift.status == Status.FAILURE
+    assert shift.feedback_message == ("measure: vision needs the object, both fingers and depth in the image; "
+                                      "none at the start")
+
+
+def test_without_an_image_auto_measures_by_the_closures():
+    root, stage, shift, _hold, rig, _world = make(10.0)
+    run(root, stage, rig)
+    (ev,) = [e for e in shift.events if e.kind == "shifted"]
+    assert ev.values["measured_by"] == "closure"
+    assert ev.values["travel_from"] == "default (run `vfgrasp calibrate hand`)"
+
+
+def test_the_travel_comes_from_the_hand_calibration(tmp_path):
+    from drivers.force import HandCalibration, hand_calibration_to_yaml
+
+    (tmp_path / "calibration").mkdir()
+    cal = HandCalibration(25.0, 90.0, 0.1, (0.2, 1.0), travel_mm_per_closure=60.0)
+    (tmp_path / "calibration" / "lab.hand.yaml").write_text(hand_calibration_to_yaml(cal))
+    root, stage, shift, _hold, rig, world = make(10.0, config={"_path": str(tmp_path / "lab.yaml"), "cell": "lab"})
+    centre0 = world.centre_mm
+    run(root, stage, rig)
+    (ev,) = [e for e in shift.events if e.kind == "shifted"]
+    assert (ev.values["travel_from"], ev.values["travel_mm_per_closure"]) == ("hand calibration", 60.0)
+    assert world.centre_mm - centre0 == pytest.approx(10.0, abs=0.5 + 1e-9)
+
+
+def test_fails_when_the_object_does_not_follow_the_fingers():
+    class Stuck(Eye):  # the object stays where it was in the image
+        def update(self):
+            frame = fake_frame()
+            BB.set(K.CAMERA_FRAME, frame)
+            BB.set(K.OBJECT_OBS, fake_object(frame.intrinsics.ppx))
+            return Status.SUCCESS
+
+    root, stage, shift, _hold, rig, _world = make(10.0, eye=Stuck, max_travel_mm=5.0)
+    run(root, stage, rig, 400)
+    assert shift.status == Status.FAILURE
+    assert shift.feedback_message == ("the object did not follow the fingers: commanded +5.0 mm, measured "
+                                      "+0.00 mm of +10.0 mm (vision)")

@@ -154,3 +154,29 @@ def test_hand_calibration_errors_name_the_key(tmp_path):
     with pytest.raises(CellConfigError) as e:
         load_hand_calibration(path)
     assert "servo_n_per_closure must be a positive number, got -1" in str(e.value)
+
+
+def test_hand_calibration_travel_is_optional_and_round_trips(tmp_path):
+    from drivers.force import HandCalibration, hand_calibration_to_yaml, load_hand_calibration
+
+    old = tmp_path / "old.yaml"  # written before travel_mm_per_closure existed: still format 1
+    old.write_text("hand_calibration: 1\nservo_n_per_closure: 25\nhand_n_per_closure: 90\nspread: 0.5\n")
+    assert load_hand_calibration(old).travel_mm_per_closure is None
+    cal = HandCalibration(25.9, 92.2, 0.55, (0.2, 1.0), 6, ("toy_cake",), travel_mm_per_closure=158.5)
+    path = tmp_path / "new.yaml"
+    path.write_text(hand_calibration_to_yaml(cal, "test"))
+    assert "travel_mm_per_closure: 158.5" in path.read_text()
+    assert load_hand_calibration(path) == cal
+
+
+@pytest.mark.parametrize("value", ["0", "-3", "true", "fast"])
+def test_hand_calibration_travel_must_be_positive(tmp_path, value):
+    from drivers.force import load_hand_calibration
+
+    path = tmp_path / "bad.yaml"
+    path.write_text("hand_calibration: 1\nservo_n_per_closure: 25\nhand_n_per_closure: 90\nspread: 0.5\n"
+                    f"travel_mm_per_closure: {value}\n")
+    with pytest.raises(CellConfigError) as e:
+        load_hand_calibration(path)
+    shown = {"true": "True", "fast": "'fast'"}.get(value, value)
+    assert f"bad.yaml:5:24 travel_mm_per_closure must be a positive number (mm), got {shown}" in str(e.value)

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 from py_trees.common import Status
 
-from drivers.force import hand_calibration_for
+from drivers.force import DEFAULT_TRAVEL_MM_PER_CLOSURE, hand_calibration_for, travel_mm_per_closure_for
 from vfgrasp_bt import keys as K
 from vfgrasp_bt import stiffness as S
 from vfgrasp_bt.perception.geometry import object_width_mm
@@ -31,8 +31,7 @@ from vfgrasp_bt.perception.pads import contact_rows, measure_pad_gap
 from ._common import closures
 from .base import AsyncAction, Param
 
-# T-42-like finger of the simulated cell: fingertip pad travel per unit closure (mm); see force_hold.
-DEFAULT_TRAVEL_MM_PER_CLOSURE = 60.0
+__all__ = ["DEFAULT_TRAVEL_MM_PER_CLOSURE", "EstimateStiffness"]  # the default lives in drivers.force
 
 
 class EstimateStiffness(AsyncAction):
@@ -66,8 +65,9 @@ class EstimateStiffness(AsyncAction):
         Param("deformation", str, "travel", doc="what measures the compression: finger travel, the object's "
               "width from depth, or the gap between the pads in the image (sub-pixel inner edges)",
               choices=("travel", "width", "image")),
-        Param("travel_mm_per_closure", float, DEFAULT_TRAVEL_MM_PER_CLOSURE, "mm", (1.0, 1000.0),
-              "fingertip travel per unit closure (a property of the hand)"),
+        Param("travel_mm_per_closure", float, 0.0, "mm", (0.0, 1000.0),
+              "fingertip travel per unit closure (0: the cell's hand calibration, `vfgrasp calibrate hand`; "
+              "without one a stated default)"),
         Param("min_r2", float, 0.85, "1", (0.0, 1.0), "refuse fits with a lower R^2"),
         Param("max_relative_stderr", float, 0.2, "1", (0.0, 10.0), "refuse fits whose slope is less certain"),
         Param("resolution_mm", float, 0.05, "mm", (0.0, 20.0), "smallest deformation the measurement resolves"),
@@ -90,6 +90,7 @@ class EstimateStiffness(AsyncAction):
         if cell.force is None:
             return self.fail("this cell has no force source (force: in the cell config)")
         self.fingers = tuple(cell.hand.fingers)
+        self.travel_mm, self.travel_from = travel_mm_per_closure_for(cell.config, self.p.travel_mm_per_closure)
         contact = self.read(K.CONTACT_CLOSURE) or {}
         present = closures(self.read(K.HAND_STATE), self.fingers)
         self.contact = {f: float(contact.get(f, present[f])) for f in self.fingers}
@@ -120,7 +121,7 @@ class EstimateStiffness(AsyncAction):
         prev_force = self.samples[-2][1] if len(self.samples) >= 2 else force
         if self.load_index is None and self.steps == 0 and force >= self.p.load_n:
             # Contact left the pads already pressing: open until the force falls, then probe from there.
-            if self.backoff >= self.p.max_approach_mm / self.p.travel_mm_per_closure:
+            if self.backoff >= self.p.max_approach_mm / self.travel_mm:
                 return self._refuse(f"the force stays at {force:.2f} N after opening {self.backoff:.3f} closure")
             self.backoff += self.p.approach_step
             self.target = {f: self.target[f] - self.p.approach_step for f in self.fingers}
@@ -185,7 +186,7 @@ class EstimateStiffness(AsyncAction):
         state = self.read(K.HAND_STATE)
         present = closures(state, self.fingers)
         # Total compression: both fingers' travel since contact (each pad moves into the object).
-        travel = sum(max(0.0, present[f] - self.contact[f]) for f in self.fingers) * self.p.travel_mm_per_closure
+        travel = sum(max(0.0, present[f] - self.contact[f]) for f in self.fingers) * self.travel_mm
         forces = self.read(K.FORCE_N) or {}
         force = float(np.mean([float(forces.get(f, 0.0)) for f in self.fingers]))
         sample = (travel, force, self._width_now())
@@ -310,7 +311,7 @@ class EstimateStiffness(AsyncAction):
             "mass_g": (self.volume_mm3 / 1000.0 if self.volume_mm3 else S.estimate_mass_g(w, d, h)),
             "peak_force_n": float(force.max()),
             "deformation_mm": float(deformation[keep].max() - deformation[keep][0]),
-            "travel_mm_per_closure": self.p.travel_mm_per_closure,
+            "travel_mm_per_closure": self.travel_mm, "travel_from": self.travel_from,
             "stop": self.stop_reason, "refused": "",
         }
         self.write(K.STIFFNESS, result)
@@ -319,18 +320,19 @@ class EstimateStiffness(AsyncAction):
         self.emit("stiffness", self.feedback_message, stiffness_n_per_mm=round(k, 4),
                   measured_n_per_mm=round(measured_k, 4), bound=bound,
                   modulus_pa=round(modulus), klass=klass, r2=round(fit.r2, 3),
-                  confidence=round(accepted.confidence, 3), samples=int(keep.sum()))
+                  confidence=round(accepted.confidence, 3), samples=int(keep.sum()),
+                  travel_mm_per_closure=round(self.travel_mm, 3), travel_from=self.travel_from)
         return Status.SUCCESS
 
     def _hand(self) -> tuple[float | None, float]:
         """The hand's own stiffness in N/mm of summed travel, and its trusted spread."""
         spread = self.p.hand_spread
         if self.p.hand_n_per_closure > 0:
-            return self.p.hand_n_per_closure / self.p.travel_mm_per_closure, max(0.0, spread)
+            return self.p.hand_n_per_closure / self.travel_mm, max(0.0, spread)
         cal = hand_calibration_for(self.require_cell().config)
         if cal is None or cal.hand_n_per_closure <= 0:
             return None, 0.0
-        return cal.hand_n_per_closure / self.p.travel_mm_per_closure, cal.spread if spread < 0 else spread
+        return cal.hand_n_per_closure / self.travel_mm, cal.spread if spread < 0 else spread
 
     def _refuse(self, reason: str) -> Status:
         w, d, h = self.size_mm

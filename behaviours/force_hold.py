@@ -15,13 +15,12 @@ from typing import Any
 
 from py_trees.common import Status
 
-from drivers.force import hand_calibration_for
+from drivers.force import TRAVEL_FALLBACK, hand_calibration_for, travel_mm_per_closure_for
 from vfgrasp_bt import keys as K
 from vfgrasp_bt import stiffness as S
 
 from ._common import closures
 from .base import Param, VfBehaviour
-from .estimate_stiffness import DEFAULT_TRAVEL_MM_PER_CLOSURE
 
 DEFAULT_SERVO_N_PER_CLOSURE = 25.0
 """Plant gain used only when the cell has no hand calibration (say so: run `vfgrasp calibrate hand`)."""
@@ -52,8 +51,9 @@ class ForceHold(VfBehaviour):
         Param("hand_n_per_closure", float, 0.0, "N", (0.0, 10000.0),
               "the servo's plant gain on a rigid item: pad force per unit commanded closure of one finger "
               "(0: the cell's hand calibration, `vfgrasp calibrate hand`)"),
-        Param("travel_mm_per_closure", float, DEFAULT_TRAVEL_MM_PER_CLOSURE, "mm", (1.0, 1000.0),
-              "fingertip travel per unit closure (a property of the hand)"),
+        Param("travel_mm_per_closure", float, 0.0, "mm", (0.0, 1000.0),
+              "fingertip travel per unit closure (0: the cell's hand calibration, `vfgrasp calibrate hand`; "
+              "without one a stated default)"),
         Param("tolerance", float, 0.1, "1", (0.001, 1.0), "force error share counted as on target"),
         Param("settle_ticks", int, 3, "1", (1, 100), "ticks in a row on target that count as settled"),
         Param("max_closure", float, 0.98, "1", (0.05, 1.0), "the servo never closes beyond this"),
@@ -114,9 +114,12 @@ class ForceHold(VfBehaviour):
         if g_hand <= 0:
             cal = hand_calibration_for(cell.config)
             g_hand = cal.servo_n_per_closure if cal is not None else DEFAULT_SERVO_N_PER_CLOSURE
+        self.travel_mm, self.travel_from = travel_mm_per_closure_for(cell.config, self.p.travel_mm_per_closure)
+        if self.k and self.travel_from == TRAVEL_FALLBACK:
+            self.emit("travel_default", f"fingertip travel: {TRAVEL_FALLBACK}", travel_mm_per_closure=self.travel_mm)
         if self.k:
             # both fingers close together: the compression grows by twice one finger's travel
-            g_object = 2.0 * float(self.k) * self.p.travel_mm_per_closure
+            g_object = 2.0 * float(self.k) * self.travel_mm
             self.plant_n_per_closure = 1.0 / (1.0 / g_object + 1.0 / g_hand)
         else:
             self.plant_n_per_closure = g_hand

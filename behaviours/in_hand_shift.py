@@ -22,13 +22,12 @@ from typing import Any
 import numpy as np
 from py_trees.common import Status
 
-from drivers.force import hand_calibration_for
+from drivers.force import travel_mm_per_closure_for
 from vfgrasp_bt import keys as K
 from vfgrasp_bt.perception.geometry import sample_depth_m
 
 from ._common import closures
 from .base import AsyncAction, Param
-from .estimate_stiffness import DEFAULT_TRAVEL_MM_PER_CLOSURE
 
 MEASURES = ("auto", "vision", "closure")
 
@@ -84,13 +83,7 @@ class InHandShift(AsyncAction):
         self.fingers = tuple(cell.hand.fingers)
         if len(self.fingers) != 2:
             return self.fail(f"in-hand shift needs two fingers, the hand has {len(self.fingers)}")
-        self.travel_mm = self.p.travel_mm_per_closure
-        self.travel_from = "parameter"
-        if self.travel_mm <= 0:
-            cal = hand_calibration_for(cell.config)
-            measured = cal.travel_mm_per_closure if cal is not None else None
-            self.travel_mm = measured or DEFAULT_TRAVEL_MM_PER_CLOSURE
-            self.travel_from = "hand calibration" if measured else "default (run `vfgrasp calibrate hand`)"
+        self.travel_mm, self.travel_from = travel_mm_per_closure_for(cell.config, self.p.travel_mm_per_closure)
         self.offset0 = {f: float(v) for f, v in (self.read(K.HAND_SHIFT) or dict.fromkeys(self.fingers, 0.0)).items()}
         self.on_target = 0
         self._restart()

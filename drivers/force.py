@@ -496,6 +496,24 @@ def hand_calibration_path(config: Mapping[str, Any]) -> Path | None:
 
 _HAND_CACHE: dict[tuple[str, float], HandCalibration] = {}
 
+DEFAULT_TRAVEL_MM_PER_CLOSURE = 60.0
+"""Fingertip travel per unit closure used only when neither a parameter nor the cell's hand
+calibration gives one (an early guess for the sim's T-42-like finger; `vfgrasp calibrate hand`
+measures it)."""
+
+TRAVEL_FALLBACK = f"default {DEFAULT_TRAVEL_MM_PER_CLOSURE:g} mm (run `vfgrasp calibrate hand`)"
+
+
+def travel_mm_per_closure_for(config: Mapping[str, Any], given_mm: float = 0.0) -> tuple[float, str]:
+    """Fingertip travel per unit closure and where it came from: `given_mm` when positive (a
+    behaviour's parameter), else the cell's hand calibration, else the stated default."""
+    if given_mm > 0:
+        return float(given_mm), "parameter"
+    cal = hand_calibration_for(config)
+    if cal is not None and cal.travel_mm_per_closure:
+        return float(cal.travel_mm_per_closure), "hand calibration"
+    return DEFAULT_TRAVEL_MM_PER_CLOSURE, TRAVEL_FALLBACK
+
 
 def hand_calibration_for(config: Mapping[str, Any]) -> HandCalibration | None:
     """The cell's hand calibration, or None when it has not been calibrated (cached per file)."""

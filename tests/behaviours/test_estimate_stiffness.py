@@ -132,3 +132,23 @@ def test_image_deformation_needs_the_fingers_in_view():
     assert probe.status == Status.FAILURE
     assert probe.feedback_message == ("stiffness not classified: the pads' gap in the image is not "
                                       "available for every sample")
+
+
+def test_the_travel_comes_from_the_hand_calibration_else_the_stated_default(tmp_path):
+    from drivers.force import HandCalibration, hand_calibration_to_yaml
+
+    # the world's pads move 150 mm per closure; the calibration says so, the default (60) does not
+    (tmp_path / "calibration").mkdir()
+    cal = HandCalibration(25.0, 0.0, 0.0, (0.2, 1.0), travel_mm_per_closure=150.0)
+    (tmp_path / "calibration" / "lab.hand.yaml").write_text(hand_calibration_to_yaml(cal))
+    _cell, rig, world = squeeze_cell(k_n_per_mm=2.0, travel_mm_per_closure=150.0)
+    cell = cell_from_rig(rig, "lab", {"_path": str(tmp_path / "lab.yaml"), "cell": "lab"})
+    probe, result = run_probe(cell, rig, world.contact_closure())
+    assert probe.status == Status.SUCCESS, probe.feedback_message
+    assert (result["travel_mm_per_closure"], result["travel_from"]) == (150.0, "hand calibration")
+    assert result["stiffness_n_per_mm"] == pytest.approx(2.0, rel=0.03)
+    py_trees.blackboard.Blackboard.clear()
+    cell, rig, world = squeeze_cell(k_n_per_mm=2.0, travel_mm_per_closure=150.0)
+    probe, result = run_probe(cell, rig, world.contact_closure())
+    assert result["travel_from"] == "default 60 mm (run `vfgrasp calibrate hand`)"
+    assert result["stiffness_n_per_mm"] == pytest.approx(2.0 * 150.0 / 60.0, rel=0.03), "the wrong travel shows"

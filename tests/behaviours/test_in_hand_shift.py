@@ -162,7 +162,7 @@ def test_without_an_image_auto_measures_by_the_closures():
     run(root, stage, rig)
     (ev,) = [e for e in shift.events if e.kind == "shifted"]
     assert ev.values["measured_by"] == "closure"
-    assert ev.values["travel_from"] == "default (run `vfgrasp calibrate hand`)"
+    assert ev.values["travel_from"] == "default 60 mm (run `vfgrasp calibrate hand`)"
 
 
 def test_the_travel_comes_from_the_hand_calibration(tmp_path):

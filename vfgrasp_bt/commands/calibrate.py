@@ -1,9 +1,12 @@
 """`vfgrasp calibrate force|hand --cell FILE`: calibrate a cell's force sensing.
 
-`hand`: the hand's own stiffness, from closing on rigid items (`calibrate_hand`): the force
+`hand`: the hand's own stiffness, from closing on rigid items (`hand_trial`): the force
 servo's plant gain (pad force per commanded closure) and the fingers' compliance in series with
 an object during a stiffness probe (pad force per measured closure), with its spread over trials;
-written to `calibration/<cell>.hand.yaml` beside the cell file, where the behaviours find it.
+and, first, the fingertip travel per unit closure (`travel_trial`): the empty hand closes in steps
+while the camera measures the gap between the pads (perception/pads), and the gap's change in mm
+is fitted against the fingers' measured closure. Everything is written to
+`calibration/<cell>.hand.yaml` beside the cell file, where the behaviours find it.
 
 `force`: the Dynamixel-current force model per finger.
 
@@ -22,7 +25,7 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -185,6 +188,22 @@ def run_hand(args: argparse.Namespace) -> int:
     items = (args.object or ("toy_cake,toy_cupcake" if sim else "")).split(",")
     if not sim and args.object:
         raise CellConfigError.at(file, "--object applies to the simulated cell only")
+    travels: list[TravelFit] = []
+    for k in range(args.trials):
+        if sim:
+            config["object"], config["seed"] = items[0] or "toy_cake", k  # never fed: the hand stays empty
+        else:
+            print("travel: the hand closes empty; keep the space between the pads clear", file=sys.stderr)
+        cell = make_cell(config)
+        try:
+            travels.append(travel_trial(cell, pose, settle_s=args.settle_s, current_ma=args.current_ma))
+        finally:
+            cell.make_safe()
+            cell.close()
+        t = travels[-1]
+        print(f"travel trial {k}: {t.travel_mm_per_closure:.1f} mm per unit closure (one finger), residual "
+              f"{t.residual_mm:.2f} mm, {t.points} points over closure {t.closure_range[0]:.3f}.."
+              f"{t.closure_range[1]:.3f}", file=sys.stderr)
     trials: list[HandTrial] = []
     for item in items:
         for k in range(args.trials):
@@ -202,7 +221,7 @@ def run_hand(args: argparse.Namespace) -> int:
             t = trials[-1]
             print(f"{item or 'item'} trial {k}: servo {t.servo_n_per_closure:.1f} N/closure, hand "
                   f"{t.hand_n_per_closure:.1f} N/closure (both fingers), {t.points} points", file=sys.stderr)
-    cal = combine_hand_trials(trials, tuple(i for i in items if i))
+    cal = combine_hand_trials(trials, tuple(i for i in items if i), travels=travels)
     out = args.out or hand_calibration_path(config)
     if out is None:
         out = Path.cwd() / "hand_calibration.yaml"
@@ -210,6 +229,9 @@ def run_hand(args: argparse.Namespace) -> int:
     out.write_text(hand_calibration_to_yaml(cal, f"{cal.trials} trials on cell {config.get('cell')}"))
     print(f"servo {cal.servo_n_per_closure:.1f} N per unit commanded closure; hand {cal.hand_n_per_closure:.1f} N "
           f"per unit measured closure (both fingers), spread {100 * cal.spread:.0f} % over {cal.trials} trials")
+    spread = max(t.travel_mm_per_closure for t in travels) / min(t.travel_mm_per_closure for t in travels) - 1.0
+    print(f"fingertip travel {cal.travel_mm_per_closure:.1f} mm per unit closure (one finger), spread "
+          f"{100 * spread:.1f} % over {len(travels)} trials")
     print(f"wrote {out}")
     return 0
 
@@ -274,8 +296,9 @@ def hand_trial(cell: Any, pose: Any = None, step: float = 0.004, settle_s: float
 
 
 def combine_hand_trials(trials: list[HandTrial], items: tuple[str, ...] = (),
-                        window_n: tuple[float, float] = HAND_WINDOW_N) -> Any:
-    """The median slopes over the trials and the spread (max/min - 1) of the hand's."""
+                        window_n: tuple[float, float] = HAND_WINDOW_N, travels: Sequence[TravelFit] = ()) -> Any:
+    """The median slopes over the trials and the spread (max/min - 1) of the hand's; the median
+    fingertip travel of `travels` (None without travel trials)."""
     import numpy as np
 
     from drivers.force import HandCalibration
@@ -286,4 +309,87 @@ def combine_hand_trials(trials: list[HandTrial], items: tuple[str, ...] = (),
         hand, spread = 0.0, 0.0  # no measurable finger travel on a rigid item: a rigid hand
     else:
         hand, spread = float(np.median(hands)), float(max(hands) / min(hands) - 1.0)
-    return HandCalibration(servo, hand, spread, window_n, len(trials), items)
+    travel = float(np.median([t.travel_mm_per_closure for t in travels])) if travels else None
+    return HandCalibration(servo, hand, spread, window_n, len(trials), items, travel)
+
+
+@dataclass(frozen=True)
+class TravelFit:
+    """Fingertip travel of one finger per unit closure, from the pads' gap in the image.
+
+    `residual_mm`: rms of the gap about the fitted line; `closure_range`: one finger's measured
+    closure over the fitted samples; `points`: samples fitted."""
+
+    travel_mm_per_closure: float
+    residual_mm: float
+    points: int
+    closure_range: tuple[float, float]
+
+
+def fit_travel(closure_sum: Sequence[float], gap_mm: Sequence[float], min_points: int = 4,
+               max_residual_share: float = 0.03) -> TravelFit:
+    """Least squares gap = a - travel * (left + right closure): each finger's pad moves `travel`
+    mm towards the other per unit of its closure. Refuses (CellConfigError) too few samples, a gap
+    that does not shrink, or a residual above `max_residual_share` of the gap's change (the
+    fingers met something, or the image lost the pads)."""
+    import numpy as np
+
+    x, y = np.asarray(closure_sum, dtype=float), np.asarray(gap_mm, dtype=float)
+    if x.size < min_points:
+        raise CellConfigError.at("calibration", f"travel: only {x.size} gap samples (need {min_points}): are "
+                                                "both fingers in the camera's view?")
+    slope, icpt = np.polyfit(x, y, 1)
+    travel = -float(slope)
+    change_mm = float(np.ptp(y))
+    residual = float(np.sqrt(np.mean((y - (slope * x + icpt)) ** 2)))
+    if travel <= 0 or change_mm <= 0:
+        raise CellConfigError.at("calibration", "travel: the gap between the pads did not shrink as the fingers "
+                                                "closed: is something between the pads?")
+    if residual > max_residual_share * change_mm:
+        raise CellConfigError.at("calibration", f"travel: the gap is not linear in the closure (residual "
+                                                f"{residual:.2f} mm over a {change_mm:.1f} mm change): is "
+                                                "something between the pads?")
+    return TravelFit(travel, residual, int(x.size), (float(x.min()) / 2.0, float(x.max()) / 2.0))
+
+
+def travel_trial(cell: Any, pose: Any = None, step: float = 0.025, settle_s: float = 0.3,
+                 current_ma: float = 700.0, min_gap_mm: float = 15.0, max_closure: float = 0.6) -> TravelFit:
+    """Close the empty hand in steps of `step` (both fingers); after each step settles, measure
+    the pads' gap at the fingertips (perception/pads: the lowest rows where both are seen) in mm
+    at the pads' depth, and the fingers' measured closures; stop before the gap falls under
+    `min_gap_mm` (the pads must not meet); fit `fit_travel`."""
+    from vfgrasp_bt.perception.pads import contact_rows, measure_pad_gap
+
+    hand = cell.hand
+    fingers = tuple(hand.fingers)
+    cell.connect()
+    cell.camera.start()
+    hand.set_current_limit_ma(current_ma)
+    hand.open()
+    if pose is not None:
+        cell.arm.move_to(pose, 200.0)
+    _settle(cell, 1.0)
+    closure_sum: list[float] = []
+    gaps: list[float] = []
+    c = 0.0
+    while c <= max_closure + 1e-9:
+        hand.command(dict.fromkeys(fingers, c))
+        _settle(cell, settle_s)
+        frame = cell.camera.read(1.0)
+        state = hand.state()
+        split = float(frame.intrinsics.ppx)
+        rows = contact_rows(frame.color_bgr, None, split)
+        gap = None if rows is None else measure_pad_gap(frame, split, rows)
+        if gap is None or gap.gap_mm is None:
+            if not gaps:
+                raise CellConfigError.at("calibration", "travel: the camera does not see both pads (with depth) "
+                                                        "with the hand open")
+            break
+        if gap.gap_mm < min_gap_mm:
+            break
+        closure_sum.append(sum(state.closure(f) for f in fingers))
+        gaps.append(gap.gap_mm)
+        c += step
+    hand.open()
+    _settle(cell, 0.2)
+    return fit_travel(closure_sum, gaps)

@@ -6,3 +6,4 @@ spread: 0.553847
 window_n: [0.2, 1]
 trials: 6
 items: [toy_cake, toy_cupcake]
+travel_mm_per_closure: 185.352

@@ -14,6 +14,11 @@ PATH_PARAMS: tuple[Param, ...] = (
     Param("to", Pose, None, doc="where the path ends {x_mm, y_mm, z_mm, r_deg} (unset: straight above "
                                 "the grasp by lift_mm)"),
     Param("lift_mm", float, 50.0, "mm", (1.0, 400.0), "straight lift before any disturbance"),
+    Param("lift_off_mm", float, 0.0, "mm", (0.0, 100.0),
+          "the first mm of the lift go slowly (0: no slow start): an item that slips at lift-off then "
+          "slides at the lift-off speed while still on the table, so the drop guard sees it and "
+          "tightens before it is carried, instead of after it has fallen"),
+    Param("lift_off_speed_mm_s", float, 5.0, "mm/s", (1.0, 1000.0), "speed of the slow start"),
     Param("disturbance", str, "none", doc="none: one move; fast: at the top speed and acceleration; "
           "shake: lift, quick strokes, on; paper: fast lift, sideways and vertical shakes, on",
           choices=("none", "fast", "shake", "paper")),
@@ -39,4 +44,7 @@ def plan_path(p: Any, start: Pose) -> list[Waypoint]:
     if disturbance is None and p.to is not None:
         # lift clear of the table first, then across
         legs = [Waypoint(up, p.speed_mm_s, p.accel_mm_s2), *legs]
+    if p.lift_off_mm > 0:
+        off = start.offset(dz_mm=min(p.lift_off_mm, p.lift_mm))
+        legs = [Waypoint(off, min(p.lift_off_speed_mm_s, p.speed_mm_s), p.accel_mm_s2), *legs]
     return legs

@@ -21,6 +21,9 @@ params:
   shake_axis: y
   tighten_step: 0.05
   max_tightens: 5
+  lift_off_mm: 0
+  lift_off_speed_mm_s: 5
+  guard_settle_frames: 4
 tree:
   sequence:
     memory: true
@@ -39,7 +42,9 @@ tree:
                          max_travel: $max_travel, rotation_deg: $squeeze_rotation_deg,
                          max_regrasps: $max_regrasps}
                 - include: subtrees/transport.yaml
-                  with: {place_pose: $place_pose, lift_mm: $lift_mm, disturbance: $disturbance,
+                  with: {place_pose: $place_pose, lift_mm: $lift_mm, lift_off_mm: $lift_off_mm,
+                         lift_off_speed_mm_s: $lift_off_speed_mm_s, settle_frames: $guard_settle_frames,
+                         disturbance: $disturbance,
                          max_accel_mm_s2: $shake_accel_mm_s2, max_speed_mm_s: $shake_speed_mm_s,
                          amplitude_mm: $shake_amplitude_mm, cycles: $shake_cycles, axis: $shake_axis, drop_px: $drop_px, rotation_deg: $rotation_deg,
                          on_detection: $on_detection, tighten_step: $tighten_step,

@@ -35,6 +35,19 @@ def test_a_clean_lift_follows_the_path():
     assert bench.events("lifted")
 
 
+def test_a_slow_lift_off_goes_first_then_the_path():
+    lift = Lift(name="lift", lift_mm=30, lift_off_mm=10, lift_off_speed_mm_s=5, disturbance="shake",
+                amplitude_mm=10, cycles=1)
+    bench = make_scripted_bench(_carry(lift))
+    z0 = bench.rig.arm.pose().z_mm
+    assert bench.run(4000) == Status.SUCCESS
+    moves = bench.rig.arm.moves
+    first = moves[-len(lift.waypoints)]
+    assert abs(first[1].z_mm - (z0 + 10)) < 1e-6 and first[2] == 5, first
+    assert [w.speed_mm_s for w in lift.waypoints][:2] == [5, 100]
+    assert abs(bench.rig.arm.pose().z_mm - (z0 + 30)) < 1e-6
+
+
 def test_a_slip_is_caught_by_tightening():
     lift = Lift(name="lift", lift_mm=40, speed_mm_s=40, drop_px=3, tighten_step=0.03, max_tightens=3)
     bench = make_scripted_bench(_carry(lift))

@@ -28,6 +28,16 @@ NO_GUARD = "  drop_px: 0\n  place_drop_px: 0\n"   # the lift's and the place's d
 # of its 55 mm length, off the pads' centre line), seed 1. Measured on this sim (y offsets 18-25 mm,
 # seeds 0-4): the chip turns past the 8 deg limit in the squeeze only here; elsewhere it is pushed
 # aside without turning or stays too round in view (major / minor < 1.25) for its turn to be judged.
+# The slippery hamburger steak on an aggressive path: a weaker grip (IfG1 0.01 ends the squeeze at
+# ~3 N a pad; 2 * 0.2 * 3 N = 1.2 N of friction for its 1.08 N weight, and the sim's pads slip below
+# that), a slow first 15 mm (5 mm/s: a slip at lift-off then slides at the lift speed, ~0.3 px per
+# frame, while the patty still rests on the table, so the 3 px drop guard sees it within ~10 frames),
+# one 0.1 closure tightening (back to the default grip's ~0.26 closure, which holds 2 g sideways)
+# with a 2-frame settle, then 4 sideways strokes at 20000 mm/s^2 (2 g: sqrt(1 + 2^2) * 1.08 N =
+# 2.4 N asks ~6 N a pad). Without the guard the fingers slide up off the patty at lift-off.
+AGGRESSIVE_HAMBURGER = ("  squeeze: {ifg1: 0.01, ifg2: 8.0, ifg3: 0.6, ifg4: 0.15}\n"
+                        "  lift_off_mm: 15\n  lift_off_speed_mm_s: 5\n  guard_settle_frames: 2\n"
+                        "  tighten_step: 0.1\n  shake_accel_mm_s2: 20000\n  shake_cycles: 4\n")
 OFF_CENTRE_CHIP = {"seed": 1, "cell": {"placement_offset_mm": [0.0, 22.0]}}
 
 
@@ -60,7 +70,9 @@ def summaries(tmp_path_factory) -> dict[str, dict]:
     shutil.copytree(TREES, root)
     runs = {name: root / f"{name}.yaml" for name in OBJECTS}
     runs["cream_puff_no_ifg"] = variant(root, "cream_puff", "cream_puff_no_ifg", NO_IFG_STOP)
-    runs["hamburger_no_guard"] = variant(root, "hamburger_steak", "hamburger_no_guard", NO_GUARD)
+    runs["hamburger_aggressive"] = variant(root, "hamburger_steak", "hamburger_aggressive", AGGRESSIVE_HAMBURGER)
+    runs["hamburger_aggressive_no_guard"] = variant(root, "hamburger_steak", "hamburger_aggressive_no_guard",
+                                                    AGGRESSIVE_HAMBURGER + NO_GUARD)
     os.environ.setdefault("MUJOCO_GL", "egl")
     # spawn, not fork: a forked child inherits the parent's threads' locks (run-record writers,
     # emulator threads, EGL) and can hang forever
@@ -175,15 +187,16 @@ def test_the_regrasped_off_centre_potato_chip_is_then_carried(summaries):
     assert carried(s), (s["failure_reason"], s["ground_truth"])
 
 
-@pytest.mark.xfail(strict=True, reason="open (issue 5): no path found yet that separates guard from no guard. "
-                   "2*mu*N >= m*sqrt(g^2+a^2) (110 g, mu 0.2) asks 4.9 N at 1.5 g sideways, yet the ~5 N grip "
-                   "holds 2 g sideways and the paper path at 20000 mm/s^2 on seeds 0-4 without tightening; "
-                   "a weaker grip (IfG1 0.01: ~3.5 N) slips at lift-off and tightening (0.05-0.12 steps) comes "
-                   "too late; a vertical shake at 400 mm/s drops s0 and s2 with or without the guard")
 def test_the_drop_guard_saves_a_slipping_hamburger_steak(summaries):
-    guarded, unguarded = summaries["hamburger_steak"], summaries["hamburger_no_guard"]
-    assert kinds(guarded, "tighten"), "the drop guard tightened the grip"
+    # same recipe and seed (0), guard on vs off (drop_px 0 and place_drop_px 0)
+    guarded, unguarded = summaries["hamburger_aggressive"], summaries["hamburger_aggressive_no_guard"]
+    tightens = kinds(guarded, "tighten")
+    assert tightens, "the drop guard tightened the grip"
+    assert tightens[0]["stage"].endswith("/lift")
+    assert kinds(guarded, "lifted")
     assert carried(guarded)
     assert unguarded["ground_truth"]["dropped"] or not unguarded["ground_truth"]["placed"], \
         unguarded["ground_truth"]
     assert unguarded["outcome"] != "success"
+    assert not kinds(unguarded, "tighten")
+    assert kinds(unguarded, "object_lost"), "without the guard the patty left the fingers"

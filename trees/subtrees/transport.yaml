@@ -7,6 +7,8 @@ params:
   place_pose: null            # required: where the object is set down (z: the grasp height)
   carry_height_mm: 60         # the path ends this far above the place pose
   lift_mm: 50
+  lift_off_mm: 0              # the lift's first mm at lift_off_speed_mm_s (0: no slow start)
+  lift_off_speed_mm_s: 5
   disturbance: paper          # none | fast | shake | paper
   amplitude_mm: 15
   cycles: 2
@@ -18,6 +20,7 @@ params:
   on_detection: tighten       # tighten | fail | ignore
   tighten_step: 0.03
   max_tightens: 3
+  settle_frames: 4            # after a tightening the lift's guards pause this many frames
   place_drop_px: 6.0          # the drop guard while placing (0: off), before the final descent
   place_on_detection: tighten # tighten | fail | ignore
   place_tighten_step: 0.03
@@ -26,10 +29,11 @@ tree:
   sequence:
     memory: true
     children:
-      - lift: {lift_mm: $lift_mm, disturbance: $disturbance, amplitude_mm: $amplitude_mm, cycles: $cycles,
+      - lift: {lift_mm: $lift_mm, lift_off_mm: $lift_off_mm, lift_off_speed_mm_s: $lift_off_speed_mm_s,
+               disturbance: $disturbance, amplitude_mm: $amplitude_mm, cycles: $cycles,
                axis: $axis, max_speed_mm_s: $max_speed_mm_s, max_accel_mm_s2: $max_accel_mm_s2,
                drop_px: $drop_px, rotation_deg: $rotation_deg, on_detection: $on_detection,
-               tighten_step: $tighten_step, max_tightens: $max_tightens}
+               tighten_step: $tighten_step, max_tightens: $max_tightens, settle_frames: $settle_frames}
       - place: {to: $place_pose, above_mm: $carry_height_mm, drop_px: $place_drop_px,
                 on_detection: $place_on_detection, tighten_step: $place_tighten_step,
                 max_tightens: $place_max_tightens}

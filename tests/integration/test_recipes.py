@@ -119,7 +119,13 @@ def carried(summary: dict) -> bool:
 CHIP_OPEN = ("open (issue 5): the squeeze now starts its indices after the chip settles and ends by IfG4 at "
              "1.6-2.0 N (IfG1 never fires: at 0.03 closure/s free closing reads ~0.02 px^2, like the blocked "
              "hand), but the chip held by its rim pivots out of the pads in the shake or the place's first "
-             "leg (seeds 0-4); the run now fails honestly instead of reporting success")
+             "leg (seeds 0-4); the run now fails honestly instead of reporting success. Measured (MuJoCo contacts): at "
+             "TCP 16 the pads' lower corners press the rim ~2-4 mm above its equator (pressing it on the table, 1.2 N)"
+             " and at the lift it sinks onto the recessed link tips, creeps down ~1 mm/s and slides out past them. A "
+             "low approach (release to closure 0.13, descend to TCP 12, regrasp opening to 0.13) puts the converging "
+             "pad faces under the rim; with a lighter stop (IfG4 0.08, ~0.9 N) and a 20 mm final descent (carry "
+             "height) seeds 0-9 are carried and placed (peak <= 2.3 N), but TCP 12.5 or pre-shape 0.15 fail, and the "
+             "off-centre chip then no longer turns in the squeeze (its regrasp test would fail), so it is not adopted")
 
 
 @pytest.mark.parametrize("name", [pytest.param(o, marks=pytest.mark.xfail(strict=True, reason=CHIP_OPEN))

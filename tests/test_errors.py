@@ -94,3 +94,17 @@ def test_did_you_mean(word, choices, expected):
 def test_did_you_mean_accepts_any_iterable():
     assert did_you_mean("mokc", (n for n in ("mock", "sim"))) == " (did you mean 'mock'?)"
     assert did_you_mean("sim2", {"sim": 1, "mock": 2}) == " (did you mean 'sim'?)"
+
+
+def test_errors_survive_pickling_across_processes():
+    import pickle
+
+    from vfgrasp_bt.errors import DeviceTimeout, ParameterError, RecipeError
+
+    e = RecipeError.at("r.yaml", "unknown behaviour 'wiat'", 4, 3, "tree/wiat", "wiat")
+    back = pickle.loads(pickle.dumps(e))
+    assert type(back) is RecipeError and str(back) == str(e) and back.problems == e.problems
+    d = pickle.loads(pickle.dumps(DeviceTimeout("camera", "no frame within 1 s")))
+    assert type(d) is DeviceTimeout and d.device == "camera" and str(d) == "camera: no frame within 1 s"
+    p = pickle.loads(pickle.dumps(ParameterError("speed", "below the minimum")))
+    assert (p.key, p.message) == ("speed", "below the minimum")

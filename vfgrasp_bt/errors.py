@@ -55,6 +55,9 @@ class FileProblem(VfgraspError):
         )
         super().__init__("\n".join(str(p) for p in self.problems))
 
+    def __reduce__(self) -> tuple:  # picklable across processes (e.g. a spawn pool's worker)
+        return (type(self), (self.problems,))
+
     @classmethod
     def at(cls, file: str, message: str, line: int = 0, column: int = 0, node_path: str = "",
            key: str = "") -> FileProblem:
@@ -81,6 +84,9 @@ class ParameterError(VfgraspError):
         self.message = message
         super().__init__(f"{key}: {message}" if key else message)
 
+    def __reduce__(self) -> tuple:
+        return (type(self), (self.key, self.message))
+
 
 class DeviceError(VfgraspError):
     """A device misbehaved at run time (timeout, alert, lost connection)."""
@@ -89,6 +95,9 @@ class DeviceError(VfgraspError):
         self.device = device
         self.message = message
         super().__init__(f"{device}: {message}")
+
+    def __reduce__(self) -> tuple:
+        return (type(self), (self.device, self.message))
 
 
 class DeviceTimeout(DeviceError):

@@ -243,6 +243,17 @@ class HandTrial:
     points: int
 
 
+def _start_trial(cell: Any, pose: Any, current_ma: float) -> None:
+    """Connect, open the hand at `current_ma`, and move to `pose` (then settle 1 s) when given."""
+    cell.connect()
+    cell.camera.start()
+    cell.hand.set_current_limit_ma(current_ma)
+    cell.hand.open()
+    if pose is not None:
+        cell.arm.move_to(pose, 200.0)
+        _settle(cell, 1.0)
+
+
 def hand_trial(cell: Any, pose: Any = None, step: float = 0.004, settle_s: float = 0.15,
                current_ma: float = 700.0, window_n: tuple[float, float] = HAND_WINDOW_N,
                contact_n: float = 0.05, max_closure: float = 0.95) -> HandTrial:
@@ -253,13 +264,7 @@ def hand_trial(cell: Any, pose: Any = None, step: float = 0.004, settle_s: float
 
     hand = cell.hand
     fingers = tuple(hand.fingers)
-    cell.connect()
-    cell.camera.start()
-    hand.set_current_limit_ma(current_ma)
-    hand.open()
-    if pose is not None:
-        cell.arm.move_to(pose, 200.0)
-        _settle(cell, 1.0)
+    _start_trial(cell, pose, current_ma)
     if cell.feeder is not None:
         cell.feeder.request_object()
     _settle(cell, 0.3)
@@ -362,13 +367,9 @@ def travel_trial(cell: Any, pose: Any = None, step: float = 0.025, settle_s: flo
 
     hand = cell.hand
     fingers = tuple(hand.fingers)
-    cell.connect()
-    cell.camera.start()
-    hand.set_current_limit_ma(current_ma)
-    hand.open()
-    if pose is not None:
-        cell.arm.move_to(pose, 200.0)
-    _settle(cell, 1.0)
+    _start_trial(cell, pose, current_ma)
+    if pose is None:
+        _settle(cell, 1.0)
     closure_sum: list[float] = []
     gaps: list[float] = []
     c = 0.0

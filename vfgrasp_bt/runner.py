@@ -344,7 +344,7 @@ class Runner:
         reasons = [e for e in self.events if e["kind"] == "failure"]
         if reasons:
             last = reasons[-1]
-            return f"{last['stage']}: {last['message']}"
+            return f"{readable_name(last['stage'])}: {last['message']}"
         tip = self.tree.tip()
         return f"{tip.name}: {tip.feedback_message}" if tip is not None else "the tree failed"
 

@@ -79,8 +79,8 @@ class EstimateStiffness(AsyncAction):
               "object size [width, depth, height] used when the image cannot measure it"),
         Param("timeout_s", float, 5.0, "s", (0.1, 60.0), "fail when the probe has not finished by then"),
     )
-    reads = (K.HAND_STATE, K.FORCE_N, K.CONTACT_CLOSURE)
-    optional_reads = (K.OBJECT_OBS, K.CAMERA_FRAME, K.BACKGROUND)
+    reads = (K.HAND_STATE, K.FORCE_N)
+    optional_reads = (K.CONTACT_CLOSURE, K.OBJECT_OBS, K.CAMERA_FRAME, K.BACKGROUND)
     writes = (K.STIFFNESS,)
     uses = ("hand", "force", "camera")
 
@@ -264,17 +264,12 @@ class EstimateStiffness(AsyncAction):
 
     # result ------------------------------------------------------------------------------------
     def _finish(self) -> Status:
-        travel = np.array([s[0] for s in self.samples])
         force = np.array([s[1] for s in self.samples])
-        if self.p.deformation in ("width", "image"):
-            widths = [s[2] for s in self.samples]
-            if self.width0_mm is None or any(wd is None for wd in widths):
-                what = ("the pads' gap in the image" if self.p.deformation == "image"
-                        else "the object's width from depth")
-                return self._refuse(f"{what} is not available for every sample")
-            deformation = np.array([self.width0_mm - float(wd) for wd in widths])  # type: ignore[arg-type]
-        else:
-            deformation = travel
+        deformation = self._deformation()
+        if deformation is None:
+            what = ("the pads' gap in the image" if self.p.deformation == "image"
+                    else "the object's width from depth")
+            return self._refuse(f"{what} is not available for every sample")
         # Samples before the pads load the object are dropped: the image shows contact first.
         keep = np.zeros(force.shape, dtype=bool)
         keep[self.load_index or 0:] = True
@@ -284,7 +279,7 @@ class EstimateStiffness(AsyncAction):
             fit = S.fit_hooke(deformation[keep], force[keep])
             accepted = S.assess(fit, criteria)
         except S.PoorFit as e:
-            return self._refuse(str(e))
+            return self._refuse(str(e), keep)
         w, d, h = self.size_mm
         measured_k = accepted.stiffness_n_per_mm
         k, bound, hand_k = measured_k, accepted.bound, None
@@ -313,6 +308,7 @@ class EstimateStiffness(AsyncAction):
             "deformation_mm": float(deformation[keep].max() - deformation[keep][0]),
             "travel_mm_per_closure": self.travel_mm, "travel_from": self.travel_from,
             "stop": self.stop_reason, "refused": "",
+            "curve": self._curve(deformation, force, keep),
         }
         self.write(K.STIFFNESS, result)
         rel = "at least " if bound else ""
@@ -321,8 +317,24 @@ class EstimateStiffness(AsyncAction):
                   measured_n_per_mm=round(measured_k, 4), bound=bound,
                   modulus_pa=round(modulus), klass=klass, r2=round(fit.r2, 3),
                   confidence=round(accepted.confidence, 3), samples=int(keep.sum()),
-                  travel_mm_per_closure=round(self.travel_mm, 3), travel_from=self.travel_from)
+                  travel_mm_per_closure=round(self.travel_mm, 3), travel_from=self.travel_from,
+                  curve=result["curve"], offset_n=round(fit.offset_n, 4))
         return Status.SUCCESS
+
+    def _deformation(self) -> np.ndarray | None:
+        """Each sample's compression in mm by the chosen measure (None: the image lost it)."""
+        if self.p.deformation == "travel":
+            return np.array([s[0] for s in self.samples])
+        widths = [s[2] for s in self.samples]
+        if self.width0_mm is None or any(wd is None for wd in widths):
+            return None
+        return np.array([self.width0_mm - float(wd) for wd in widths])  # type: ignore[arg-type]
+
+    @staticmethod
+    def _curve(deformation: np.ndarray, force: np.ndarray, keep: np.ndarray) -> list[list[float]]:
+        """The probe's samples as [deformation mm, force N, fitted 0/1] rows (for the plot and the record)."""
+        rows = zip(deformation, force, keep, strict=True)
+        return [[round(float(d), 4), round(float(f), 4), int(k)] for d, f, k in rows]
 
     def _hand(self) -> tuple[float | None, float]:
         """The hand's own stiffness in N/mm of summed travel, and its trusted spread."""
@@ -334,10 +346,15 @@ class EstimateStiffness(AsyncAction):
             return None, 0.0
         return cal.hand_n_per_closure / self.travel_mm, cal.spread if spread < 0 else spread
 
-    def _refuse(self, reason: str) -> Status:
+    def _refuse(self, reason: str, keep: np.ndarray | None = None) -> Status:
         w, d, h = self.size_mm
         volume = getattr(self, "volume_mm3", None)
-        self.write(K.STIFFNESS, {"class": None, "refused": reason, "samples": len(self.samples),
+        deformation = self._deformation() if self.samples else None
+        curve = [] if deformation is None else self._curve(
+            deformation, np.array([s[1] for s in self.samples]),
+            keep if keep is not None else np.zeros(len(self.samples), dtype=bool))
+        self.write(K.STIFFNESS, {"class": None, "refused": reason, "samples": len(self.samples), "curve": curve,
                                  "width_mm": w, "depth_mm": d, "height_mm": h, "volume_mm3": volume,
                                  "mass_g": volume / 1000.0 if volume else S.estimate_mass_g(w, d, h)})
+        self.emit("stiffness_refused", reason, curve=curve)
         return self.fail(f"stiffness not classified: {reason}")

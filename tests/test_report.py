@@ -74,3 +74,17 @@ def test_plot_force_missing_finger_and_empty(tmp_path):
 def test_plot_ifg_each_fired_index(tmp_path, fired):
     out = plot_ifg(series_dicts(4), {"time_s": 0.2, "values": {"index": fired}}, tmp_path / f"{fired}.png")
     assert out.exists()
+
+
+def test_plot_stiffness_fit_and_refusal(tmp_path):
+    from vfgrasp_bt.report import plot_stiffness
+
+    curve = [[-30.0, 0.0, 0], [0.0, 0.0, 0]] + [[0.1 * i, 0.05 + 0.5 * 0.1 * i, 1] for i in range(1, 9)]
+    fit = {"kind": "stiffness", "values": {"curve": curve, "measured_n_per_mm": 0.5, "offset_n": 0.05, "r2": 0.999,
+                                           "klass": "soft", "stiffness_n_per_mm": 0.5, "modulus_pa": 3.1e4}}
+    out = plot_stiffness(fit, tmp_path / "s.png")
+    assert png_size(out) == (540, 360)
+    refused = {"kind": "stiffness_refused", "message": "poor Hooke's-law fit: R^2 0.2 is below 0.85",
+               "values": {"curve": [[0.0, 0.1, 1], [0.1, 0.9, 1], [0.2, 0.2, 1]]}}
+    assert png_size(plot_stiffness(refused, tmp_path / "r.png")) == (540, 360)
+    assert png_size(plot_stiffness({"kind": "stiffness_refused", "values": {}}, tmp_path / "e.png")) == (540, 360)

@@ -82,3 +82,43 @@ def plot_force(force: list[tuple[float, dict[str, float]]], target: list[tuple[f
     fig.savefig(path, dpi=90)
     plt.close(fig)
     return path
+
+
+def plot_stiffness(probe: dict[str, Any], path: Path) -> Path:
+    """The stiffness probe: force against deformation, the samples the fit used (filled) and the
+    rest (hollow), the Hooke's-law line, and the result or the reason the fit was refused."""
+    plt = _plt()
+    values = probe.get("values") or {}
+    curve = values.get("curve") or []
+    fig, ax = plt.subplots(figsize=(6, 4))
+    used = [(d, f) for d, f, k in curve if k]
+    unused = [(d, f) for d, f, k in curve if not k]
+    if used:  # the approach before the load can be tens of mm: show only what is near the fit
+        lo, hi = min(d for d, _ in used), max(d for d, _ in used)
+        unused = [(d, f) for d, f in unused if d >= lo - max(hi - lo, 0.5)]
+    if unused:
+        ax.plot([d for d, _ in unused], [f for _, f in unused], "o", mfc="none", color="tab:gray",
+                label="not fitted (before the load)")
+    if used:
+        ax.plot([d for d, _ in used], [f for _, f in used], "o", color="tab:blue", label="fitted")
+    k, offset = values.get("measured_n_per_mm"), values.get("offset_n")
+    if probe.get("kind") == "stiffness" and used and k is not None and offset is not None:
+        lo, hi = min(d for d, _ in used), max(d for d, _ in used)
+        label = f"F = {k:.3g} d {'+' if offset >= 0 else '-'} {abs(offset):.3g}  (R^2 {values.get('r2', 0):.3f})"
+        ax.plot([lo, hi], [k * lo + offset, k * hi + offset], "-", color="tab:red", lw=1.5, label=label)
+        bound = "at least " if values.get("bound") else ""
+        title = (f"{values.get('klass')}: k {bound}{values.get('stiffness_n_per_mm', k):.3g} N/mm, "
+                 f"E ~ {values.get('modulus_pa', 0):.3g} Pa")
+    else:
+        title = "refused: " + str(probe.get("message", ""))
+    ax.set_title(title if len(title) <= 90 else title[:87] + "...", fontsize=9)
+    ax.set_xlabel("deformation (mm)")
+    ax.set_ylabel("mean pad force (N)")
+    ax.grid(alpha=0.3)
+    if curve:
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path

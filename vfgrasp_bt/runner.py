@@ -377,7 +377,7 @@ class Runner:
         }
 
     def _plots(self, record: RunRecord) -> list[str]:
-        from .report import plot_force, plot_ifg
+        from .report import plot_force, plot_ifg, plot_stiffness
 
         out = []
         if self.series.get("ifg"):
@@ -386,6 +386,10 @@ class Runner:
         if self.series.get("force_target_n") and self.series.get("force_n"):
             out.append(plot_force(self.series["force_n"], self.series["force_target_n"],
                                   record.dir / "images" / "force.png"))
+        probe = next((e for e in reversed(self.events) if e["kind"] in ("stiffness", "stiffness_refused")
+                      and e["values"].get("curve")), None)
+        if probe is not None:
+            out.append(plot_stiffness(probe, record.dir / "images" / "stiffness.png"))
         return [str(Path(p).relative_to(record.dir)) for p in out]
 
     def _summary_text(self, s: dict[str, Any]) -> str:

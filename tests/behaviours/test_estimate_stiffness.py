@@ -152,3 +152,45 @@ def test_the_travel_comes_from_the_hand_calibration_else_the_stated_default(tmp_
     probe, result = run_probe(cell, rig, world.contact_closure())
     assert result["travel_from"] == "default 60 mm (run `vfgrasp calibrate hand`)"
     assert result["stiffness_n_per_mm"] == pytest.approx(2.0 * 150.0 / 60.0, rel=0.03), "the wrong travel shows"
+
+
+def test_the_probe_records_its_curve_with_the_fitted_samples_marked():
+    cell, rig, world = squeeze_cell(k_n_per_mm=0.5)
+    probe, result = run_probe(cell, rig, world.contact_closure())
+    assert probe.status == Status.SUCCESS, probe.feedback_message
+    curve = result["curve"]
+    assert len(curve) >= result["samples"] and sum(k for _, _, k in curve) == result["samples"]
+    fitted = [(d, f) for d, f, k in curve if k]
+    # the fitted samples follow the known law: F = 0.5 N/mm x deformation + an offset
+    slope = (fitted[-1][1] - fitted[0][1]) / (fitted[-1][0] - fitted[0][0])
+    assert slope == pytest.approx(0.5, rel=0.05)
+    (event,) = [e for e in probe.events if e.kind == "stiffness"]
+    assert event.values["curve"] == curve and "offset_n" in event.values
+
+
+def test_a_refused_probe_records_its_curve_too():
+    cell, rig, world = squeeze_cell(law=lambda d: 0.6 if d < 1.0 else 1.0)
+    probe, result = run_probe(cell, rig, world.contact_closure(), probe_force_n=10.0)
+    assert probe.status == Status.FAILURE
+    (event,) = [e for e in probe.events if e.kind == "stiffness_refused"]
+    assert event.message == result["refused"] and event.values["curve"] == result["curve"]
+    assert any(k for _, _, k in result["curve"]), "the samples the refused fit used are marked"
+
+
+def test_without_a_contact_closure_the_probe_starts_from_the_present_one():
+    cell, rig, world = squeeze_cell(k_n_per_mm=0.5)
+    for f in rig.hand.fingers:
+        rig.hand.closure[f] = rig.hand.target[f] = world.contact_closure()
+    probe = EstimateStiffness(name="probe")
+    root = py_trees.composites.Sequence("root", memory=False, children=[Sense(name="sense"), probe])
+    for node in root.iterate():
+        node.setup(cell=cell)
+    rig.camera.start()
+    for _ in range(300):
+        root.tick_once()
+        cell.act()
+        if probe.status != Status.RUNNING:
+            break
+    assert probe.status == Status.SUCCESS, probe.feedback_message
+    result = py_trees.blackboard.Blackboard.get(K.STIFFNESS)
+    assert result["stiffness_n_per_mm"] == pytest.approx(0.5, rel=0.03)

@@ -17,6 +17,15 @@ def _plt():
     return plt
 
 
+def _save(plt: Any, fig: Any, path: Path) -> Path:
+    """Lay out, write the PNG (making its folder) and free the figure."""
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
 def _get(obj: Any, name: str) -> Any:
     if isinstance(obj, dict):
         return obj.get(name)
@@ -56,11 +65,7 @@ def plot_ifg(series: list[tuple[float, Any]], decision: dict[str, Any] | None, p
     axes[-1].set_xlabel("cell time (s)")
     title = f"grasp indices during the squeeze; decision: {fired.upper()}" if fired else "grasp indices"
     fig.suptitle(title)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
 
 
 def plot_force(force: list[tuple[float, dict[str, float]]], target: list[tuple[float, dict[str, float]]],
@@ -77,11 +82,7 @@ def plot_force(force: list[tuple[float, dict[str, float]]], target: list[tuple[f
     ax.set_ylabel("contact force (N)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)
 
 
 def plot_stiffness(probe: dict[str, Any], path: Path) -> Path:
@@ -117,8 +118,4 @@ def plot_stiffness(probe: dict[str, Any], path: Path) -> Path:
     ax.grid(alpha=0.3)
     if curve:
         ax.legend(fontsize=8)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return _save(plt, fig, path)

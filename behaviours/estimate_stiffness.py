@@ -294,7 +294,9 @@ class EstimateStiffness(AsyncAction):
             bounds = S.ClassBounds(self.p.soft_below_pa, self.p.hard_from_pa)
         except ValueError as e:
             return self._refuse(str(e))
-        klass = S.classify(modulus, bounds)
+        # a lower bound means the item is indistinguishable from rigid for this measurement, whatever
+        # modulus the bound converts to (a hand-limited bound can sit in the soft band)
+        klass = "hard" if bound else S.classify(modulus, bounds)
         result: dict[str, Any] = {
             "stiffness_n_per_mm": k, "bound": bound, "measured_n_per_mm": measured_k,
             "hand_n_per_mm": hand_k,

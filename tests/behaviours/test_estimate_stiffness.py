@@ -194,3 +194,14 @@ def test_without_a_contact_closure_the_probe_starts_from_the_present_one():
     assert probe.status == Status.SUCCESS, probe.feedback_message
     result = py_trees.blackboard.Blackboard.get(K.STIFFNESS)
     assert result["stiffness_n_per_mm"] == pytest.approx(0.5, rel=0.03)
+
+
+def test_an_item_the_hand_cannot_tell_from_rigid_is_hard_whatever_its_bound_converts_to():
+    # the measured stiffness (0.5 N/mm) is within the hand's spread of the hand's own (0.52 N/mm):
+    # k is then a lower bound (0.52 / 0.6 = 0.87 N/mm, E 54 kPa: in the soft band), the class hard
+    cell, rig, world = squeeze_cell(k_n_per_mm=0.5)
+    probe, result = run_probe(cell, rig, world.contact_closure(), hand_n_per_closure=0.52 * 60, hand_spread=0.6,
+                              travel_mm_per_closure=60.0)
+    assert probe.status == Status.SUCCESS, probe.feedback_message
+    assert result["bound"] is True and result["modulus_pa"] < 6.0e4
+    assert result["class"] == "hard"

@@ -13,8 +13,11 @@ from .base import AsyncAction, Param
 class CloseUntilContact(AsyncAction):
     """Close both fingers at a set speed; each finger stops where its contour first overlaps the
     object's by more than a threshold (the method's contact detection), so the first finger to
-    touch does not push the object into the other. Fails on a timeout, or when a finger reaches
-    the closure limit without contact."""
+    touch does not push the object into the other. An eye-in-hand view overlaps finger and object
+    before they touch, so the overlap must be confirmed: by the finger stalling, or (with a force
+    source and `contact_force_n` set) by the finger's measured contact force, which also confirms
+    soft, light or round items that give way or roll instead of stalling the finger. Fails on a
+    timeout, or when a finger reaches the closure limit without contact."""
 
     tag = "close_until_contact"
     params = (
@@ -25,11 +28,17 @@ class CloseUntilContact(AsyncAction):
               "the finger must also have stopped closing over this many frames (0: vision only, the "
               "paper's rule; an eye-in-hand view overlaps finger and object before they touch)"),
         Param("stall_closure", float, 0.004, "1", (0.0, 0.1), "closure change over stall_frames counted as stopped"),
+        Param("contact_force_n", float, 0.0, "N", (0.0, 50.0),
+              "a finger whose measured force reaches this (with the overlap) is in contact even if it has "
+              "not stalled (0: off; needs the cell's force source; set it above the source's noise)"),
+        Param("force_frames", int, 2, "1", (1, 30),
+              "frames in a row the force must stay at contact_force_n (a bump that pushes the item away "
+              "is not a contact)"),
         Param("max_closure", float, 0.95, "1", (0.05, 1.0), "closure at which a finger gives up"),
         Param("timeout_s", float, 8.0, "s", (0.1, 120.0), "fail when not both in contact by then"),
     )
     reads = (K.HAND_STATE, K.CONTACT, K.OBJECT_MODEL)
-    optional_reads = (K.PERCEPTION_SETTINGS, K.ARM_STATE, K.CAMERA_FRAME)
+    optional_reads = (K.PERCEPTION_SETTINGS, K.ARM_STATE, K.CAMERA_FRAME, K.FORCE_N)
     writes = (K.CONTACT_CLOSURE, K.GRASP_APPROACH)
     uses = ("hand",)
 
@@ -40,6 +49,7 @@ class CloseUntilContact(AsyncAction):
         self.start_t = self.now()
         self.touched: dict[str, float] = {}
         self.history: dict[str, list[float]] = {f: [] for f in self.fingers}
+        self.pressed_frames: dict[str, int] = dict.fromkeys(self.fingers, 0)
         self.last_index: int | None = None
         self.threshold = self.p.overlap_px or settings_of(self).contact_threshold_px
         arm = self.read(K.ARM_STATE)
@@ -55,18 +65,27 @@ class CloseUntilContact(AsyncAction):
         contact = self.read(K.CONTACT)
         frame = self.read(K.CAMERA_FRAME)
         new_frame = frame is not None and frame.index != self.last_index
+        forces = self.read(K.FORCE_N) if self.p.contact_force_n > 0 else None
         if new_frame:
             self.last_index = frame.index
             for f in self.fingers:
                 self.history[f] = [*self.history[f], present[f]][-(self.p.stall_frames + 1):]
+                pressing = forces is not None and float(forces.get(f, 0.0)) >= self.p.contact_force_n
+                self.pressed_frames[f] = self.pressed_frames[f] + 1 if pressing else 0
         for f in self.fingers:
             if f in self.touched or contact is None:
                 continue
             overlap = contact.overlap_px(f)
-            if overlap > self.threshold and self._stalled(f):
+            if overlap <= self.threshold:
+                continue
+            force_n = float(forces.get(f, 0.0)) if forces else None
+            pressed = force_n is not None and self.pressed_frames[f] >= self.p.force_frames
+            if pressed or self._stalled(f):
                 self.touched[f] = present[f]
+                extra = {"force_n": round(force_n, 3)} if force_n is not None else {}
                 self.emit("contact", f"{f} finger touches the object", snapshot=True, finger=f,
-                          overlap_px=int(overlap), closure=round(present[f], 4))
+                          overlap_px=int(overlap), closure=round(present[f], 4),
+                          confirmed_by="force" if pressed else "stall", **extra)
         elapsed = self.now() - self.start_t
         command = {}
         for f in self.fingers:
@@ -90,9 +109,12 @@ class CloseUntilContact(AsyncAction):
         return Status.RUNNING
 
     def _stalled(self, finger: str) -> bool:
+        """Stopped closing over the last stall_frames frames, after having closed at all: a finger
+        that is only starting to move (accelerating from rest) has not been stopped by anything."""
         n = self.p.stall_frames
         h = self.history[finger]
-        return n == 0 or (len(h) > n and h[-1] - h[0] <= self.p.stall_closure)
+        return n == 0 or (len(h) > n and h[-1] - h[0] <= self.p.stall_closure
+                          and h[-1] - self.start_closure[finger] > self.p.stall_closure)
 
     def cancel(self) -> None:
         hand = self.require_cell().hand

@@ -23,6 +23,13 @@ params:
   on_detection: ignore        # the force servo reacts to guard detections (raises its target)
   deformation: travel         # travel | width | image (the pads' gap in the image; use a fine camera, e.g. the sim_848 cell)
   deformation_resolution_mm: 0.05   # squeezes below this are "hard" (a lower bound on k)
+  contact_stall_frames: 2     # a finger counts as stopped when it closes under 30 % of its free speed over
+  contact_stall_closure: 0.006  # 2 frames (free: 0.3 closure/s = 0.01 per frame at 30 fps); a finger that
+                              # meets a round item above its equator slows like this and then rides over it
+  contact_force_n: 0.2        # a finger overlapping the item in the image touches it once it feels this much
+                              # (soft, light and round items give way or roll, so the finger never stalls):
+                              # 4 sigma of the current-force calibration (sigma < 0.05 N), far under any
+                              # item's damage force (the chip breaks at ~3 N)
 tree:
   sequence:
     memory: true
@@ -36,7 +43,9 @@ tree:
               memory: true
               children:
                 - regrasp: {max_regrasps: $max_regrasps}
-                - close_until_contact: {speed: $contact_speed, stall_frames: $contact_stall_frames}
+                - close_until_contact: {speed: $contact_speed, stall_frames: $contact_stall_frames,
+                                        stall_closure: $contact_stall_closure,
+                                        contact_force_n: $contact_force_n}
                 - selector:
                     memory: true
                     children:
@@ -48,7 +57,7 @@ tree:
                     child:
                       force_hold: {allowed_strain: $allowed_strain, friction: $friction,
                                    accel_m_s2: $lift_accel_m_s2, max_force_n: $max_force_n,
-                                   fallback: carry, infeasible: spare, current_ma: 1000, duration_s: 0.2}
+                                   fallback: present, infeasible: spare, current_ma: 1000, duration_s: 0.2}
                 - parallel:
                     policy: success_on_one
                     children:
@@ -60,6 +69,6 @@ tree:
                       # tick, and the hand sends the last command, so the servo's closure wins
                       - force_hold: {allowed_strain: $allowed_strain, friction: $friction,
                                      accel_m_s2: $lift_accel_m_s2, max_force_n: $max_force_n,
-                                     fallback: carry, infeasible: spare,
+                                     fallback: present, infeasible: spare,
                                      current_ma: 1000}
       - release: {}

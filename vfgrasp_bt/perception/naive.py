@@ -64,7 +64,7 @@ class NaivePerceiver:
         hand_obs = HandObservation(fingers, sum(f.area_px for f in fingers.values()))
         if model is None:
             return Observation(hand_obs, None, None, frame.index, frame.timestamp_s)
-        omask = model.mask(hsv)
+        omask = model.mask(hsv, frame.depth_m() if model.depth is not None else None)
         if s.morph_kernel_px > 1:
             omask = cv2.morphologyEx(omask, cv2.MORPH_OPEN, ellipse_kernel(s.morph_kernel_px))
         contours, _ = cv2.findContours(omask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)

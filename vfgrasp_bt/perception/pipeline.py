@@ -97,25 +97,28 @@ class Perceiver:
                                         if obs.bbox is not None else None)
         return HandObservation(fingers, sum(f.area_px for f in fingers.values()))
 
-    def _object(self, img: np.ndarray, model: ObjectModel, roi: Rect) -> ObjectObservation | None:
+    def _object(self, img: np.ndarray, depth_m: np.ndarray | None, model: ObjectModel, roi: Rect
+                ) -> ObjectObservation | None:
         x0, y0, x1, y1 = roi
         hsv = cv2.cvtColor(img[y0:y1, x0:x1], cv2.COLOR_BGR2HSV)
-        return object_observation(model.mask(hsv), roi, self.settings, self._kernel)
+        depth = depth_m[y0:y1, x0:x1] if depth_m is not None else None
+        return object_observation(model.mask(hsv, depth, roi), roi, self.settings, self._kernel)
 
     def observe_object(self, frame: Frame, model: ObjectModel) -> ObjectObservation | None:
         img = frame.color_bgr
+        depth_m = frame.depth_m() if model.depth is not None else None
         h, w = img.shape[:2]
         full: Rect = (0, 0, w, h)
         obs = None
         searched_full = self._object_rect is None
         if self._object_rect is not None:
             roi = self._object_rect
-            obs = self._object(img, model, roi)
+            obs = self._object(img, depth_m, model, roi)
             if obs is None or _touches_inner_border(obs.mask, roi, full):
                 obs = None
                 searched_full = True
         if searched_full:
-            obs = self._object(img, model, full)
+            obs = self._object(img, depth_m, model, full)
         self._object_rect = (expand_rect(bbox_to_rect(obs.bbox), self.settings.roi_margin_px, w, h)
                              if obs is not None else None)
         return obs

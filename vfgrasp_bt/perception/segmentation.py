@@ -1,6 +1,7 @@
 """Segmentation: background model, object detection by background difference, the object's colour
-model (several hue clusters, reds wrapping around hue 0/180), hand and object masks, and the
-hand split into the left and right finger.
+model (several hue clusters, reds wrapping around hue 0/180; depth where no colour tells the
+object from the empty scene), hand and object masks, and the hand split into the left and right
+finger.
 
 All masks are uint8 (0 or 255). An observation keeps its mask only inside its region of interest
 (`roi`, x0 y0 x1 y1) to stay cheap; `full_mask(shape)` gives the frame-sized mask.
@@ -18,6 +19,7 @@ import numpy as np
 from vfgrasp_bt.errors import PerceptionError
 from vfgrasp_bt.types import FINGERS, HAND_APPEARANCE, Frame, HandAppearance
 
+from .depth_mask import DepthModel, nearer_share
 from .geometry import Rect, region_moments
 from .settings import PerceptionSettings
 
@@ -148,18 +150,29 @@ class HsvRange:
         return f"H {self.h_lo}..{self.h_hi} S {self.s_lo}..{self.s_hi} V {self.v_lo}..{self.v_hi}"
 
 
+class IndistinctColours(PerceptionError):
+    """None of the object's colours can be told from the empty scene."""
+
+
 @dataclass(frozen=True)
 class ObjectModel:
-    """The object's colours as HSV clusters; its mask is the union of the clusters' ranges."""
+    """The object's colours as HSV clusters; its mask is the union of the clusters' ranges, and of
+    the depth model's mask when there is one (an object whose colours the empty scene also has)."""
 
     clusters: tuple[HsvRange, ...]
+    depth: DepthModel | None = field(default=None, compare=False)
 
-    def mask(self, hsv: np.ndarray) -> np.ndarray:
+    def mask(self, hsv: np.ndarray, depth_m: np.ndarray | None = None, roi: Rect | None = None) -> np.ndarray:
+        """The object's pixels in `hsv` (and `depth_m`, same size), which cover `roi` of the frame
+        (None: the whole frame). Without `depth_m` only the colour clusters count."""
         out: np.ndarray | None = None
         for c in self.clusters:
             for lo, hi in c.intervals():
                 m = cv2.inRange(hsv, lo, hi)
                 out = m if out is None else cv2.bitwise_or(out, m, dst=out)
+        if self.depth is not None and depth_m is not None:
+            m = self.depth.mask(depth_m, hsv, roi)
+            out = m if out is None else cv2.bitwise_or(out, m, dst=out)
         if out is None:
             return np.zeros(hsv.shape[:2], np.uint8)
         return out
@@ -171,7 +184,7 @@ class ObjectModel:
         return out
 
     def __str__(self) -> str:
-        return "; ".join(str(c) for c in self.clusters)
+        return "; ".join([*(str(c) for c in self.clusters), *([str(self.depth)] if self.depth else [])])
 
     @classmethod
     def from_pixels(cls, hsv_pixels: np.ndarray, settings: PerceptionSettings,
@@ -229,7 +242,7 @@ class ObjectModel:
                     continue
             kept.append(c)
         if not kept:
-            raise PerceptionError(
+            raise IndistinctColours(
                 f"none of the object's colours ({'; '.join(str(c) for c in candidates) or 'none'}) "
                 f"can be told from the empty scene")
         return cls(tuple(kept))
@@ -418,7 +431,9 @@ def detect_object(background: Background, frame: Frame, settings: PerceptionSett
     Changed = grey difference above max(threshold, k * noise) or depth nearer by more than the depth
     threshold. Hand-coloured pixels (now or in the background) are left out, so fingers that moved
     between background and this frame are not taken for the object. Raises PerceptionError when
-    the object's colours overlap the hand's range (or a hand-coloured region appeared).
+    the object's colours overlap the hand's range (or a hand-coloured region appeared), or when no
+    colour tells it from the empty scene and depth does not either (too little of it stands out by
+    the depth threshold; `depth_model_min_share`). When depth does, the model is depth alone.
     """
     if frame.color_bgr.shape[:2] != background.shape:
         raise PerceptionError(f"frame {frame.index} is {frame.shape[1]}x{frame.shape[0]} px but the "
@@ -454,7 +469,14 @@ def detect_object(background: Background, frame: Frame, settings: PerceptionSett
     inner &= cv2.bitwise_not(excluded)
     pixels = hsv[inner > 0]
     bg_sample = _background_sample_outside(background, filled)
-    model = ObjectModel.from_pixels(pixels, settings, hand, bg_sample)
+    try:
+        model = ObjectModel.from_pixels(pixels, settings, hand, bg_sample)
+    except IndistinctColours as e:
+        share = nearer_share(background.depth_m, depth, inner, settings.diff_threshold_depth_mm)
+        if settings.depth_model_min_share <= 0 or share < settings.depth_model_min_share:
+            raise IndistinctColours(f"{e}, and only {share:.0%} of it stands out of the empty scene by "
+                                    f"{settings.diff_threshold_depth_mm:g} mm in depth") from None
+        model = ObjectModel((), DepthModel(background.depth_m, settings.diff_threshold_depth_mm))
     return Detection(contour, filled, (cx, cy), area, model)
 
 
@@ -467,5 +489,5 @@ def _background_sample_outside(background: Background, object_mask: np.ndarray) 
 
 
 __all__ = ["FINGERS", "Background", "BackgroundBuilder", "Detection", "FingerObservation",
-           "HandObservation", "HsvRange", "ObjectModel", "ObjectObservation", "detect_object",
+           "HandObservation", "HsvRange", "IndistinctColours", "ObjectModel", "ObjectObservation", "detect_object",
            "finger_observation", "hand_mask", "object_observation", "observe_hand_full", "split_hand"]

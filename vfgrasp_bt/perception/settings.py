@@ -76,6 +76,9 @@ class PerceptionSettings:
     sv_margin: int = tunable(25, "1", (0, 128), "added on each side of a cluster's S and V ranges")
     max_background_match: float = tunable(
         0.03, "1", (0, 1), "a colour cluster matching more of the empty scene than this share is dropped")
+    depth_model_min_share: float = tunable(
+        0.6, "1", (0, 1), "when no colour tells the object from the empty scene, it is segmented by depth "
+        "(nearer than the background by diff_threshold_depth_mm) if at least this share of it stands out (0: never)")
     finger_split_x: float = tunable(
         0.5, "1", (0.05, 0.95), "image column (share of the width) between the left and right finger")
     min_finger_area_px: float = tunable(30.0, "px^2", (0, None), "smaller finger regions count as unseen")

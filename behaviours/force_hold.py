@@ -89,8 +89,10 @@ class ForceHold(VfBehaviour):
         self.base = dict(present)
         previous = self.read(K.FORCE_SERVO) or {}
         handed = previous.get("closure") or {}
+        self.handed_target_n: float | None = None
         if (self.p.handoff_s > 0 and set(handed) >= set(self.fingers)
                 and self.started_s - float(previous.get("time_s", -1e9)) <= self.p.handoff_s):
+            self.handed_target_n = float(previous.get("target_n") or 0.0) or None
             # a loaded finger sits short of its command: restarting from the present closure would
             # drop the grip, so continue from the last command (less any in-hand shift offset)
             shift = self.read(K.HAND_SHIFT) or {}
@@ -132,6 +134,13 @@ class ForceHold(VfBehaviour):
             why = stiffness.get("refused") if stiffness else "no stiffness estimate on the blackboard"
             forces = self.read(K.FORCE_N) or {}
             present = min((float(forces.get(f, 0.0)) for f in self.fingers), default=0.0)
+            if self.p.fallback == "present" and self.handed_target_n is not None:
+                # a servo ran just before (e.g. the pre-lift hold): its target is the present grip, the
+                # measured force only fluctuates around it
+                target = min(self.handed_target_n, self.p.max_force_n)
+                self.emit("force_target", f"{target:.2f} N per finger: the grip held just before (no stiffness: "
+                                          f"{why})", target_n=round(target, 3))
+                return target, target
             if self.p.fallback == "present" and present >= self.p.min_force_n:
                 target = min(present, self.p.max_force_n)
                 self.emit("force_target", f"{target:.2f} N per finger: the present grip (no stiffness: {why})",

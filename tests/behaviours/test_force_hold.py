@@ -132,3 +132,33 @@ def test_fallback_holds_the_present_force_without_an_estimate():
     tick(root, rig, 20)
     assert hold.status == Status.RUNNING
     assert BB.get(K.FORCE_TARGET)["left"] == pytest.approx(1.2, abs=0.01)
+
+
+def test_fallback_present_continues_the_target_of_a_servo_that_just_ran():
+    # the pre-lift hold held 0.7 N; the measured force now reads 1.2 N (it fluctuates under load):
+    # the servo beside the lift keeps 0.7 N instead of re-reading the force
+    root, hold, rig, world = make(0.5, {"class": None, "refused": "poor fit"}, fallback="present")
+    closure = world.contact_closure() + 0.02
+    for f in rig.hand.fingers:
+        rig.hand.closure[f] = rig.hand.target[f] = closure
+    BB.set(K.FORCE_N, world.read())
+    BB.set(K.FORCE_SERVO, {"time_s": rig.clock.now(), "target_n": 0.7,
+                           "closure": dict.fromkeys(rig.hand.fingers, closure)})
+    tick(root, rig, 20)
+    assert hold.status == Status.RUNNING
+    assert BB.get(K.FORCE_TARGET)["left"] == pytest.approx(0.7)
+    (chosen,) = [e for e in hold.events if e.kind == "force_target"]
+    assert "held just before" in chosen.message
+
+
+def test_fallback_present_rereads_the_force_when_the_last_servo_is_stale():
+    root, _hold, rig, world = make(0.5, {"class": None, "refused": "poor fit"}, fallback="present",
+                                  handoff_s=0.2)
+    closure = world.contact_closure() + 0.02
+    for f in rig.hand.fingers:
+        rig.hand.closure[f] = rig.hand.target[f] = closure
+    BB.set(K.FORCE_N, world.read())
+    BB.set(K.FORCE_SERVO, {"time_s": rig.clock.now() - 5.0, "target_n": 0.7,
+                           "closure": dict.fromkeys(rig.hand.fingers, closure)})
+    tick(root, rig, 20)
+    assert BB.get(K.FORCE_TARGET)["left"] == pytest.approx(1.2, abs=0.01)

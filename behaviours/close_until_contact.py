@@ -16,8 +16,11 @@ class CloseUntilContact(AsyncAction):
     touch does not push the object into the other. An eye-in-hand view overlaps finger and object
     before they touch, so the overlap must be confirmed: by the finger stalling, or (with a force
     source and `contact_force_n` set) by the finger's measured contact force, which also confirms
-    soft, light or round items that give way or roll instead of stalling the finger. Fails on a
-    timeout, or when a finger reaches the closure limit without contact."""
+    soft, light or round items that give way or roll instead of stalling the finger. The force also
+    confirms the second finger when it presses the item off its own sensing pad: the item is pushed
+    into the finger already stopped at contact, whose force rises by `contact_force_n` (the item is
+    held between the two). Fails on a timeout, or when a finger reaches the closure limit without
+    contact."""
 
     tag = "close_until_contact"
     params = (
@@ -50,6 +53,8 @@ class CloseUntilContact(AsyncAction):
         self.touched: dict[str, float] = {}
         self.history: dict[str, list[float]] = {f: [] for f in self.fingers}
         self.pressed_frames: dict[str, int] = dict.fromkeys(self.fingers, 0)
+        self.partner_frames: dict[str, int] = dict.fromkeys(self.fingers, 0)
+        self.touch_force_n: dict[str, float] = {}
         self.last_index: int | None = None
         self.threshold = self.p.overlap_px or settings_of(self).contact_threshold_px
         arm = self.read(K.ARM_STATE)
@@ -72,6 +77,10 @@ class CloseUntilContact(AsyncAction):
                 self.history[f] = [*self.history[f], present[f]][-(self.p.stall_frames + 1):]
                 pressing = forces is not None and float(forces.get(f, 0.0)) >= self.p.contact_force_n
                 self.pressed_frames[f] = self.pressed_frames[f] + 1 if pressing else 0
+                pushed = forces is not None and any(
+                    float(forces.get(t, 0.0)) - f0 >= self.p.contact_force_n
+                    for t, f0 in self.touch_force_n.items() if t != f)
+                self.partner_frames[f] = self.partner_frames[f] + 1 if pushed else 0
         for f in self.fingers:
             if f in self.touched or contact is None:
                 continue
@@ -80,12 +89,15 @@ class CloseUntilContact(AsyncAction):
                 continue
             force_n = float(forces.get(f, 0.0)) if forces else None
             pressed = force_n is not None and self.pressed_frames[f] >= self.p.force_frames
-            if pressed or self._stalled(f):
+            pushing = force_n is not None and self.partner_frames[f] >= self.p.force_frames
+            if pressed or pushing or self._stalled(f):
                 self.touched[f] = present[f]
                 extra = {"force_n": round(force_n, 3)} if force_n is not None else {}
+                if force_n is not None:
+                    self.touch_force_n[f] = force_n
+                by = "force" if pressed else "partner force" if pushing else "stall"
                 self.emit("contact", f"{f} finger touches the object", snapshot=True, finger=f,
-                          overlap_px=int(overlap), closure=round(present[f], 4),
-                          confirmed_by="force" if pressed else "stall", **extra)
+                          overlap_px=int(overlap), closure=round(present[f], 4), confirmed_by=by, **extra)
         elapsed = self.now() - self.start_t
         command = {}
         for f in self.fingers:

@@ -69,6 +69,10 @@ class ForceHold(VfBehaviour):
         Param("fallback", str, "fail", doc="without a usable stiffness estimate: fail; hold the force present "
               "at the start (e.g. after a visual squeeze), or else carry; or the force that carries the "
               "estimated mass", choices=("fail", "present", "carry")),
+        Param("grip_force", str, "each", doc="the force each finger's servo acts on: its own reading, or the "
+              "larger of the fingers' readings (an item held between two fingers presses both equally, so a "
+              "finger touching it off its sensing pad, reading low, would otherwise close on without end)",
+              choices=("each", "max")),
         Param("infeasible", str, "fail", doc="when no force both carries and spares the product: fail, or hold "
               "at the deformation limit", choices=("fail", "spare")),
     )
@@ -196,8 +200,9 @@ class ForceHold(VfBehaviour):
         target = self.target_n
         errors: dict[str, float] = {}
         g = self.plant_n_per_closure
+        grip_n = max((float(forces.get(f, 0.0)) for f in self.fingers), default=0.0)
         for f in self.fingers:
-            measured = float(forces.get(f, 0.0))
+            measured = grip_n if self.p.grip_force == "max" else float(forces.get(f, 0.0))
             e = target - measured
             errors[f] = e
             offset = float(shift.get(f, 0.0))
@@ -224,7 +229,7 @@ class ForceHold(VfBehaviour):
                                    "target_n": target, "error_n": errors, "closure": dict(self.command),
                                    "plant_n_per_closure": g})
         starving = [f for f in self.fingers if self.command[f] >= self.p.max_closure - 1e-6
-                    and float(forces.get(f, 0.0)) < 0.5 * target]
+                    and (grip_n if self.p.grip_force == "max" else float(forces.get(f, 0.0))) < 0.5 * target]
         if starving:
             self.starved_since = now if self.starved_since is None else self.starved_since
             if now - self.starved_since >= self.p.lost_s:

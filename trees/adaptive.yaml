@@ -6,6 +6,8 @@
 # item's size (density 1 g/cm^3), friction is a conservative food-on-rubber assumption.
 # When the probe's fit is refused (poor R^2), the visual squeeze of method A establishes the
 # grasp instead and the servo holds whatever force that squeeze reached.
+# The servo acts on the larger pad reading (grip_force: max): a finger touching a round or thin item
+# off its sensing pad reads ~0 N while the item, held between the two, presses both equally.
 # Per-product recipes may `extends: adaptive.yaml` and override a parameter.
 recipe: adaptive
 version: 1
@@ -57,7 +59,7 @@ tree:
                     child:
                       force_hold: {allowed_strain: $allowed_strain, friction: $friction,
                                    accel_m_s2: $lift_accel_m_s2, max_force_n: $max_force_n,
-                                   fallback: present, infeasible: spare, current_ma: 1000, duration_s: 0.2}
+                                   fallback: present, infeasible: spare, grip_force: max, current_ma: 1000, duration_s: 0.2}
                 - parallel:
                     policy: success_on_one
                     children:
@@ -69,6 +71,6 @@ tree:
                       # tick, and the hand sends the last command, so the servo's closure wins
                       - force_hold: {allowed_strain: $allowed_strain, friction: $friction,
                                      accel_m_s2: $lift_accel_m_s2, max_force_n: $max_force_n,
-                                     fallback: present, infeasible: spare,
+                                     fallback: present, infeasible: spare, grip_force: max,
                                      current_ma: 1000}
       - release: {}

@@ -162,3 +162,27 @@ def test_fallback_present_rereads_the_force_when_the_last_servo_is_stale():
                            "closure": dict.fromkeys(rig.hand.fingers, closure)})
     tick(root, rig, 20)
     assert BB.get(K.FORCE_TARGET)["left"] == pytest.approx(1.2, abs=0.01)
+
+
+def _left_reads_nothing(world):
+    """The left finger presses the item off its sensing pad: its sensor reads 0."""
+    read = world.read
+    world.read = lambda: {**read(), "left": 0.0}
+
+
+def test_grip_force_each_lets_a_blind_finger_run_on():
+    root, _hold, rig, world = make(0.5, stiffness(0.5), allowed_strain=0.06)
+    _left_reads_nothing(world)
+    tick(root, rig, 60)
+    # the left finger closes on, pushing the item; the right one backs off to keep its force
+    assert rig.hand.closure["left"] - rig.hand.closure["right"] > 0.1
+
+
+def test_grip_force_max_holds_with_one_blind_finger():
+    root, hold, rig, world = make(0.5, stiffness(0.5), allowed_strain=0.06, grip_force="max")
+    _left_reads_nothing(world)
+    tick(root, rig, 60)
+    assert hold.status == Status.RUNNING
+    # the item between the fingers feels the right pad's force on both sides
+    assert world.k_n_per_mm * world.compression_mm() == pytest.approx(0.8905, rel=0.1)
+    assert abs(rig.hand.closure["left"] - rig.hand.closure["right"]) < 0.02

@@ -59,3 +59,88 @@ def test_fails_on_timeout():
     bench = make_bench([*_prepare(), close])
     assert bench.run(300) == Status.FAILURE
     assert close.feedback_message == "no contact for left, right within 0.5 s"
+
+
+def _vision_contact_closure() -> dict[str, float]:
+    """Where each finger first overlaps the (centred, soft) mock object: vision alone."""
+    vision = make_bench([*_prepare(), CloseUntilContact(name="close", stall_frames=0)])
+    assert vision.run(300) == Status.SUCCESS
+    return dict(vision.get(K.CONTACT_CLOSURE))
+
+
+def _spring_force(bench, touch: dict[str, float], n_per_closure: float = 40.0, blind: str | None = None):
+    """Pad force per finger: a spring from `touch` on; the `blind` finger reads 0 (off its pad)."""
+    hand = bench.rig.hand
+
+    def read() -> dict[str, float]:
+        return {f: 0.0 if f == blind else max(0.0, n_per_closure * (hand.closure[f] - touch[f]))
+                for f in hand.fingers}
+    bench.rig.force.read = read
+
+
+def test_force_confirms_a_finger_that_never_stalls():
+    v = _vision_contact_closure()
+    touch = {f: c + 0.02 for f, c in v.items()}  # the pads touch a little after the first overlap
+    # the soft object gives way: with the stall rule alone the fingers close on well past it
+    close = CloseUntilContact(name="close", stall_frames=3, contact_force_n=0.2, force_frames=2)
+    bench = make_bench([*_prepare(), close])
+    _spring_force(bench, touch)
+    assert bench.run(300) == Status.SUCCESS
+    got = bench.get(K.CONTACT_CLOSURE)
+    events = bench.events("contact")
+    assert {e.values["confirmed_by"] for e in events} == {"force"}
+    for f in touch:
+        # 0.2 N at 40 N per closure is 0.005 past the touch, plus two frames of closing
+        assert touch[f] < got[f] < touch[f] + 0.03, (touch, got)
+        assert next(e for e in events if e.values["finger"] == f).values["force_n"] >= 0.2
+
+
+def test_a_single_frame_force_bump_is_not_a_contact():
+    v = _vision_contact_closure()
+    close = CloseUntilContact(name="close", stall_frames=30, contact_force_n=0.2, force_frames=2,
+                              speed=0.3, timeout_s=1.0)
+    bench = make_bench([*_prepare(), close])
+    seen: dict[str, int] = {}
+    hand = bench.rig.hand
+
+    def bump() -> dict[str, float]:  # 1 N once, the first time a finger passes the overlap
+        out = {}
+        for f in hand.fingers:
+            past = hand.closure[f] >= v[f]
+            seen[f] = seen.get(f, 0) + past
+            out[f] = 1.0 if seen[f] == 1 else 0.0
+        return out
+    bench.rig.force.read = bump
+    assert bench.run(300) == Status.FAILURE
+    assert bench.events("contact") == []
+
+
+def test_the_partner_force_confirms_a_finger_touching_off_its_pad():
+    v = _vision_contact_closure()
+    touch = {f: c + 0.02 for f, c in v.items()}
+    close = CloseUntilContact(name="close", stall_frames=30, contact_force_n=0.2, force_frames=2)
+    bench = make_bench([*_prepare(), close])
+    _spring_force(bench, touch, blind="left")
+    hand = bench.rig.hand
+
+    # the left finger pushes the item into the stopped right one: the right pad feels it
+    def read() -> dict[str, float]:
+        push = max(0.0, hand.closure["left"] - touch["left"])
+        return {"left": 0.0, "right": 40.0 * (max(0.0, hand.closure["right"] - touch["right"]) + push)}
+    bench.rig.force.read = read
+    assert bench.run(300) == Status.SUCCESS
+    by = {e.values["finger"]: e.values["confirmed_by"] for e in bench.events("contact")}
+    assert by == {"right": "force", "left": "partner force"}
+    assert bench.get(K.CONTACT_CLOSURE)["left"] < touch["left"] + 0.04
+
+
+def test_a_finger_starting_to_move_is_not_stalled():
+    # closing from rest, the first frames move little: that is acceleration, not an object
+    close = CloseUntilContact(name="close", stall_frames=2, stall_closure=0.006)
+    close.start_closure = {"left": 0.007}
+    close.history = {"left": [0.007, 0.007, 0.011]}
+    assert not close._stalled("left")
+    close.history = {"left": [0.200, 0.202, 0.203]}  # slowed to a fifth of its free speed
+    assert close._stalled("left")
+    close.history = {"left": [0.190, 0.200, 0.210]}  # free closing: 0.01 per frame
+    assert not close._stalled("left")

@@ -146,3 +146,37 @@ def test_hsv_range_wrap_contains():
     r = HsvRange(175, 5, 50, 255, 50, 255)
     px = np.array([[177, 100, 100], [2, 100, 100], [90, 100, 100], [2, 10, 100]], np.uint8)
     assert r.contains(px).tolist() == [True, True, False, False]
+
+
+def _table_coloured_scene():
+    """An object coloured like the table (white tofu on a grey table): only depth tells it apart."""
+    table = (150, 160, 165)
+    return SyntheticScene(424, 240, seed=5, table_bgr=table,
+                          obj=ObjectSpec(shape="box", colors_bgr=(table,), texture_contrast=0.1))
+
+
+def test_object_coloured_like_the_table_is_segmented_by_depth(settings):
+    scene = _table_coloured_scene()
+    det, frame, truth = _detect(scene, ObjectState(), settings)
+    assert det is not None
+    assert det.model.clusters == () and det.model.depth is not None
+    assert str(det.model) == "depth: nearer than the empty scene by > 4 mm"
+    hsv = cv2.cvtColor(frame.color_bgr, cv2.COLOR_BGR2HSV)
+    h, w = frame.shape
+    # without depth the model sees nothing; with it, the object
+    assert not det.model.mask(hsv).any()
+    obs = object_observation(det.model.mask(hsv, frame.depth_m()), (0, 0, w, h), settings)
+    got = obs.full_mask(frame.shape) > 0
+    iou = (got & truth.object_mask).sum() / (got | truth.object_mask).sum()
+    assert iou > 0.9
+    # the fingers are nearer than the table too, but they are not the object
+    for finger in truth.finger_masks.values():
+        assert (got & (finger > 0)).sum() < 0.01 * finger.sum()
+
+
+def test_depth_model_is_refused_when_switched_off(settings):
+    from dataclasses import replace
+    scene = _table_coloured_scene()
+    with pytest.raises(PerceptionError, match=r"can be told from the empty scene \(segmenting by depth is off"):
+        _detect(scene, ObjectState(), replace(settings, depth_model_min_share=0.0))
+

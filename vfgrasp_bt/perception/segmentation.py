@@ -472,10 +472,13 @@ def detect_object(background: Background, frame: Frame, settings: PerceptionSett
     try:
         model = ObjectModel.from_pixels(pixels, settings, hand, bg_sample)
     except IndistinctColours as e:
+        if settings.depth_model_min_share <= 0:
+            raise IndistinctColours(f"{e} (segmenting by depth is off: depth_model_min_share 0)") from None
         share = nearer_share(background.depth_m, depth, inner, settings.diff_threshold_depth_mm)
-        if settings.depth_model_min_share <= 0 or share < settings.depth_model_min_share:
+        if share < settings.depth_model_min_share:
             raise IndistinctColours(f"{e}, and only {share:.0%} of it stands out of the empty scene by "
-                                    f"{settings.diff_threshold_depth_mm:g} mm in depth") from None
+                                    f"{settings.diff_threshold_depth_mm:g} mm in depth (less than "
+                                    f"depth_model_min_share {settings.depth_model_min_share:.0%})") from None
         model = ObjectModel((), DepthModel(background.depth_m, settings.diff_threshold_depth_mm))
     return Detection(contour, filled, (cx, cy), area, model)
 

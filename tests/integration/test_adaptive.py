@@ -39,3 +39,21 @@ def test_current_calibration_on_the_sim_cell_matches_the_pads():
         assert len(samples) == 14
     finally:
         cell.close()
+
+
+def test_adaptive_recipe_carries_a_table_coloured_tofu_seen_by_depth(tmp_path):
+    """White tofu on a grey table: no colour tells it from the empty scene, so it is segmented by
+    depth; contact is confirmed by the pad force (the soft block never stalls a finger)."""
+    from vfgrasp_bt.bench.adaptive import run_one
+    from vfgrasp_bt.recipe.loader import load_recipe
+    from vfgrasp_bt.recipe.paths import trees_root
+
+    row = run_one(load_recipe(trees_root() / "adaptive.yaml"), "tofu", 0, tmp_path / "tofu", 30.0)
+    assert row["success"], row
+    import json
+    summary = json.loads((tmp_path / "tofu" / "summary.json").read_text())
+    (detected,) = [d for d in summary["decisions"] if d["kind"] == "object_detected"]
+    assert detected["values"]["colours"].startswith("depth: nearer than the empty scene")
+    contacts = [d["values"] for d in summary["decisions"] if d["kind"] == "contact"]
+    assert {c["finger"] for c in contacts} == {"left", "right"}
+    assert all(c["confirmed_by"] in ("force", "partner force") for c in contacts)

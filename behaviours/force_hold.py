@@ -69,6 +69,10 @@ class ForceHold(VfBehaviour):
         Param("fallback", str, "fail", doc="without a usable stiffness estimate: fail; hold the force present "
               "at the start (e.g. after a visual squeeze), or else carry; or the force that carries the "
               "estimated mass", choices=("fail", "present", "carry")),
+        Param("grip_force", str, "each", doc="the force each finger's servo acts on: its own reading, or the "
+              "larger of the fingers' readings (an item held between two fingers presses both equally, so a "
+              "finger touching it off its sensing pad, reading low, would otherwise close on without end)",
+              choices=("each", "max")),
         Param("infeasible", str, "fail", doc="when no force both carries and spares the product: fail, or hold "
               "at the deformation limit", choices=("fail", "spare")),
     )
@@ -89,8 +93,10 @@ class ForceHold(VfBehaviour):
         self.base = dict(present)
         previous = self.read(K.FORCE_SERVO) or {}
         handed = previous.get("closure") or {}
+        self.handed_target_n: float | None = None
         if (self.p.handoff_s > 0 and set(handed) >= set(self.fingers)
                 and self.started_s - float(previous.get("time_s", -1e9)) <= self.p.handoff_s):
+            self.handed_target_n = float(previous.get("target_n") or 0.0) or None
             # a loaded finger sits short of its command: restarting from the present closure would
             # drop the grip, so continue from the last command (less any in-hand shift offset)
             shift = self.read(K.HAND_SHIFT) or {}
@@ -132,6 +138,13 @@ class ForceHold(VfBehaviour):
             why = stiffness.get("refused") if stiffness else "no stiffness estimate on the blackboard"
             forces = self.read(K.FORCE_N) or {}
             present = min((float(forces.get(f, 0.0)) for f in self.fingers), default=0.0)
+            if self.p.fallback == "present" and self.handed_target_n is not None:
+                # a servo ran just before (e.g. the pre-lift hold): its target is the present grip, the
+                # measured force only fluctuates around it
+                target = min(self.handed_target_n, self.p.max_force_n)
+                self.emit("force_target", f"{target:.2f} N per finger: the grip held just before (no stiffness: "
+                                          f"{why})", target_n=round(target, 3))
+                return target, target
             if self.p.fallback == "present" and present >= self.p.min_force_n:
                 target = min(present, self.p.max_force_n)
                 self.emit("force_target", f"{target:.2f} N per finger: the present grip (no stiffness: {why})",
@@ -187,8 +200,9 @@ class ForceHold(VfBehaviour):
         target = self.target_n
         errors: dict[str, float] = {}
         g = self.plant_n_per_closure
+        grip_n = max((float(forces.get(f, 0.0)) for f in self.fingers), default=0.0)
         for f in self.fingers:
-            measured = float(forces.get(f, 0.0))
+            measured = grip_n if self.p.grip_force == "max" else float(forces.get(f, 0.0))
             e = target - measured
             errors[f] = e
             offset = float(shift.get(f, 0.0))
@@ -215,7 +229,7 @@ class ForceHold(VfBehaviour):
                                    "target_n": target, "error_n": errors, "closure": dict(self.command),
                                    "plant_n_per_closure": g})
         starving = [f for f in self.fingers if self.command[f] >= self.p.max_closure - 1e-6
-                    and float(forces.get(f, 0.0)) < 0.5 * target]
+                    and (grip_n if self.p.grip_force == "max" else float(forces.get(f, 0.0))) < 0.5 * target]
         if starving:
             self.starved_since = now if self.starved_since is None else self.starved_since
             if now - self.starved_since >= self.p.lost_s:

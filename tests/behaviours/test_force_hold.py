@@ -132,3 +132,57 @@ def test_fallback_holds_the_present_force_without_an_estimate():
     tick(root, rig, 20)
     assert hold.status == Status.RUNNING
     assert BB.get(K.FORCE_TARGET)["left"] == pytest.approx(1.2, abs=0.01)
+
+
+def test_fallback_present_continues_the_target_of_a_servo_that_just_ran():
+    # the pre-lift hold held 0.7 N; the measured force now reads 1.2 N (it fluctuates under load):
+    # the servo beside the lift keeps 0.7 N instead of re-reading the force
+    root, hold, rig, world = make(0.5, {"class": None, "refused": "poor fit"}, fallback="present")
+    closure = world.contact_closure() + 0.02
+    for f in rig.hand.fingers:
+        rig.hand.closure[f] = rig.hand.target[f] = closure
+    BB.set(K.FORCE_N, world.read())
+    BB.set(K.FORCE_SERVO, {"time_s": rig.clock.now(), "target_n": 0.7,
+                           "closure": dict.fromkeys(rig.hand.fingers, closure)})
+    tick(root, rig, 20)
+    assert hold.status == Status.RUNNING
+    assert BB.get(K.FORCE_TARGET)["left"] == pytest.approx(0.7)
+    (chosen,) = [e for e in hold.events if e.kind == "force_target"]
+    assert "held just before" in chosen.message
+
+
+def test_fallback_present_rereads_the_force_when_the_last_servo_is_stale():
+    root, _hold, rig, world = make(0.5, {"class": None, "refused": "poor fit"}, fallback="present",
+                                  handoff_s=0.2)
+    closure = world.contact_closure() + 0.02
+    for f in rig.hand.fingers:
+        rig.hand.closure[f] = rig.hand.target[f] = closure
+    BB.set(K.FORCE_N, world.read())
+    BB.set(K.FORCE_SERVO, {"time_s": rig.clock.now() - 5.0, "target_n": 0.7,
+                           "closure": dict.fromkeys(rig.hand.fingers, closure)})
+    tick(root, rig, 20)
+    assert BB.get(K.FORCE_TARGET)["left"] == pytest.approx(1.2, abs=0.01)
+
+
+def _left_reads_nothing(world):
+    """The left finger presses the item off its sensing pad: its sensor reads 0."""
+    read = world.read
+    world.read = lambda: {**read(), "left": 0.0}
+
+
+def test_grip_force_each_lets_a_blind_finger_run_on():
+    root, _hold, rig, world = make(0.5, stiffness(0.5), allowed_strain=0.06)
+    _left_reads_nothing(world)
+    tick(root, rig, 60)
+    # the left finger closes on, pushing the item; the right one backs off to keep its force
+    assert rig.hand.closure["left"] - rig.hand.closure["right"] > 0.1
+
+
+def test_grip_force_max_holds_with_one_blind_finger():
+    root, hold, rig, world = make(0.5, stiffness(0.5), allowed_strain=0.06, grip_force="max")
+    _left_reads_nothing(world)
+    tick(root, rig, 60)
+    assert hold.status == Status.RUNNING
+    # the item between the fingers feels the right pad's force on both sides
+    assert world.k_n_per_mm * world.compression_mm() == pytest.approx(0.8905, rel=0.1)
+    assert abs(rig.hand.closure["left"] - rig.hand.closure["right"]) < 0.02

@@ -18,7 +18,12 @@ class Place(AsyncAction):
     opens it). The drop guard keeps watching on the way there (a slip tightens the grip like
     in `lift`); on the final descent the table pushes the item, so only a lost item counts. Fails
     when the object is dropped or lost, on an arm error or a timeout: a drop during the place is
-    a failed run, never a success."""
+    a failed run, never a success.
+
+    With `set_down_speed_per_s` the place ends by opening the fingers slowly to
+    `set_down_closure` at the place pose: an item carried above the fingertips' level (pushed up
+    between converging pads) then sinks with the widening pads onto the table instead of falling
+    from where the hand let go of it."""
 
     tag = "place"
     params = (
@@ -29,6 +34,10 @@ class Place(AsyncAction):
         Param("accel_mm_s2", float, 0.0, "mm/s^2", (0.0, 20000.0), "acceleration (0: the arm's default)"),
         Param("timeout_s", float, 30.0, "s", (0.1, 600.0), "fail when not placed by then"),
         Param("watch", bool, True, doc="watch the grip (drop guard, lost object) while placing"),
+        Param("set_down_speed_per_s", float, 0.0, "1/s", (0.0, 2.0),
+              "after the descent, open the fingers at this closure speed to set the item down "
+              "(0: keep the grip; `release` opens it)"),
+        Param("set_down_closure", float, 0.0, "1", (0.0, 1.0), "closure the slow set-down opens to"),
         *(p for p in GUARD_PARAMS if p.name != "rotation_deg"),
     )
     reads = (K.HAND_STATE,)
@@ -56,6 +65,7 @@ class Place(AsyncAction):
             self.watch = GripWatch(_NoRotation(self.p), obs, grip, "place")
         self.leg = -1
         self.motion = None
+        self.opening: dict[str, float] | None = None
         self._next()
         return None
 
@@ -70,6 +80,8 @@ class Place(AsyncAction):
         return True
 
     def poll(self) -> Status:
+        if self.opening is not None:
+            return self._set_down()
         assert self.motion is not None
         if self.watch is not None:
             self.require_cell().hand.command(self.watch.grip)
@@ -83,7 +95,35 @@ class Place(AsyncAction):
         if self.motion.error is not None:
             return self.fail(f"arm move failed: {self.motion.error}")
         if self.motion.done() and not self._next():
+            if self.p.set_down_speed_per_s > 0:
+                return self._set_down()
             self.emit("placed", f"set down at {self.p.to}")
+            return Status.SUCCESS
+        if self.elapsed_s() > self.p.timeout_s:
+            return self.fail(f"not placed within {self.p.timeout_s:g} s")
+        return Status.RUNNING
+
+    def _set_down(self) -> Status:
+        """Open the fingers step by step from the held grip to `set_down_closure` (guards off:
+        the item is meant to leave the fingers here, onto the table)."""
+        hand = self.require_cell().hand
+        fingers = tuple(hand.fingers)
+        now = self.now()
+        if self.opening is None:
+            held = self.watch.grip if self.watch is not None else closures(self.read(K.HAND_STATE), fingers)
+            self.opening = dict(held)
+            self.open_t = now
+            self.feedback_message = "placing: setting down"
+        step = self.p.set_down_speed_per_s * max(0.0, now - self.open_t)
+        self.open_t = now
+        target = self.p.set_down_closure
+        self.opening = {f: max(target, c - step) for f, c in self.opening.items()}
+        hand.command(self.opening)
+        present = closures(self.read(K.HAND_STATE), fingers)
+        if all(c <= target + 1e-9 for c in self.opening.values()) and all(
+                present[f] <= target + 0.03 for f in fingers):
+            self.emit("placed", f"set down at {self.p.to} (fingers opened to {target:g} at "
+                      f"{self.p.set_down_speed_per_s:g}/s)")
             return Status.SUCCESS
         if self.elapsed_s() > self.p.timeout_s:
             return self.fail(f"not placed within {self.p.timeout_s:g} s")

@@ -2,6 +2,13 @@
 # early and the closing must be slow: at 0.03 closure/s a blocked finger adds ~0.4 N per second.
 # Its light weight needs almost no grip (N >= 0.002 * 14.8 / 1.0 = 0.03 N). The paper's failure:
 # the chip changed posture during the squeeze; watching its turn (8 deg) asks for a regrasp.
+#
+# Where the pads meet it matters more than the force: a convex chip pressed above its equator is
+# wedged out downward (contact normal steeper than atan(mu 0.5) = 27 deg) and creeps out of the
+# pads in the carry. So the hand approaches low with the fingers pre-shaped (closure
+# preshape_closure lifts the fingertips clear of the table and tilts the pads inward) and the
+# regrasp opens only to that pre-shape, so the converging pad faces meet the rim under its
+# equator and carry it from below.
 recipe: potato_chip
 version: 1
 description: Light, brittle, curved chip.
@@ -9,35 +16,55 @@ extends: base/food.yaml
 object: {sim: potato_chip}
 limits: {max_current_ma: 300}   # caps the tendon at ~13 N whatever a behaviour asks
 params:
+  grasp_pose: {x_mm: 300, y_mm: 0, z_mm: 12, r_deg: 0}
+  place_pose: {x_mm: 300, y_mm: 120, z_mm: 12, r_deg: 0}
+  preshape_closure: 0.13
+  carry_height_mm: 20
+  set_down_speed_per_s: 0.05
   contact_stall_frames: 0     # soft / light: the finger never stalls before damage; vision alone
   contact_overlap_px: 40      # ... with a larger overlap, past the eye-in-hand perspective overlap
   squeeze_speed: 0.03
   max_travel: 0.12
   squeeze_rotation_deg: 8.0
   squeeze_settle_frames: 4   # IfG3 read 0.4-0.7 mm on the chip's first-frame settling (a rigid move)
-  squeeze: {ifg1: 0.01, ifg2: 5.0, ifg3: 0.4, ifg4: 0.1}
+  squeeze: {ifg1: 0.01, ifg2: 5.0, ifg3: 0.4, ifg4: 0.08}
 tree:
   sequence:
     memory: true
     children:
-      - include: subtrees/prepare.yaml
-        with: {grasp_pose: $grasp_pose}
+      - sequence:
+          name: prepare
+          memory: true
+          children:
+            - release: {closure: $preshape_closure}
+            - move: {to: $grasp_pose, speed_mm_s: 150}
+            - capture_background: {frames: 5}
+            - wait_for_object: {}
+            - detect_object: {}
       - retry:
           attempts: 3
           child:
             sequence:
               memory: true
               children:
-                - include: subtrees/grasp.yaml
-                  with: {thresholds: $squeeze, contact_speed: $contact_speed, contact_stall_frames: $contact_stall_frames,
-                         contact_overlap_px: $contact_overlap_px, squeeze_speed: $squeeze_speed,
-                         max_travel: $max_travel, rotation_deg: $squeeze_rotation_deg,
-                         max_regrasps: $max_regrasps, settle_frames: $squeeze_settle_frames}
-                - include: subtrees/transport.yaml
-                  with: {place_pose: $place_pose, lift_mm: $lift_mm, disturbance: $disturbance,
-                         max_accel_mm_s2: $shake_accel_mm_s2, drop_px: $drop_px, rotation_deg: $rotation_deg,
-                         on_detection: $on_detection, tighten_step: $tighten_step,
-                         max_tightens: $max_tightens, place_drop_px: $place_drop_px,
-                         place_on_detection: $place_on_detection, place_tighten_step: $place_tighten_step,
-                         place_max_tightens: $place_max_tightens}
-      - release: {}
+                - sequence:
+                    name: grasp
+                    memory: true
+                    children:
+                      - regrasp: {max_regrasps: $max_regrasps, open_closure: $preshape_closure}
+                      - close_until_contact: {speed: $contact_speed, stall_frames: $contact_stall_frames,
+                                              overlap_px: $contact_overlap_px}
+                      - squeeze: {thresholds: $squeeze, speed: $squeeze_speed, max_travel: $max_travel,
+                                  rotation_deg: $squeeze_rotation_deg, settle_frames: $squeeze_settle_frames}
+                - sequence:
+                    name: transport
+                    memory: true
+                    children:
+                      - lift: {lift_mm: $lift_mm, disturbance: $disturbance, max_accel_mm_s2: $shake_accel_mm_s2,
+                               drop_px: $drop_px, rotation_deg: $rotation_deg, on_detection: $on_detection,
+                               tighten_step: $tighten_step, max_tightens: $max_tightens}
+                      - place: {to: $place_pose, above_mm: $carry_height_mm, drop_px: $place_drop_px,
+                                on_detection: $place_on_detection, tighten_step: $place_tighten_step,
+                                max_tightens: $place_max_tightens, set_down_speed_per_s: $set_down_speed_per_s,
+                                set_down_closure: $preshape_closure}
+      - release: {closure: $preshape_closure}   # opening further would push the fingertips into the table

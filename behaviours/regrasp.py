@@ -7,6 +7,7 @@ import math
 import numpy as np
 from py_trees.common import Status
 
+from drivers.camera_mount import camera_in_hand_of
 from vfgrasp_bt import keys as K
 from vfgrasp_bt.perception.geometry import sample_depth_m
 
@@ -19,15 +20,20 @@ class Regrasp(AsyncAction):
     """First run in an attempt loop: nothing to redo, succeed at once. Each later run (the
     previous attempt failed: the object turned during the squeeze, a guard gave up, ...) opens
     the hand, returns to the approach pose, finds the object again with its colour model and
-    shifts the approach along the closing axis to centre the fingers on it. Fails when the
-    object is not seen or after `max_regrasps`."""
+    shifts the approach to centre the fingers on it: along the closing axis from its image offset
+    to the fingers' midline, and (`across`) across the fingers from its depth points taken into
+    the hand frame through the cell's `camera_in_hand` mount. Fails when the object is not seen or
+    after `max_regrasps`."""
 
     tag = "regrasp"
     params = (
         Param("max_regrasps", int, 2, "1", (0, 20), "regrasps allowed in a run"),
         Param("open_closure", float, 0.0, "1", (0.0, 1.0), "closure the hand opens to"),
         Param("centre", bool, True, doc="shift the approach to centre the fingers on the object"),
-        Param("max_shift_mm", float, 15.0, "mm", (0.0, 100.0), "largest approach correction"),
+        Param("across", bool, True,
+              doc="also centre across the fingers (hand y, the pads' width) from the depth image; needs "
+                  "the cell config's camera_in_hand mount (without it only the closing axis is corrected)"),
+        Param("max_shift_mm", float, 15.0, "mm", (0.0, 100.0), "largest approach correction per axis"),
         Param("min_shift_mm", float, 1.0, "mm", (0.0, 50.0), "smaller offsets are not corrected"),
         Param("settle_frames", int, 4, "1", (0, 100), "frames to wait after opening before looking"),
         Param("speed_mm_s", float, 60.0, "mm/s", (1.0, 1000.0), "arm speed of the re-approach"),
@@ -70,6 +76,8 @@ class Regrasp(AsyncAction):
         self.frames = 0
         self.last_index = None
         self.shift_mm = 0.0
+        self.shift_y_mm = 0.0
+        self.mount = camera_in_hand_of(cell.config)
         self.feedback_message = f"regrasp {count + 1}: opening ({self.reason})"
         return None
 
@@ -106,17 +114,26 @@ class Regrasp(AsyncAction):
                 return self.fail("object not seen again after opening: cannot regrasp")
             offset_px = obj.centroid_px[0] - hand.mean_centroid_px[0]
             shift = self._offset_mm(frame, obj, offset_px) if self.p.centre else 0.0
-            self.shift_mm = max(-self.p.max_shift_mm, min(self.p.max_shift_mm, shift))
-            if abs(self.shift_mm) >= self.p.min_shift_mm:
+            self.shift_mm = self._clamp(shift)
+            across = self._across_mm(frame, obj) if self.p.centre and self.p.across else None
+            self.shift_y_mm = self._clamp(across) if across is not None else 0.0
+            if abs(self.shift_mm) < self.p.min_shift_mm:
+                self.shift_mm = 0.0
+            if abs(self.shift_y_mm) < self.p.min_shift_mm:
+                self.shift_y_mm = 0.0
+            if self.shift_mm or self.shift_y_mm:
                 arm = self.read(K.ARM_STATE)
                 pose = arm.pose if arm is not None else cell.arm.pose()
                 r = math.radians(pose.r_deg)
-                # image x runs along the hand's closing axis (the left finger is on the left)
-                target = pose.offset(dx_mm=self.shift_mm * math.cos(r), dy_mm=self.shift_mm * math.sin(r))
+                # image x runs along the hand's closing axis (the left finger is on the left); hand y
+                # is across the fingers; the hand frame turns with the arm's r
+                dx, dy = self.shift_mm, self.shift_y_mm
+                target = pose.offset(dx_mm=dx * math.cos(r) - dy * math.sin(r),
+                                     dy_mm=dx * math.sin(r) + dy * math.cos(r))
                 self.motion = cell.arm.move_to(target, self.p.speed_mm_s)
                 self.phase = "shift"
                 return Status.RUNNING
-            return self._done(offset_px)
+            return self._done(offset_px, across)
         if self.phase == "shift":
             if self.motion is not None and self.motion.error is not None:
                 return self.fail(f"arm move failed: {self.motion.error}")
@@ -124,9 +141,33 @@ class Regrasp(AsyncAction):
                 obj, hand = self.read(K.OBJECT_OBS), self.read(K.HAND_OBS)
                 off = (obj.centroid_px[0] - hand.mean_centroid_px[0]
                        if obj is not None and hand is not None and hand.mean_centroid_px is not None else math.nan)
-                return self._done(off)
+                across = (self._across_mm(frame, obj) if obj is not None and self.p.centre and self.p.across
+                          else None)
+                return self._done(off, across)
             return Status.RUNNING
         return self.fail(f"unknown regrasp phase {self.phase}")
+
+    def _clamp(self, shift_mm: float) -> float:
+        return max(-self.p.max_shift_mm, min(self.p.max_shift_mm, shift_mm))
+
+    def _across_mm(self, frame, obj) -> float | None:
+        """The object's centre across the fingers (hand y, mm; 0 = on the pads' centre line):
+        its depth points taken into the hand frame through the camera mount, the middle of their
+        y extent (2nd-98th percentile). An oblique camera sees the near side and the top, so their
+        mean would be pulled towards the camera; the extent's middle is not. None without a
+        mount or depth."""
+        if self.mount is None or frame is None:
+            return None
+        ys, xs = np.nonzero(obj.mask)
+        if len(xs) == 0:
+            return None
+        uv = np.column_stack([xs + obj.roi[0], ys + obj.roi[1]])
+        z, valid = sample_depth_m(frame, uv)
+        if valid.sum() < 10:
+            return None
+        points = self.mount.pixels_to_hand_mm(frame.intrinsics, uv[valid], z[valid])
+        low, high = np.percentile(points[:, 1], [2.0, 98.0])
+        return float((low + high) / 2.0)
 
     def _offset_mm(self, frame, obj, offset_px: float) -> float:
         """Pixels along image x at the object's depth -> millimetres."""
@@ -141,7 +182,7 @@ class Regrasp(AsyncAction):
             return 0.0
         return offset_px * float(np.median(z[valid])) / frame.intrinsics.fx * 1000.0
 
-    def _done(self, offset_px: float) -> Status:
+    def _done(self, offset_px: float, across_mm: float | None = None) -> Status:
         count = int(self.read(K.REGRASP_COUNT) or 0) + 1
         self.write(K.REGRASP_COUNT, count)
         self.write(K.REGRASP_REQUEST, "")
@@ -150,8 +191,11 @@ class Regrasp(AsyncAction):
             self.emit("recovered_from_drop", f"recovered from a drop (recover_drops): regrasping after {self.dropped}",
                       snapshot=False)
         self.emit("regrasp", f"regrasp {count}/{self.p.max_regrasps}: {self.reason}", snapshot=True,
-                  count=count, shift_mm=round(self.shift_mm, 2),
-                  offset_px=round(offset_px, 1) if math.isfinite(offset_px) else None)
+                  count=count, shift_mm=round(self.shift_mm, 2), shift_y_mm=round(self.shift_y_mm, 2),
+                  offset_px=round(offset_px, 1) if math.isfinite(offset_px) else None,
+                  offset_y_mm=round(across_mm, 1) if across_mm is not None else None,
+                  across="centred" if across_mm is not None else
+                  ("off" if not (self.p.centre and self.p.across) else "no camera_in_hand mount or depth"))
         return Status.SUCCESS
 
     def cancel(self) -> None:

@@ -19,15 +19,18 @@ from drivers.force import make_force_source
 from vfgrasp_bt import yamlsafe
 from vfgrasp_bt.errors import CellConfigError, FileProblem, Location, ObjectFileError, Problem
 
+from ..camera_mount import CONFIG_KEY as CAMERA_KEY
+from ..camera_mount import CameraInHand, parse_camera_in_hand
 from ..cell import Cell, check_keys, parse_safe_state
 from .catalogue import ObjectSpec, load_object, object_names
 from .devices import SimArm, SimCamera, SimClock, SimFeeder, SimForce, SimHand
+from .model import CameraMount
 from .noise import DepthNoise
 from .truth import SimTruth
 from .world import RESOLUTIONS, SimWorld
 
 SIM_KEYS = ("kind", "cell", "description", "resolution", "fps", "object", "seed", "depth_noise",
-            "safe_state", "force", "placement_offset_mm")
+            "safe_state", "force", "placement_offset_mm", CAMERA_KEY)
 NOISE_KEYS = ("sigma_mm_at_1m", "hole_fraction", "edge_holes")
 FPS_CHOICES = (6, 15, 30, 60, 90)
 DEFAULT_OBJECT = "sausage"
@@ -89,6 +92,13 @@ def _parse(config: Mapping[str, Any], file: str) -> dict[str, Any]:
                                 f"placement_offset_mm must be [dx, dy] with numbers in "
                                 f"[-{MAX_PLACEMENT_OFFSET_MM:g}, {MAX_PLACEMENT_OFFSET_MM:g}] mm, "
                                 f"got {config.get('placement_offset_mm')!r}", key="placement_offset_mm"))
+    default_mount = CameraMount()
+    mount: CameraInHand | None = CameraInHand(tuple(v * 1000.0 for v in default_mount.pos_m),  # type: ignore[arg-type]
+                                              tuple(v * 1000.0 for v in default_mount.target_m))  # type: ignore[arg-type]
+    if CAMERA_KEY in config:
+        mount, why = parse_camera_in_hand(config[CAMERA_KEY])
+        if why is not None:
+            problems.append(Problem(_where(config, CAMERA_KEY, file), why, key=CAMERA_KEY))
     noise_raw = config.get("depth_noise", {}) or {}
     noise = DepthNoise()
     if not isinstance(noise_raw, Mapping):
@@ -114,7 +124,7 @@ def _parse(config: Mapping[str, Any], file: str) -> dict[str, Any]:
     if problems:
         raise CellConfigError(problems)
     return {"resolution": res, "fps": float(fps), "seed": int(seed), "object": obj, "noise": noise,
-            "placement_offset_mm": offset}
+            "placement_offset_mm": offset, "camera": mount}
 
 
 def make_sim_cell(config: Mapping[str, Any], object: str | ObjectSpec | None = None,  # noqa: A002
@@ -138,13 +148,16 @@ def make_sim_cell(config: Mapping[str, Any], object: str | ObjectSpec | None = N
             raise CellConfigError(e.problems) from None
     safe = parse_safe_state(config)  # type: ignore[arg-type]
     width, height = opts["resolution"]
+    mount: CameraInHand = opts["camera"]
     world = SimWorld(spec, width, height, opts["fps"], opts["seed"] if seed is None else int(seed),
-                     placement_offset_mm=opts["placement_offset_mm"])
+                     placement_offset_mm=opts["placement_offset_mm"],
+                     camera=CameraMount(tuple(v / 1000.0 for v in mount.position_mm),  # type: ignore[arg-type]
+                                        tuple(v / 1000.0 for v in mount.look_at_mm)))  # type: ignore[arg-type]
     camera = SimCamera(world, opts["noise"] if opts["noise"].active else None)
     hand = SimHand(world)
     arm = SimArm(world)
     resolved = dict(config)
-    resolved.update({"object": spec.name, "seed": world.seed})
+    resolved.update({"object": spec.name, "seed": world.seed, CAMERA_KEY: mount.as_config()})
     force = make_force_source(config, hand, pads=SimForce(world))  # the pads unless `force:` says otherwise
     return Cell(name=str(config.get("cell", "sim")), camera=camera, hand=hand, arm=arm,
                 clock=SimClock(world), force=force, feeder=SimFeeder(world),

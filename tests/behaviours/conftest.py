@@ -59,10 +59,10 @@ class Bench:
 
 
 def make_bench(stages: Sequence[py_trees.behaviour.Behaviour] | py_trees.behaviour.Behaviour,
-               obj: MockObject | None = None, seed: int = 0) -> Bench:
+               obj: MockObject | None = None, seed: int = 0, config: dict | None = None) -> Bench:
     rig = make_rig()
     world = attach_synthetic_scene(rig, obj, seed)
-    cell = cell_from_rig(rig)
+    cell = cell_from_rig(rig, config=config)
     if isinstance(stages, py_trees.behaviour.Behaviour):
         tree = stages
     else:
@@ -84,6 +84,8 @@ class ScriptedWorld(SyntheticWorld):
     """The synthetic world plus the effects a stage test needs, scripted per rendered frame:
 
     - the arm's x travel moves the object the other way in the eye-in-hand image;
+    - with `track_arm_y`, the arm's y travel moves an object the hand does not hold down the image
+      by as much (a camera looking straight down the hand's -z: image y runs along hand -y);
     - an object squeezed off-centre (|x| > `off_centre_m`) turns by `turn_deg_per_frame`;
     - `slip_px_per_frame` moves a lifted object down in the image (sliding out of the grip)
       until the fingers have been tightened by `slip_stops_at_closure` (None: never stops);
@@ -93,6 +95,8 @@ class ScriptedWorld(SyntheticWorld):
     def __init__(self, rig: MockRig, obj: MockObject | None = None, seed: int = 0):
         super().__init__(rig, obj, seed)
         self.x0_mm = rig.arm.pose().x_mm
+        self.track_arm_y = False
+        self.last_arm_y_mm = rig.arm.pose().y_mm
         self.off_centre_m = 0.003
         self.turn_deg_per_frame = 0.0
         self.slip_px_per_frame = 0.0
@@ -113,6 +117,9 @@ class ScriptedWorld(SyntheticWorld):
             angle += self.turn_deg_per_frame
             self.turned_deg += self.turn_deg_per_frame
         y_m = s.y_m
+        if self.track_arm_y and not self.gripped:
+            y_m += (arm.y_mm - self.last_arm_y_mm) / 1000.0
+        self.last_arm_y_mm = arm.y_mm
         if self.lifted and self.slip_px_per_frame:
             grip = max(self.rig.hand.target.values())
             if self.grip_at_lift is None:
@@ -125,8 +132,8 @@ class ScriptedWorld(SyntheticWorld):
             self.state = None
 
 
-def make_scripted_bench(stages, obj: MockObject | None = None, seed: int = 0) -> Bench:
-    bench = make_bench(stages, obj, seed)
+def make_scripted_bench(stages, obj: MockObject | None = None, seed: int = 0, config: dict | None = None) -> Bench:
+    bench = make_bench(stages, obj, seed, config)
     world = ScriptedWorld(bench.rig, obj, seed)
     world.attach()
     bench.rig.extras["world"] = world

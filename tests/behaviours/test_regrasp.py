@@ -115,3 +115,54 @@ def test_recover_drops_regrasps_and_records_the_recovery():
     assert event.message == ("recovered from a drop (recover_drops): regrasping after object left the "
                              "fingers during the lift")
     assert bench.get(ITEM_DROPPED) == ""
+
+
+# a camera looking straight down the hand's -z (image x along hand x, image down along hand -y),
+# like the synthetic scene's eye-in-hand view
+DOWN_MOUNT = {"camera_in_hand": {"position_mm": [0.0, 0.0, 130.0], "look_at_mm": [0.0, 0.0, 0.0]}}
+
+
+def _off_centre_both_axes(config):
+    regrasp = Regrasp(name="regrasp", min_shift_mm=1.0)
+    # 6 mm right of the fingers' midline (it turns when squeezed) and 8 mm low in the image
+    obj = MockObject(spec=UPRIGHT, start=ObjectState(x_m=0.006, y_m=0.008))
+    bench = make_scripted_bench(_loop(regrasp), obj, config=config)
+    bench.world.turn_deg_per_frame = 0.8
+    bench.world.track_arm_y = True
+    return regrasp, bench
+
+
+def test_with_the_camera_mount_the_regrasp_also_centres_across_the_fingers():
+    _, bench = _off_centre_both_axes(DOWN_MOUNT)
+    start = bench.rig.arm.pose()
+    assert bench.run(1500) == Status.SUCCESS
+    (event,) = bench.events("regrasp")
+    assert event.values["across"] == "centred"
+    dx, dy = bench.rig.arm.pose().x_mm - start.x_mm, bench.rig.arm.pose().y_mm - start.y_mm
+    assert 4.0 < dx < 8.0, f"closing axis: moved {dx:.1f} mm (6 mm off)"
+    # 8 mm down the image is 8 mm towards hand -y for this mount
+    assert -10.0 < dy < -6.0, f"across: moved {dy:.1f} mm (8 mm off)"
+    assert event.values["shift_y_mm"] == round(dy, 2)
+    assert abs(event.values["offset_y_mm"]) < 2.0, "re-measured after the shift: centred across"
+    assert bench.get(K.GRASP_DECISION)["index"] == "ifg1", "the second grasp completed"
+
+
+def test_without_a_camera_mount_only_the_closing_axis_is_corrected():
+    _, bench = _off_centre_both_axes(None)
+    start = bench.rig.arm.pose()
+    assert bench.run(1500) == Status.SUCCESS
+    (event,) = bench.events("regrasp")
+    assert event.values["across"] == "no camera_in_hand mount or depth"
+    assert event.values["shift_y_mm"] == 0.0 and event.values["offset_y_mm"] is None
+    assert bench.rig.arm.pose().y_mm == start.y_mm
+    assert 4.0 < bench.rig.arm.pose().x_mm - start.x_mm < 8.0
+
+
+def test_across_can_be_turned_off():
+    regrasp, bench = _off_centre_both_axes(DOWN_MOUNT)
+    regrasp.p.across = False
+    start = bench.rig.arm.pose()
+    assert bench.run(1500) == Status.SUCCESS
+    (event,) = bench.events("regrasp")
+    assert event.values["across"] == "off"
+    assert bench.rig.arm.pose().y_mm == start.y_mm

@@ -33,6 +33,8 @@ class Regrasp(AsyncAction):
         Param("across", bool, True,
               doc="also centre across the fingers (hand y, the pads' width) from the depth image; needs "
                   "the cell config's camera_in_hand mount (without it only the closing axis is corrected)"),
+        Param("cap_share", float, 0.3, "1", (0.05, 1.0),
+              "across: the share of the object's seen height, from its top, whose points locate it"),
         Param("max_shift_mm", float, 15.0, "mm", (0.0, 100.0), "largest approach correction per axis"),
         Param("min_shift_mm", float, 1.0, "mm", (0.0, 50.0), "smaller offsets are not corrected"),
         Param("settle_frames", int, 4, "1", (0, 100), "frames to wait after opening before looking"),
@@ -152,10 +154,12 @@ class Regrasp(AsyncAction):
 
     def _across_mm(self, frame, obj) -> float | None:
         """The object's centre across the fingers (hand y, mm; 0 = on the pads' centre line):
-        its depth points taken into the hand frame through the camera mount, the middle of their
-        y extent (2nd-98th percentile). An oblique camera sees the near side and the top, so their
-        mean would be pulled towards the camera; the extent's middle is not. None without a
-        mount or depth."""
+        its depth points taken into the hand frame through the camera mount, then the middle of
+        the y extent (2nd-98th percentile) of its top cap (the points in the top `cap_share` of
+        its height). An oblique camera sees the near side down to the table but the far side only
+        above its grazing line, so the whole region's extent (or mean) is pulled towards the
+        camera (measured ~6 mm on the chip); the top cap is seen whole. None without a mount or
+        depth."""
         if self.mount is None or frame is None:
             return None
         ys, xs = np.nonzero(obj.mask)
@@ -166,7 +170,11 @@ class Regrasp(AsyncAction):
         if valid.sum() < 10:
             return None
         points = self.mount.pixels_to_hand_mm(frame.intrinsics, uv[valid], z[valid])
-        low, high = np.percentile(points[:, 1], [2.0, 98.0])
+        low_z, top_z = np.percentile(points[:, 2], [2.0, 98.0])
+        cap = points[points[:, 2] >= top_z - self.p.cap_share * (top_z - low_z)]
+        if len(cap) < 5:
+            cap = points
+        low, high = np.percentile(cap[:, 1], [2.0, 98.0])
         return float((low + high) / 2.0)
 
     def _offset_mm(self, frame, obj, offset_px: float) -> float:

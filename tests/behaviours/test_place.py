@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import itertools
+
+import pytest
 from py_trees.common import Status
 
 from behaviours.place import Place
@@ -79,3 +82,25 @@ def test_a_fall_in_the_unguarded_final_descent_fails_and_never_tightens():
     assert v.failure == "object fell out of the fingers during the place: +9.0 px in one frame (limit 6 px)"
     assert v.dropped and not v.tightened
     assert watch.grip == {"left": 0.3, "right": 0.3}
+
+
+def test_set_down_opens_the_fingers_slowly_at_the_place_pose():
+    place = Place(name="place", to=TO, above_mm=0, watch=False, set_down_speed_per_s=0.5, set_down_closure=0.1)
+    bench = make_bench([place])
+    hand = bench.rig.hand
+    hand.closure, hand.target = dict.fromkeys(hand.fingers, 0.4), dict.fromkeys(hand.fingers, 0.4)  # holding it
+    assert bench.run(300) == Status.SUCCESS
+    assert bench.rig.arm.pose() == Pose(250, 60, 30, 0)
+    opening = [c["left"] for _, c in bench.rig.hand.commands]
+    assert opening[0] == pytest.approx(0.4, abs=0.02) and opening[-1] == pytest.approx(0.1)
+    assert all(b <= a + 1e-9 for a, b in itertools.pairwise(opening)), "never closes again"
+    assert len(set(round(c, 3) for c in opening)) > 10, "a ramp (0.3 at 0.5/s over ~0.6 s), not one jump"
+    (event,) = bench.events("placed")
+    assert "fingers opened to 0.1 at 0.5/s" in event.message
+
+
+def test_without_set_down_the_place_keeps_the_grip():
+    place = Place(name="place", to=TO, above_mm=0, watch=False)
+    bench = make_bench([place])
+    assert bench.run(300) == Status.SUCCESS
+    assert not bench.rig.hand.commands, "release opens the hand, not place"

@@ -74,3 +74,15 @@ def test_the_sim_builds_its_camera_where_the_cell_config_says():
         assert np.allclose(rot, mount.rotation(), atol=1e-6)
     finally:
         cell.close()
+
+
+def test_a_bad_mount_in_the_sim_cell_config_names_its_line(tmp_path):
+    from drivers.cell import load_cell_config
+    from drivers.sim.cell import make_sim_cell
+    from vfgrasp_bt.errors import CellConfigError
+
+    path = tmp_path / "cell.yaml"
+    path.write_text("kind: sim\ncamera_in_hand: {position_mm: [0, -95]}\n")
+    with pytest.raises(CellConfigError) as e:
+        make_sim_cell(load_cell_config(path))
+    assert f"{path}:2:" in str(e.value) and "position_mm and look_at_mm must be [x, y, z] in mm" in str(e.value)

@@ -21,6 +21,7 @@ params:
   preshape_closure: 0.13
   carry_height_mm: 20
   set_down_speed_per_s: 0.05
+  regrasp_max_shift_mm: 35    # the chip is 55 mm long across the 20 mm pads: re-centre up to ~its half length
   contact_stall_frames: 0     # soft / light: the finger never stalls before damage; vision alone
   contact_overlap_px: 40      # ... with a larger overlap, past the eye-in-hand perspective overlap
   squeeze_speed: 0.03
@@ -51,7 +52,8 @@ tree:
                     name: grasp
                     memory: true
                     children:
-                      - regrasp: {max_regrasps: $max_regrasps, open_closure: $preshape_closure}
+                      - regrasp: {max_regrasps: $max_regrasps, open_closure: $preshape_closure,
+                                  max_shift_mm: $regrasp_max_shift_mm}
                       - close_until_contact: {speed: $contact_speed, stall_frames: $contact_stall_frames,
                                               overlap_px: $contact_overlap_px}
                       - squeeze: {thresholds: $squeeze, speed: $squeeze_speed, max_travel: $max_travel,

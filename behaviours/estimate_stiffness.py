@@ -22,10 +22,12 @@ from typing import Any
 import numpy as np
 from py_trees.common import Status
 
+from drivers.camera_mount import camera_in_hand_of
 from drivers.force import DEFAULT_TRAVEL_MM_PER_CLOSURE, hand_calibration_for, travel_mm_per_closure_for
 from vfgrasp_bt import keys as K
 from vfgrasp_bt import stiffness as S
 from vfgrasp_bt.perception.geometry import object_width_mm
+from vfgrasp_bt.perception.item_size import item_size
 from vfgrasp_bt.perception.pads import contact_rows, measure_pad_gap
 
 from ._common import closures
@@ -114,6 +116,10 @@ class EstimateStiffness(AsyncAction):
     def poll(self) -> Status:
         if self.elapsed_s() > self.p.timeout_s:
             return self.fail(f"stiffness probe did not finish within {self.p.timeout_s:g} s")
+        if self.geometry_source == "nominal" and self.load_index is None and self.read(K.OBJECT_OBS) is not None:
+            # the first observation of a just-detected item comes a tick after the detection: measure
+            # its size then, while the pads are still approaching it
+            self.size_mm = self._measure_size()
         if self.now() - self.step_t + 1e-9 < self.p.settle_s:
             self.require_cell().hand.command(self.target)
             return Status.RUNNING
@@ -229,6 +235,17 @@ class EstimateStiffness(AsyncAction):
         frame, obs = self.read(K.CAMERA_FRAME), self.read(K.OBJECT_OBS)
         if frame is None or obs is None:
             return (w, d, h)
+        background = self.read(K.BACKGROUND)
+        bg_depth_m = getattr(background, "depth_m", None)
+        mount = camera_in_hand_of(self.require_cell().config)
+        if mount is not None and bg_depth_m is not None:
+            # the camera's mount known: measure in the hand frame (depth along an oblique optical
+            # axis is not height)
+            size = item_size(frame, obs.mask, obs.roi, bg_depth_m, mount)
+            if size is not None and size.height_mm > 1.0:
+                self.volume_mm3 = size.volume_mm3
+                self.geometry_source = "hand frame"
+                return (size.width_mm, size.depth_mm, size.height_mm)
         width = object_width_mm(frame, obs)
         x0, y0, x1, y1 = obs.roi
         inside = obs.mask > 0
@@ -240,8 +257,6 @@ class EstimateStiffness(AsyncAction):
         z_m = float(np.median(depth))
         rows = np.flatnonzero(inside.any(axis=1))
         d = float(rows.size) * z_m / frame.intrinsics.fy * 1000.0
-        background = self.read(K.BACKGROUND)
-        bg_depth_m = getattr(background, "depth_m", None)
         if bg_depth_m is not None:
             bg = np.asarray(bg_depth_m, dtype=float)[y0:y1, x0:x1]
             table = bg[inside]
@@ -320,7 +335,8 @@ class EstimateStiffness(AsyncAction):
                   modulus_pa=round(modulus), klass=klass, r2=round(fit.r2, 3),
                   confidence=round(accepted.confidence, 3), samples=int(keep.sum()),
                   travel_mm_per_closure=round(self.travel_mm, 3), travel_from=self.travel_from,
-                  curve=result["curve"], offset_n=round(fit.offset_n, 4))
+                  curve=result["curve"], offset_n=round(fit.offset_n, 4), geometry=self.geometry_source,
+                  size_mm=[round(v, 1) for v in self.size_mm])
         return Status.SUCCESS
 
     def _deformation(self) -> np.ndarray | None:

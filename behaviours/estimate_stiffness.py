@@ -101,7 +101,6 @@ class EstimateStiffness(AsyncAction):
         self.pad_rows: tuple[int, int] | None = None
         self.mm_per_px: float | None = None
         self.size_mm = self._measure_size()
-        self.width0_mm = self._width_now()
         self.samples: list[tuple[float, float, float | None]] = []  # travel mm, force N, width mm
         self.steps = 0
         self.step = self.p.approach_step
@@ -281,13 +280,13 @@ class EstimateStiffness(AsyncAction):
     def _finish(self) -> Status:
         force = np.array([s[1] for s in self.samples])
         deformation = self._deformation()
-        if deformation is None:
-            what = ("the pads' gap in the image" if self.p.deformation == "image"
-                    else "the object's width from depth")
-            return self._refuse(f"{what} is not available for every sample")
         # Samples before the pads load the object are dropped: the image shows contact first.
         keep = np.zeros(force.shape, dtype=bool)
         keep[self.load_index or 0:] = True
+        if not np.all(np.isfinite(deformation[keep])):
+            what = ("the pads' gap in the image" if self.p.deformation == "image"
+                    else "the object's width from depth")
+            return self._refuse(f"{what} is not available for every loaded sample")
         criteria = S.FitCriteria(min_r2=self.p.min_r2, max_relative_stderr=self.p.max_relative_stderr,
                                  resolution_mm=self.p.resolution_mm)
         try:
@@ -339,14 +338,14 @@ class EstimateStiffness(AsyncAction):
                   size_mm=[round(v, 1) for v in self.size_mm])
         return Status.SUCCESS
 
-    def _deformation(self) -> np.ndarray | None:
-        """Each sample's compression in mm by the chosen measure (None: the image lost it)."""
+    def _deformation(self) -> np.ndarray:
+        """Each sample's compression in mm by the chosen measure, from the first measured width
+        (NaN where the image did not measure it)."""
         if self.p.deformation == "travel":
             return np.array([s[0] for s in self.samples])
-        widths = [s[2] for s in self.samples]
-        if self.width0_mm is None or any(wd is None for wd in widths):
-            return None
-        return np.array([self.width0_mm - float(wd) for wd in widths])  # type: ignore[arg-type]
+        widths = np.array([np.nan if s[2] is None else float(s[2]) for s in self.samples])
+        first = widths[np.isfinite(widths)]
+        return (first[0] - widths) if first.size else widths
 
     @staticmethod
     def _curve(deformation: np.ndarray, force: np.ndarray, keep: np.ndarray) -> list[list[float]]:
@@ -367,10 +366,14 @@ class EstimateStiffness(AsyncAction):
     def _refuse(self, reason: str, keep: np.ndarray | None = None) -> Status:
         w, d, h = self.size_mm
         volume = getattr(self, "volume_mm3", None)
-        deformation = self._deformation() if self.samples else None
-        curve = [] if deformation is None else self._curve(
-            deformation, np.array([s[1] for s in self.samples]),
-            keep if keep is not None else np.zeros(len(self.samples), dtype=bool))
+        if self.samples:
+            deformation = self._deformation()
+            measured = np.isfinite(deformation)
+            fitted = keep if keep is not None else np.zeros(len(self.samples), dtype=bool)
+            curve = self._curve(deformation[measured], np.array([s[1] for s in self.samples])[measured],
+                                fitted[measured])
+        else:
+            curve = []
         self.write(K.STIFFNESS, {"class": None, "refused": reason, "samples": len(self.samples), "curve": curve,
                                  "width_mm": w, "depth_mm": d, "height_mm": h, "volume_mm3": volume,
                                  "mass_g": volume / 1000.0 if volume else S.estimate_mass_g(w, d, h)})

@@ -91,7 +91,7 @@ def test_width_deformation_needs_depth():
     probe, _result = run_probe(cell, rig, world.contact_closure(), deformation="width")
     assert probe.status == Status.FAILURE
     assert probe.feedback_message == ("stiffness not classified: the object's width from depth is not "
-                                      "available for every sample")
+                                      "available for every loaded sample")
 
 
 def image_squeeze_cell(k_n_per_mm: float):
@@ -131,7 +131,7 @@ def test_image_deformation_needs_the_fingers_in_view():
     probe, _result = run_probe(cell, rig, world.contact_closure(), deformation="image")
     assert probe.status == Status.FAILURE
     assert probe.feedback_message == ("stiffness not classified: the pads' gap in the image is not "
-                                      "available for every sample")
+                                      "available for every loaded sample")
 
 
 def test_the_travel_comes_from_the_hand_calibration_else_the_stated_default(tmp_path):

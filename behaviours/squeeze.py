@@ -6,12 +6,14 @@ from typing import Any
 
 from py_trees.common import Status
 
+from drivers.camera_mount import camera_in_hand_of
 from vfgrasp_bt import keys as K
 from vfgrasp_bt.perception.geometry import axis_angle_diff_deg
 from vfgrasp_bt.perception.ifg import INDEX_NAMES, GraspIndexMonitor, IfGThresholds, IfGValues
 
 from ._common import closures, fmt_closures, settings_of
 from ._guard import elongation
+from ._turn import TurnTracker
 from .base import AsyncAction, Param
 
 
@@ -23,7 +25,9 @@ class Squeeze(AsyncAction):
     """Close both fingers on slowly while IfG1-IfG4 are computed every frame; succeed as soon as
     any is satisfied (recording which, its value and the thresholds) and hold that closure. Fails
     when the closure travel or time limit comes first, or when the object turns by more than
-    `rotation_deg` (its posture changed: a regrasp is requested)."""
+    `rotation_deg` (its posture changed: a regrasp is requested). The turn is watched on every
+    frame from the contact frame on, the settling frames included; `rotation_from` says how it is
+    read: the region's principal axis, or the object's tracked texture in the hand frame."""
 
     tag = "squeeze"
     params = (
@@ -36,9 +40,14 @@ class Squeeze(AsyncAction):
         Param("signed_ifg2", bool, False, doc="use the paper's signed sum for IfG2 instead of the norm"),
         Param("rotation_deg", float, 0.0, "deg", (0.0, 90.0),
               "object turn during the squeeze that requests a regrasp (0: not watched)"),
+        Param("rotation_from", str, "moments", choices=("moments", "tracked"),
+              doc="how the turn is read: `moments`, the region's principal axis in the image; `tracked`, "
+                  "the rigid turn about the hand's z axis of the object's texture tracked frame to frame, "
+                  "taken into the hand frame with depth through the cell's camera_in_hand mount (needs it; "
+                  "a nearly round or finger-occluded item has no reliable principal axis)"),
         Param("min_elongation", float, 1.25, "1", (1.0, 10.0),
-              "the turn is not judged while the region is nearly round (major / minor axis ratio below "
-              "this): its principal axis is noise and flips when the item is squashed"),
+              "moments: the turn is not judged while the region is nearly round (major / minor axis ratio "
+              "below this): its principal axis is noise and flips when the item is squashed"),
         Param("settle_frames", int, 0, "1", (0, 100),
               "frames after contact before the indices start (baselines taken then): an item settling "
               "between the pads moves as a whole, which IfG2/IfG3 would read as a push or a deformation"),
@@ -67,6 +76,13 @@ class Squeeze(AsyncAction):
         self.last_t = self.now()
         self.last_index = frame.index
         self.angle0 = obs.obj.orientation_deg
+        self.turn: TurnTracker | None = None
+        if self.p.rotation_deg > 0 and self.p.rotation_from == "tracked":
+            mount = camera_in_hand_of(self.require_cell().config)
+            if mount is None:
+                return self.fail("rotation_from tracked needs the cell config's camera_in_hand mount")
+            self.turn = TurnTracker(mount)
+            self.turn.start(frame, obs.obj)
         self.feedback_message = f"squeezing from {fmt_closures(self.base)}"
         return None
 
@@ -89,6 +105,9 @@ class Squeeze(AsyncAction):
             self.require_cell().hand.command(self.command)
             return Status.RUNNING
         self.last_index = frame.index
+        turned = self._turn(frame, obs)
+        if turned is not None:
+            return turned
         if self.settling > 0:
             self.settling -= 1
             if self.settling == 0:
@@ -105,16 +124,6 @@ class Squeeze(AsyncAction):
         self.write(K.IFG, {**values.as_dict(), "thresholds": thresholds_dict(th)})
         if values.fired is not None:
             return self._complete(values)
-        if self.p.rotation_deg > 0 and obs.obj is not None and elongation(obs) < self.p.min_elongation:
-            self.angle0 = obs.obj.orientation_deg  # round: follow the axis silently
-        elif self.p.rotation_deg > 0 and obs.obj is not None:
-            turned = axis_angle_diff_deg(obs.obj.orientation_deg, self.angle0)
-            if abs(turned) > self.p.rotation_deg:
-                reason = f"object turned {turned:+.1f} deg during the squeeze (limit {self.p.rotation_deg:g} deg)"
-                self.write(K.REGRASP_REQUEST, reason)
-                self.emit("rotation_detected", reason, snapshot=True, angle_deg=round(turned, 2),
-                          threshold_deg=self.p.rotation_deg)
-                return self.fail(reason)
         if self._at_limit():
             return self.fail(f"closure limit reached ({fmt_closures(self.command)}) before any grasp "
                              f"index was satisfied", **_short_values(values))
@@ -124,6 +133,26 @@ class Squeeze(AsyncAction):
         self.feedback_message = "squeezing: " + ", ".join(
             f"{n} {v:.3g}" for n in INDEX_NAMES if (v := getattr(values, n)) is not None)
         return Status.RUNNING
+
+    def _turn(self, frame, obs) -> Status | None:
+        """The rotation watch, every frame from the contact frame on (the settling frames too: a
+        settle moves the item, a turn past the limit is still a changed posture)."""
+        if self.p.rotation_deg <= 0 or obs.obj is None:
+            return None
+        if self.turn is not None:
+            turned = self.turn.update(frame, obs.obj)
+        elif elongation(obs) < self.p.min_elongation:
+            self.angle0 = obs.obj.orientation_deg  # round: follow the axis silently
+            return None
+        else:
+            turned = axis_angle_diff_deg(obs.obj.orientation_deg, self.angle0)
+        if abs(turned) <= self.p.rotation_deg:
+            return None
+        reason = f"object turned {turned:+.1f} deg during the squeeze (limit {self.p.rotation_deg:g} deg)"
+        self.write(K.REGRASP_REQUEST, reason)
+        self.emit("rotation_detected", reason, snapshot=True, angle_deg=round(turned, 2),
+                  threshold_deg=self.p.rotation_deg, rotation_from=self.p.rotation_from)
+        return self.fail(reason)
 
     def _complete(self, values: IfGValues) -> Status:
         name = values.fired

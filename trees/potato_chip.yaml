@@ -27,6 +27,7 @@ params:
   squeeze_speed: 0.03
   max_travel: 0.12
   squeeze_rotation_deg: 8.0
+  squeeze_rotation_from: tracked   # the chip's texture in the hand frame: its image axis is foreshortened, occluded noise
   squeeze_settle_frames: 4   # IfG3 read 0.4-0.7 mm on the chip's first-frame settling (a rigid move)
   squeeze: {ifg1: 0.01, ifg2: 5.0, ifg3: 0.4, ifg4: 0.08}
 tree:
@@ -57,7 +58,8 @@ tree:
                       - close_until_contact: {speed: $contact_speed, stall_frames: $contact_stall_frames,
                                               overlap_px: $contact_overlap_px}
                       - squeeze: {thresholds: $squeeze, speed: $squeeze_speed, max_travel: $max_travel,
-                                  rotation_deg: $squeeze_rotation_deg, settle_frames: $squeeze_settle_frames}
+                                  rotation_deg: $squeeze_rotation_deg, rotation_from: $squeeze_rotation_from,
+                                  settle_frames: $squeeze_settle_frames}
                 - sequence:
                     name: transport
                     memory: true

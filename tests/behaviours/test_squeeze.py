@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pytest
 from py_trees.common import Status
 
 from behaviours.capture_background import CaptureBackground
@@ -76,3 +77,36 @@ def test_settle_frames_start_the_indices_later():
     assert other.run(400) == Status.SUCCESS
     later, first = decision["closure"], other.get(K.GRASP_DECISION)["closure"]
     assert all(later[f] > first[f] for f in first), "the fingers kept closing while the item settled"
+
+
+# a camera looking straight down the hand's -z (the synthetic scene's eye-in-hand view)
+DOWN_MOUNT = {"camera_in_hand": {"position_mm": [0.0, 0.0, 130.0], "look_at_mm": [0.0, 0.0, 0.0]}}
+
+
+def test_a_turn_read_from_the_tracked_texture_requests_a_regrasp():
+    squeeze = Squeeze(name="squeeze", speed=0.05, thresholds=OUT_OF_REACH, rotation_deg=5.0,
+                      rotation_from="tracked")
+    bench = make_scripted_bench(_grasp(squeeze), MockObject(start=ObjectState(x_m=0.006)), config=DOWN_MOUNT)
+    bench.world.turn_deg_per_frame = 0.8
+    assert bench.run(600) == Status.FAILURE
+    assert squeeze.feedback_message.endswith("deg during the squeeze (limit 5 deg)"), squeeze.feedback_message
+    (event,) = bench.events("rotation_detected")
+    assert event.values["rotation_from"] == "tracked"
+    assert 5.0 < abs(event.values["angle_deg"]) < 5.0 + 3 * 0.8, event.values
+    assert abs(event.values["angle_deg"]) == pytest.approx(bench.world.turned_deg, abs=1.5)
+    assert bench.get(K.REGRASP_REQUEST) == squeeze.feedback_message
+
+
+def test_a_standing_object_is_not_seen_turning_from_its_texture():
+    squeeze = Squeeze(name="squeeze", speed=0.1, thresholds={**OUT_OF_REACH, "ifg3": 0.1}, rotation_deg=2.0,
+                      rotation_from="tracked")
+    bench = make_scripted_bench(_grasp(squeeze), MockObject(start=ObjectState(x_m=0.006)), config=DOWN_MOUNT)
+    assert bench.run(400) == Status.SUCCESS
+    assert not bench.events("rotation_detected")
+
+
+def test_the_tracked_turn_needs_the_camera_mount():
+    squeeze = Squeeze(name="squeeze", thresholds=OUT_OF_REACH, rotation_deg=5.0, rotation_from="tracked")
+    bench = make_bench(_grasp(squeeze))
+    assert bench.run(400) == Status.FAILURE
+    assert squeeze.feedback_message == "rotation_from tracked needs the cell config's camera_in_hand mount"

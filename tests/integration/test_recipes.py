@@ -25,9 +25,8 @@ OBJECTS = ("toy_cake", "toy_cupcake", "sausage", "potato_chip", "cream_puff", "h
 NO_IFG_STOP = "  squeeze: {ifg1: 0, ifg2: 1.0e6, ifg3: 1.0e6, ifg4: 1.0e6}\n"
 NO_GUARD = "  drop_px: 0\n  place_drop_px: 0\n"   # the lift's and the place's drop guards off
 # The off-centre chip: placed 22 mm across the fingers (the pads' 20 mm width meets it near one end
-# of its 55 mm length, off the pads' centre line), seed 1. Measured on this sim (y offsets 18-25 mm,
-# seeds 0-4): the chip turns past the 8 deg limit in the squeeze only here; elsewhere it is pushed
-# aside without turning or stays too round in view (major / minor < 1.25) for its turn to be judged.
+# of its 55 mm length, off the pads' centre line), seed 1: ground truth turns it 8.4 deg at the first
+# touch and pushes it ~9 mm further across (CHIP_TURN_OPEN has what was measured around it).
 # The slippery hamburger steak on an aggressive path: a weaker grip (IfG1 0.01 ends the squeeze at
 # ~3 N a pad; 2 * 0.2 * 3 N = 1.2 N of friction for its 1.08 N weight, and the sim's pads slip below
 # that), a slow first 15 mm (5 mm/s: a slip at lift-off then slides at the lift speed, ~0.3 px per
@@ -142,13 +141,20 @@ def test_without_the_ifg_stop_a_soft_object_is_damaged(summaries):
 
 
 # Measured with the chip recipe's low pre-shaped approach (TCP 12, closure 0.13; what carries the
-# centred chip over seeds 0-9): placed 10-22 mm across the fingers (seeds 0-2) the chip is held from
-# below and never turns past 8 deg in the squeeze; it turns only later, in the lift (y 14 and 20,
-# seed 1), and every off-centre run (y 10-25) is then lost in the lift or knocked off the pads.
-CHIP_TURN_OPEN = ("open (issue 5): with the low pre-shaped approach that carries the centred chip (CHIP "
-                  "recipe comment) the off-centre chip (seed 1, 22 mm across) is held from below and does not "
-                  "turn in the squeeze (none of y 10-25 mm, seeds 0-2 did); the old TCP-16 approach turned it "
-                  "but could not carry any chip")
+# centred chip over seeds 0-9) against the sim's ground-truth yaw, frame by frame, at placement offsets
+# x -8/0/+8 mm and y 10/15/18/22 mm, seeds 0-2 (36 runs): the chip turns at the first touch, while
+# close_until_contact still closes at 0.3/s (e.g. -11.8 -> +20.2 deg in 3 frames, y 18, seed 2),
+# before contact is confirmed; after it (the squeeze, 32 runs reached one) ground truth turned it by
+# at most 2.5 deg in 25, by 2.5-7.5 deg in 5, and past 8 deg only where the chip was flicked out of
+# the pads (24 deg, x 0 y 15 seed 2, lost in the lift; one more reading is a +-180 deg wrap of the
+# yaw). The image-moment axis of the squeeze's old watch read 2-56 deg "turns" in that window with
+# ground truth still (the oblique view foreshortens the 45 x 55 mm chip ~3:1 and the fingers occlude
+# it); the recipe now reads the turn from the tracked texture in the hand frame (squeeze rotation_from
+# tracked: within ~2 deg of ground truth), which sees no turn over 8 deg in the squeeze there.
+CHIP_TURN_OPEN = ("open (issue 5): measured against ground-truth yaw, the off-centre chip (x -8..8, y 10-22 mm, "
+                  "seeds 0-2) turns at the first touch, before contact is confirmed, not in the squeeze "
+                  "(after contact <= 7.5 deg, mostly <= 2.5, unless flicked out of the pads); the squeeze's texture-tracked turn "
+                  "(within ~2 deg of ground truth) does not pass 8 deg, and the chip is lost in the lift")
 
 
 def after(summary: dict, event: dict) -> list[dict]:
@@ -181,10 +187,10 @@ def test_an_off_centre_potato_chip_turns_in_the_squeeze_and_is_regrasped_re_cent
     assert second and second[0]["kind"] == "grasp_complete", second[:1]
 
 
-CHIP_CARRY_OPEN = ("open (issue 5): regrasp now re-centres on both axes (across the fingers from depth through "
-                   "the cell's camera_in_hand mount; measured within 2.5 mm of the chip's true centre at 0-22 mm "
-                   "off), but with the low approach the off-centre chip does not turn in the squeeze and is lost "
-                   "in the lift before any regrasp (CHIP_TURN_OPEN)")
+CHIP_CARRY_OPEN = ("open (issue 5): regrasp re-centres on both axes (measured within 2.5 mm of the chip's true "
+                   "centre at 0-22 mm off), but no turn in the squeeze asks for one (CHIP_TURN_OPEN), and the "
+                   "lift's loss of the chip (it stays on the table: ground truth not lifted, not dropped) is "
+                   "judged a drop, which regrasp refuses to recover")
 
 
 @pytest.mark.xfail(strict=True, reason=CHIP_CARRY_OPEN)

@@ -153,8 +153,9 @@ def test_without_the_ifg_stop_a_soft_object_is_damaged(summaries):
 # tracked: within ~2 deg of ground truth), which sees no turn over 8 deg in the squeeze there.
 CHIP_TURN_OPEN = ("open (issue 5): measured against ground-truth yaw, the off-centre chip (x -8..8, y 10-22 mm, "
                   "seeds 0-2) turns at the first touch, before contact is confirmed, not in the squeeze "
-                  "(after contact <= 7.5 deg, mostly <= 2.5, unless flicked out of the pads); the squeeze's texture-tracked turn "
-                  "(within ~2 deg of ground truth) does not pass 8 deg, and the chip is lost in the lift")
+                  "(after contact <= 7.5 deg, mostly <= 2.5, unless flicked out of the pads); the squeeze's "
+                  "texture-tracked turn (within ~2 deg of ground truth) does not pass 8 deg, and the chip is lost "
+                  "in the lift")
 
 
 def after(summary: dict, event: dict) -> list[dict]:

@@ -170,3 +170,13 @@ def test_limits_clamp_commands_below_the_tree(tmp_path):
     assert result.ok
     assert max(speed for _, _, speed in rig.arm.moves) == 50.0
     assert result.summary["limit_clamps"]["arm"] == {"max_arm_speed_mm_s": 1}
+
+
+def test_a_success_that_ground_truth_contradicts_is_flagged():
+    from vfgrasp_bt.runner import truth_disagrees
+
+    assert truth_disagrees("success", {"dropped": True, "damaged": True, "placed": False}) == ["dropped", "damaged"]
+    assert truth_disagrees("success", {"lifted": False, "placed": False, "dropped": False}) == [], \
+        "a probe that never lifts is not judged on lifted / placed"
+    assert truth_disagrees("failure", {"dropped": True}) == []
+    assert truth_disagrees("success", None) == []

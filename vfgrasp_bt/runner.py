@@ -374,6 +374,7 @@ class Runner:
             "safe_state": {"applied": not safe_problems, "problems": safe_problems,
                            "hand": self.cell.safe_state.hand, "current_ma": self.cell.safe_state.current_ma},
             "ground_truth": truth,
+            "ground_truth_disagrees": truth_disagrees(outcome, truth),
         }
 
     def _plots(self, record: RunRecord) -> list[str]:
@@ -408,11 +409,22 @@ class Runner:
             keys = [k for k in ("lifted", "dropped", "placed", "damaged", "peak_pad_force_n") if k in truth]
             if keys:
                 lines.append("   ground truth: " + ", ".join(f"{k}={_fmt(truth[k])}" for k in keys))
+        if s.get("ground_truth_disagrees"):
+            lines.append("   WARNING: the tree succeeded but ground truth says "
+                         + " and ".join(s["ground_truth_disagrees"]) + " (the behaviours cannot see ground truth)")
         lines.append(f"   run folder: {self._run_dir_text()}")
         return "\n".join(lines)
 
     def _run_dir_text(self) -> str:
         return str(self.run_dir)
+
+
+def truth_disagrees(outcome: str, truth: dict[str, Any] | None) -> list[str]:
+    """What a simulated cell's ground truth says against a successful run: the item dropped or
+    damaged (a probe that never lifts is not judged on lifted / placed)."""
+    if outcome != "success" or not isinstance(truth, dict):
+        return []
+    return [what for what in ("dropped", "damaged") if truth.get(what)]
 
 
 _ANONYMOUS = re.compile(r"^(sequence|selector|parallel)(\[\d+\])?$")

@@ -26,6 +26,16 @@ DEFAULT_SERVO_N_PER_CLOSURE = 25.0
 """Plant gain used only when the cell has no hand calibration (say so: run `vfgrasp calibrate hand`)."""
 
 
+def probe_peak_n(stiffness: dict[str, Any]) -> float | None:
+    """The largest mean pad force a (refused) stiffness probe recorded, or None without a curve.
+
+    The probe stops at its force or strain limit, both chosen so it cannot damage the product, so
+    this is a force the item has been seen to take."""
+    curve = stiffness.get("curve") or []
+    forces = [float(row[1]) for row in curve if len(row) >= 2]
+    return max(forces) if forces else None
+
+
 class ForceHold(VfBehaviour):
     """Reach and keep a grip force per finger with a PI servo acting on finger closure; the target
     is chosen from the estimated stiffness (or given). Keeps running (for a parallel branch beside
@@ -152,12 +162,21 @@ class ForceHold(VfBehaviour):
                 return target, target
             mass_g = self.p.mass_g or float(stiffness.get("mass_g") or 0.0)
             if self.p.fallback in ("present", "carry") and mass_g > 0:
-                # no stiffness: the least force that carries the estimated mass, within the hand limit
+                # no stiffness: the least force that carries the estimated mass, within the hand limit...
                 carry = S.carry_force_n(mass_g / 1000.0, self.p.friction, self.p.accel_m_s2, self.p.safety,
                                         self.p.min_force_n)
                 target = min(carry, self.p.max_force_n)
-                self.emit("force_target", f"{target:.2f} N per finger: carries ~{mass_g:.0f} g (no stiffness: "
-                                          f"{why})", target_n=round(target, 3), carry_min_n=round(carry, 3))
+                # ...but never more than a refused probe pressed the item: nothing says it takes more
+                # (the size-based mass of a light, porous item is far too high: a 30 g cream puff was
+                # estimated at ~98 g and crushed at the 3.6 N that carries it)
+                probed = probe_peak_n(stiffness)
+                note = ""
+                if probed is not None and probed < target:
+                    target = max(probed, min(self.p.min_force_n, target))
+                    note = f", capped at the {probed:.2f} N the probe pressed it with"
+                self.emit("force_target", f"{target:.2f} N per finger: carries ~{mass_g:.0f} g{note} (no stiffness: "
+                                          f"{why})", target_n=round(target, 3), carry_min_n=round(carry, 3),
+                          probe_peak_n=None if probed is None else round(probed, 3))
                 return target, target
             raise ValueError(f"no force target: give target_n or estimate the stiffness first ({why})")
         width = float(stiffness.get("width_mm") or 0.0)

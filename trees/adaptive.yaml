@@ -53,7 +53,13 @@ tree:
                     children:
                       - estimate_stiffness: {probe_force_n: $probe_force_n, max_strain: $probe_strain,
                                              deformation: $deformation, resolution_mm: $deformation_resolution_mm}
-                      - squeeze: {thresholds: $squeeze, speed: $squeeze_speed, max_travel: $max_travel}
+                      # a refused probe: the visual squeeze establishes the grasp, never pressing
+                      # harder than the probe was allowed to (nothing measured says the item takes more)
+                      - parallel:
+                          policy: success_on_one
+                          children:
+                            - squeeze: {thresholds: $squeeze, speed: $squeeze_speed, max_travel: $max_travel}
+                            - grip_force_reached: {force_n: $probe_force_n}
                 - timeout:                # reach the grip force before the arm moves
                     duration_s: 1.5
                     child:

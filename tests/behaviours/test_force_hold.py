@@ -186,3 +186,34 @@ def test_grip_force_max_holds_with_one_blind_finger():
     # the item between the fingers feels the right pad's force on both sides
     assert world.k_n_per_mm * world.compression_mm() == pytest.approx(0.8905, rel=0.1)
     assert abs(rig.hand.closure["left"] - rig.hand.closure["right"]) < 0.02
+
+
+def _refused_with_curve(peak_n, mass_g=98.0):
+    # a refused probe that pressed the item up to peak_n (rows: deformation mm, force N, fitted)
+    return {"class": None, "refused": "poor fit", "mass_g": mass_g,
+            "curve": [[0.0, 0.05, 1], [0.5, 0.5 * peak_n, 1], [1.0, peak_n, 1], [1.2, 0.9 * peak_n, 1]]}
+
+
+def test_fallback_carry_never_exceeds_what_a_refused_probe_pressed():
+    # no grip now (under min_force_n) and a size-based mass of 98 g: carrying it would ask 3.6 N, more
+    # than the 0.95 N the probe pressed the item with; the servo holds the probed force instead
+    root, hold, rig, _world = make(0.5, _refused_with_curve(0.95), fallback="present", accel_m_s2=5.0)
+    tick(root, rig, 1)
+    assert hold.status == Status.RUNNING
+    assert BB.get(K.FORCE_TARGET)["left"] == pytest.approx(0.95)
+    (chosen,) = [e for e in hold.events if e.kind == "force_target"]
+    assert "capped at the 0.95 N the probe pressed it with" in chosen.message
+    assert chosen.values["carry_min_n"] == pytest.approx(3.636, abs=0.01)
+
+
+def test_fallback_carry_below_the_probed_force_is_kept():
+    root, _hold, rig, _world = make(0.5, _refused_with_curve(5.0, mass_g=20.0), fallback="carry")
+    tick(root, rig, 1)
+    assert BB.get(K.FORCE_TARGET)["left"] == pytest.approx(0.8905, abs=0.01)
+
+
+def test_probe_peak_of_a_record_without_a_curve_is_unknown():
+    from behaviours.force_hold import probe_peak_n
+
+    assert probe_peak_n({"refused": "no force"}) is None
+    assert probe_peak_n({"curve": [[0.0, 0.2, 0], [0.1, 0.7, 1]]}) == pytest.approx(0.7)

@@ -5,7 +5,11 @@
 # while the arm lifts, carries and places. No per-product numbers: mass is estimated from the
 # item's size (density 1 g/cm^3), friction is a conservative food-on-rubber assumption.
 # When the probe's fit is refused (poor R^2), the visual squeeze of method A establishes the
-# grasp instead and the servo holds whatever force that squeeze reached.
+# grasp instead and the servo holds whatever force that squeeze reached. Neither presses harder
+# than the refused probe did (its force limit is what the product is known to take): the squeeze
+# stops at probe_force_n, and the servo's carry-the-estimated-mass fallback is capped at the
+# probe's peak (a size-based mass is far too high for a light porous item: a 30 g cream puff
+# estimated at ~98 g was crushed at the 3.6 N that would carry that).
 # The servo acts on the larger pad reading (grip_force: max): a finger touching a round or thin item
 # off its sensing pad reads ~0 N while the item, held between the two, presses both equally.
 # Per-product recipes may `extends: adaptive.yaml` and override a parameter.

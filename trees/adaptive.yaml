@@ -5,11 +5,12 @@
 # while the arm lifts, carries and places. No per-product numbers: mass is estimated from the
 # item's size (density 1 g/cm^3), friction is a conservative food-on-rubber assumption.
 # When the probe's fit is refused (poor R^2), the visual squeeze of method A establishes the
-# grasp instead and the servo holds whatever force that squeeze reached. Neither presses harder
-# than the refused probe did (its force limit is what the product is known to take): the squeeze
-# stops at probe_force_n, and the servo's carry-the-estimated-mass fallback is capped at the
-# probe's peak (a size-based mass is far too high for a light porous item: a 30 g cream puff
-# estimated at ~98 g was crushed at the 3.6 N that would carry that).
+# grasp instead and the servo holds whatever force that squeeze reached. When that squeeze left
+# no grip to hold, the servo's carry-the-estimated-mass fallback is capped at the refused probe's
+# peak force (a size-based mass is far too high for a light porous item: a 30 g cream puff
+# estimated at ~98 g was crushed at the 3.6 N that would carry that). The squeeze itself is not
+# capped at the probe force: a heavy wet tofu whose probe is refused needs the squeeze's grip
+# (capping it with grip_force_reached dropped tofu seeds 1, 3, 9 at ~1 N).
 # The servo acts on the larger pad reading (grip_force: max): a finger touching a round or thin item
 # off its sensing pad reads ~0 N while the item, held between the two, presses both equally.
 # Per-product recipes may `extends: adaptive.yaml` and override a parameter.
@@ -57,13 +58,7 @@ tree:
                     children:
                       - estimate_stiffness: {probe_force_n: $probe_force_n, max_strain: $probe_strain,
                                              deformation: $deformation, resolution_mm: $deformation_resolution_mm}
-                      # a refused probe: the visual squeeze establishes the grasp, never pressing
-                      # harder than the probe was allowed to (nothing measured says the item takes more)
-                      - parallel:
-                          policy: success_on_one
-                          children:
-                            - squeeze: {thresholds: $squeeze, speed: $squeeze_speed, max_travel: $max_travel}
-                            - grip_force_reached: {force_n: $probe_force_n}
+                      - squeeze: {thresholds: $squeeze, speed: $squeeze_speed, max_travel: $max_travel}
                 - timeout:                # reach the grip force before the arm moves
                     duration_s: 1.5
                     child:

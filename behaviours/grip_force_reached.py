@@ -1,9 +1,9 @@
 """`grip_force_reached`: a condition that succeeds once the measured grip force reaches a level.
 
-Beside a closing stage in a `parallel` (success_on_one) it caps that stage's force: e.g. the visual
-squeeze that stands in for a refused stiffness probe must not press harder than the probe was
-allowed to (the probe's force limit is chosen so it cannot damage the product; nothing measured
-says the item takes more).
+Beside a closing stage in a `parallel` (success_on_one) it caps that stage's force, e.g. a visual
+squeeze at the refused stiffness probe's force limit. Not used by trees/adaptive.yaml: capping its
+fallback squeeze that way kept the chip in the hand through the lift from a low pre-shaped approach,
+but dropped a heavy wet tofu held at ~1 N.
 """
 
 from __future__ import annotations

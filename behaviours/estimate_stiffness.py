@@ -130,6 +130,9 @@ class EstimateStiffness(AsyncAction):
                 return self._refuse(f"the force stays at {force:.2f} N after opening {self.backoff:.3f} closure")
             self.backoff += self.p.approach_step
             self.target = {f: self.target[f] - self.p.approach_step for f in self.fingers}
+            # travel counts from where the probe starts again (below the visual contact, the
+            # clamped travel would stay 0 while the force rises: a refused fit)
+            self.contact = dict(self.target)
             self.samples.clear()
             return self._next_step()
         if self.load_index is None:

@@ -205,3 +205,11 @@ def test_an_item_the_hand_cannot_tell_from_rigid_is_hard_whatever_its_bound_conv
     assert probe.status == Status.SUCCESS, probe.feedback_message
     assert result["bound"] is True and result["modulus_pa"] < 6.0e4
     assert result["class"] == "hard"
+
+
+def test_a_contact_that_already_presses_is_backed_off_and_the_travel_counts_from_there():
+    # the visual contact came late: the pads press the item at the recorded contact closure
+    cell, rig, world = squeeze_cell(k_n_per_mm=0.5)
+    probe, result = run_probe(cell, rig, world.contact_closure() + 0.02)
+    assert probe.status == Status.SUCCESS, probe.feedback_message
+    assert result["stiffness_n_per_mm"] == pytest.approx(0.5, rel=0.05)

@@ -24,7 +24,7 @@ from py_trees.common import Status
 
 from drivers.force import travel_mm_per_closure_for
 from vfgrasp_bt import keys as K
-from vfgrasp_bt.perception.geometry import sample_depth_m
+from vfgrasp_bt.perception.geometry import object_depth_pixels
 
 from ._common import closures
 from .base import AsyncAction, Param
@@ -37,15 +37,10 @@ def object_x_mm(frame: Any, obj: Any) -> float | None:
     the object's median depth; None when the object or a valid depth under it is missing."""
     if frame is None or obj is None:
         return None
-    ys, xs = np.nonzero(obj.mask)
-    if len(xs) == 0:
+    _, z = object_depth_pixels(frame, obj)
+    if not z.size:
         return None
-    uv = np.column_stack([xs + obj.roi[0], ys + obj.roi[1]])
-    z, valid = sample_depth_m(frame, uv)
-    if not valid.any():
-        return None
-    return float((obj.centroid_px[0] - frame.intrinsics.ppx) * float(np.median(z[valid])) / frame.intrinsics.fx
-                 * 1000.0)
+    return float((obj.centroid_px[0] - frame.intrinsics.ppx) * float(np.median(z)) / frame.intrinsics.fx * 1000.0)
 
 
 class InHandShift(AsyncAction):

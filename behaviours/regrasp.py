@@ -9,7 +9,7 @@ from py_trees.common import Status
 
 from drivers.camera_mount import camera_in_hand_of
 from vfgrasp_bt import keys as K
-from vfgrasp_bt.perception.geometry import sample_depth_m
+from vfgrasp_bt.perception.geometry import object_depth_pixels, sample_depth_m
 
 from ._common import closures
 from ._guard import ITEM_DROPPED
@@ -162,14 +162,10 @@ class Regrasp(AsyncAction):
         depth."""
         if self.mount is None or frame is None:
             return None
-        ys, xs = np.nonzero(obj.mask)
-        if len(xs) == 0:
+        uv, z = object_depth_pixels(frame, obj)
+        if len(z) < 10:
             return None
-        uv = np.column_stack([xs + obj.roi[0], ys + obj.roi[1]])
-        z, valid = sample_depth_m(frame, uv)
-        if valid.sum() < 10:
-            return None
-        points = self.mount.pixels_to_hand_mm(frame.intrinsics, uv[valid], z[valid])
+        points = self.mount.pixels_to_hand_mm(frame.intrinsics, uv, z)
         low_z, top_z = np.percentile(points[:, 2], [2.0, 98.0])
         cap = points[points[:, 2] >= top_z - self.p.cap_share * (top_z - low_z)]
         if len(cap) < 5:

@@ -10,6 +10,7 @@ from vfgrasp_bt.perception.geometry import (
     axis_angle_diff_deg,
     crop_to,
     deproject,
+    object_depth_pixels,
     object_width_mm,
     orientation_pca,
     region_moments,
@@ -103,3 +104,19 @@ def test_object_width_without_depth_is_none():
 def _settings():
     from vfgrasp_bt.perception.settings import PerceptionSettings
     return PerceptionSettings()
+
+
+def test_object_depth_pixels_keeps_the_mask_pixels_with_depth_in_frame_coordinates():
+    scene = SyntheticScene(424, 240, seed=2, obj=ObjectSpec(colors_bgr=((40, 140, 230),)))
+    frame = scene.render(0.0, ObjectState())
+    hsv = cv2.cvtColor(frame.color_bgr, cv2.COLOR_BGR2HSV)
+    obs = object_observation(cv2.inRange(hsv, (10, 100, 50), (25, 255, 255)), (0, 0, 424, 240), _settings())
+    depth = frame.depth.copy()
+    depth[:, :212] = 0   # the left half has no depth
+    holed = Frame(frame.color_bgr, depth, frame.depth_scale_m, frame.intrinsics, 0.0, 0)
+    uv, z = object_depth_pixels(holed, obs)
+    assert len(uv) == len(z) > 0 and (uv[:, 0] >= 212).all() and (z > 0).all()
+    full = obs.full_mask(frame.depth.shape)
+    assert (full[uv[:, 1], uv[:, 0]] > 0).all()
+    assert len(object_depth_pixels(Frame(frame.color_bgr, np.zeros_like(depth), 1e-4, frame.intrinsics, 0.0, 0),
+                                   obs)[1]) == 0

@@ -9,13 +9,14 @@ against the item's limit. Progress goes to stderr, the table (or JSON) to stdout
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 import tempfile
 import time
 from pathlib import Path
 from typing import Any
+
+from ._args import add_catalogue_options, sim_bench_parser
 
 
 def run_one(recipe: Any, object_name: str, seed: int, run_dir: Path, timeout_s: float,
@@ -87,14 +88,8 @@ def main(argv: list[str] | None = None) -> int:
     from vfgrasp_bt.recipe.loader import load_recipe
     from vfgrasp_bt.recipe.paths import trees_root
 
-    p = argparse.ArgumentParser(prog="vfgrasp bench adaptive", description=__doc__.splitlines()[0])
-    p.add_argument("--json", action="store_true", help="print the results as JSON")
-    p.add_argument("--seeds", type=int, default=10, help="seeds per object (default 10)")
-    p.add_argument("--objects", help="comma-separated catalogue names (default: all)")
-    p.add_argument("--timeout-s", type=float, default=60.0, help="cell-time limit per run (default 60 s)")
-    p.add_argument("--cell", default="sim", help="simulated cell config (default sim; sim_848 for deformation: image)")
-    p.add_argument("--recipe", type=Path, help="the recipe to run (default trees/adaptive.yaml)")
-    p.add_argument("--keep", type=Path, help="keep the run folders here (default: a temporary folder)")
+    p = sim_bench_parser("adaptive", __doc__, seeds=10, timeout_s=60.0)
+    add_catalogue_options(p, "sim", "; sim_848 for deformation: image", "adaptive.yaml")
     p.add_argument("--no-calibrate", action="store_true",
                    help="use the cell's stored hand calibration instead of measuring the hand first")
     args = p.parse_args(argv)

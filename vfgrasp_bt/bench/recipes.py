@@ -10,13 +10,13 @@ its item with the default seed (seed 0), 2 when not.
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 import tempfile
 from pathlib import Path
 from typing import Any
 
+from ._args import sim_bench_parser
 from .adaptive import run_one
 
 PRODUCTS = ("toy_cake", "toy_cupcake", "sausage", "potato_chip", "cream_puff", "hamburger_steak")
@@ -45,12 +45,8 @@ def main(argv: list[str] | None = None) -> int:
     from vfgrasp_bt.recipe.loader import load_recipe
     from vfgrasp_bt.recipe.paths import trees_root
 
-    p = argparse.ArgumentParser(prog="vfgrasp bench recipes", description=__doc__.splitlines()[0])
-    p.add_argument("--json", action="store_true", help="print the results as JSON")
-    p.add_argument("--seeds", type=int, default=1, help="seeds per recipe (default 1: the default seed 0)")
+    p = sim_bench_parser("recipes", __doc__, seeds=1, timeout_s=60.0, what="recipe (1: the default seed 0)")
     p.add_argument("--recipes", help=f"comma-separated product recipes (default: {','.join(PRODUCTS)})")
-    p.add_argument("--timeout-s", type=float, default=60.0, help="cell-time limit per run (default 60 s)")
-    p.add_argument("--keep", type=Path, help="keep the run folders here (default: a temporary folder)")
     args = p.parse_args(argv)
     names = args.recipes.split(",") if args.recipes else list(PRODUCTS)
     rows = []

@@ -12,7 +12,6 @@ hold, 2 when not. Progress goes to stderr, the table (or JSON) to stdout.
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import sys
@@ -20,6 +19,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+from ._args import add_catalogue_options, sim_bench_parser
 from .adaptive import calibrate_hand, run_one, spread
 
 MAX_SPREAD = 0.15
@@ -94,15 +94,9 @@ def main(argv: list[str] | None = None) -> int:
     from vfgrasp_bt.recipe.loader import load_recipe
     from vfgrasp_bt.recipe.paths import trees_root
 
-    p = argparse.ArgumentParser(prog="vfgrasp bench stiffness", description=__doc__.splitlines()[0])
-    p.add_argument("--json", action="store_true", help="print the results as JSON")
-    p.add_argument("--seeds", type=int, default=5, help="seeds per object (default 5)")
-    p.add_argument("--objects", help="comma-separated catalogue names (default: all)")
-    p.add_argument("--timeout-s", type=float, default=30.0, help="cell-time limit per run (default 30 s)")
-    p.add_argument("--cell", default="sim_848",
-                   help="simulated cell config (default sim_848: the probe measures the pads' gap in the image)")
-    p.add_argument("--recipe", type=Path, help="the probe recipe (default trees/stiffness_probe.yaml)")
-    p.add_argument("--keep", type=Path, help="keep the run folders here (each has images/stiffness.png)")
+    p = sim_bench_parser("stiffness", __doc__, seeds=5, timeout_s=30.0,
+                         keep_help="keep the run folders here (each has images/stiffness.png)")
+    add_catalogue_options(p, "sim_848", ": the probe measures the pads' gap in the image", "stiffness_probe.yaml")
     p.add_argument("--calibrate", action="store_true",
                    help="measure the hand first (for deformation: travel) instead of the stored calibration")
     args = p.parse_args(argv)

@@ -131,6 +131,14 @@ def sample_depth_m(frame: Frame, uv: np.ndarray, depth_min_m: float = 0.0,
     return z, valid
 
 
+def object_depth_pixels(frame: Frame, obs: ObjectObservation) -> tuple[np.ndarray, np.ndarray]:
+    """The object's mask pixels (N, 2 as frame u, v) that have a valid depth, and those depths (m)."""
+    ys, xs = np.nonzero(obs.mask)
+    uv = np.column_stack([xs + obs.roi[0], ys + obs.roi[1]])
+    z, valid = sample_depth_m(frame, uv)
+    return uv[valid], z[valid]
+
+
 def object_width_mm(frame: Frame, obs: ObjectObservation, row_share: float = 0.9) -> float | None:
     """The object's width along the finger-closing axis (image x) in mm, or None without depth.
 

@@ -1,0 +1,26 @@
+"""Command-line options the simulated-cell benches share."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+
+def sim_bench_parser(name: str, doc: str, seeds: int, timeout_s: float, what: str = "object",
+                     keep_help: str = "keep the run folders here (default: a temporary folder)"
+                     ) -> argparse.ArgumentParser:
+    """A parser with --json, --seeds (per `what`), --timeout-s and --keep."""
+    p = argparse.ArgumentParser(prog=f"vfgrasp bench {name}", description=doc.splitlines()[0])
+    p.add_argument("--json", action="store_true", help="print the results as JSON")
+    p.add_argument("--seeds", type=int, default=seeds, help=f"seeds per {what} (default {seeds})")
+    p.add_argument("--timeout-s", type=float, default=timeout_s,
+                   help=f"cell-time limit per run (default {timeout_s:g} s)")
+    p.add_argument("--keep", type=Path, help=keep_help)
+    return p
+
+
+def add_catalogue_options(p: argparse.ArgumentParser, cell: str, cell_help: str, recipe: str) -> None:
+    """--objects, --cell and --recipe for a bench that runs one recipe over catalogue objects."""
+    p.add_argument("--objects", help="comma-separated catalogue names (default: all)")
+    p.add_argument("--cell", default=cell, help=f"simulated cell config (default {cell}{cell_help})")
+    p.add_argument("--recipe", type=Path, help=f"the recipe to run (default trees/{recipe})")

@@ -7,6 +7,9 @@ version: 1
 description: Firm skin, slightly elastic; lying across the fingers.
 extends: base/food.yaml
 object: {sim: sausage}
+params:
+  squeeze_settle_frames: 6
+  contact_stall_closure: 0.002
 tree:
   sequence:
     memory: true
@@ -19,11 +22,15 @@ tree:
             sequence:
               memory: true
               children:
-                - include: subtrees/grasp.yaml
-                  with: {thresholds: $squeeze, contact_speed: $contact_speed, contact_stall_frames: $contact_stall_frames,
-                         contact_overlap_px: $contact_overlap_px, squeeze_speed: $squeeze_speed,
-                         max_travel: $max_travel, rotation_deg: $squeeze_rotation_deg,
-                         max_regrasps: $max_regrasps}
+                - sequence:
+                    name: grasp
+                    memory: true
+                    children:
+                      - regrasp: {max_regrasps: $max_regrasps}
+                      - close_until_contact: {speed: $contact_speed, stall_frames: $contact_stall_frames,
+                                              overlap_px: $contact_overlap_px, stall_closure: $contact_stall_closure}
+                      - squeeze: {thresholds: $squeeze, speed: $squeeze_speed, max_travel: $max_travel,
+                                  rotation_deg: $squeeze_rotation_deg, settle_frames: $squeeze_settle_frames}
                 - include: subtrees/transport.yaml
                   with: {place_pose: $place_pose, lift_mm: $lift_mm, disturbance: $disturbance,
                          max_accel_mm_s2: $shake_accel_mm_s2, drop_px: $drop_px, rotation_deg: $rotation_deg,

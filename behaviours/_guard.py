@@ -21,6 +21,10 @@ HELD_GRIP = K.register_key(K.Key("/hand/held_grip", "dict",
 ITEM_DROPPED = K.register_key(K.Key("/grasp/item_dropped", "str",
                                    "why the item was seen leaving the hand after the lift began ('' when not)")).path
 
+ITEM_RISE_MM = K.register_key(K.Key("/grasp/item_rise_mm", "float",
+                                   "how far the item's top rose above the table during the lift (mm, from depth "
+                                   "through the camera mount; absent without one)")).path
+
 GUARD_PARAMS: tuple[Param, ...] = (
     Param("drop_px", float, 6.0, "px", (0.0, 500.0),
           "object-to-fingers distance change counted as slipping (0: drop guard off)"),

@@ -4,9 +4,11 @@ from __future__ import annotations
 
 from py_trees.common import Status
 
+from drivers.camera_mount import camera_in_hand_of
 from vfgrasp_bt import keys as K
 
 from ._common import closures, fmt_closures, settings_of
+from ._turn import TurnTracker
 from .base import AsyncAction, Param
 
 
@@ -20,7 +22,9 @@ class CloseUntilContact(AsyncAction):
     confirms the second finger when it presses the item off its own sensing pad: the item is pushed
     into the finger already stopped at contact, whose force rises by `contact_force_n` (the item is
     held between the two). Fails on a timeout, or when a finger reaches the closure limit without
-    contact."""
+    contact. With `rotation_deg` set, the item's turn is watched while the fingers close (an
+    off-centre item pivots about the first finger to touch it while the other closes on it): past the
+    limit a regrasp is requested and the stage fails, as the squeeze's own turn watch does."""
 
     tag = "close_until_contact"
     params = (
@@ -37,12 +41,15 @@ class CloseUntilContact(AsyncAction):
         Param("force_frames", int, 2, "1", (1, 30),
               "frames in a row the force must stay at contact_force_n (a bump that pushes the item away "
               "is not a contact)"),
+        Param("rotation_deg", float, 0.0, "deg", (0.0, 90.0),
+              "request a regrasp when the item turns more than this while the fingers close (0: off; "
+              "measured from its tracked texture in the hand frame: needs the cell's camera_in_hand mount)"),
         Param("max_closure", float, 0.95, "1", (0.05, 1.0), "closure at which a finger gives up"),
         Param("timeout_s", float, 8.0, "s", (0.1, 120.0), "fail when not both in contact by then"),
     )
     reads = (K.HAND_STATE, K.CONTACT, K.OBJECT_MODEL)
-    optional_reads = (K.PERCEPTION_SETTINGS, K.ARM_STATE, K.CAMERA_FRAME, K.FORCE_N)
-    writes = (K.CONTACT_CLOSURE, K.GRASP_APPROACH)
+    optional_reads = (K.PERCEPTION_SETTINGS, K.ARM_STATE, K.CAMERA_FRAME, K.FORCE_N, K.OBSERVATION)
+    writes = (K.CONTACT_CLOSURE, K.GRASP_APPROACH, K.REGRASP_REQUEST)
     uses = ("hand",)
 
     def start(self) -> Status | None:
@@ -60,6 +67,13 @@ class CloseUntilContact(AsyncAction):
         arm = self.read(K.ARM_STATE)
         if arm is not None:
             self.write(K.GRASP_APPROACH, arm.pose)
+        self.turn: TurnTracker | None = None
+        self.mount = None
+        if self.p.rotation_deg > 0:
+            self.mount = camera_in_hand_of(self.require_cell().config)
+            if self.mount is None:
+                return self.fail("rotation_deg needs the cell config's camera_in_hand mount (the turn is "
+                                 "measured in the hand frame)")
         self.feedback_message = f"closing from {fmt_closures(self.start_closure)}"
         return None
 
@@ -98,6 +112,10 @@ class CloseUntilContact(AsyncAction):
                 by = "force" if pressed else "partner force" if pushing else "stall"
                 self.emit("contact", f"{f} finger touches the object", snapshot=True, finger=f,
                           overlap_px=int(overlap), closure=round(present[f], 4), confirmed_by=by, **extra)
+        if new_frame:
+            turned = self._turn(frame)
+            if turned is not None:
+                return turned
         elapsed = self.now() - self.start_t
         command = {}
         for f in self.fingers:
@@ -119,6 +137,26 @@ class CloseUntilContact(AsyncAction):
             return self.fail(f"no contact for {missing} within {self.p.timeout_s:g} s")
         self.feedback_message = f"closing: {fmt_closures(present)}"
         return Status.RUNNING
+
+    def _turn(self, frame) -> Status | None:
+        """The turn watch while the fingers close; a failure status past the limit."""
+        if self.mount is None:
+            return None
+        obs = self.read(K.OBSERVATION)
+        obj = obs.obj if obs is not None else None
+        if self.turn is None:
+            if obj is not None:
+                self.turn = TurnTracker(self.mount)
+                self.turn.start(frame, obj)
+            return None
+        turned = self.turn.update(frame, obj)
+        if abs(turned) <= self.p.rotation_deg:
+            return None
+        reason = f"object turned {turned:+.1f} deg while the fingers closed on it (limit {self.p.rotation_deg:g} deg)"
+        self.write(K.REGRASP_REQUEST, reason)
+        self.emit("rotation_detected", reason, snapshot=True, angle_deg=round(turned, 2),
+                  threshold_deg=self.p.rotation_deg, rotation_from="tracked")
+        return self.fail(reason)
 
     def _stalled(self, finger: str) -> bool:
         """Stopped closing over the last stall_frames frames, after having closed at all: a finger

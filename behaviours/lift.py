@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
+import numpy as np
 from py_trees.common import Status
 
+from drivers.camera_mount import camera_in_hand_of
 from vfgrasp_bt import keys as K
 from vfgrasp_bt.paths import Waypoint
+from vfgrasp_bt.perception.geometry import object_depth_pixels
 from vfgrasp_bt.types import Pose
 
 from ._common import closures
-from ._guard import GUARD_PARAMS, HELD_GRIP, ITEM_DROPPED, GripWatch, react
+from ._guard import GUARD_PARAMS, HELD_GRIP, ITEM_DROPPED, ITEM_RISE_MM, GripWatch, react
 from ._path import PATH_PARAMS, plan_path
 from .base import AsyncAction
 
@@ -20,13 +23,16 @@ class Lift(AsyncAction):
     axis turn) run every frame. On a detection the `on_detection` policy reacts: `tighten` closes
     the fingers one step (the guards re-baseline), a bounded number of times; `fail` stops; `ignore`
     only records. The rotation guard ignores a nearly round region (`min_elongation`), whose axis
-    flips when it is squashed. Fails when the object is lost from view or leaves the fingers."""
+    flips when it is squashed. Fails when the object is lost from view or leaves the fingers.
+    With the cell's camera mount it also follows how far the item's top rises in the world (arm
+    height plus the top of its depth points in the hand frame): an item that never rose was left on
+    the table by fingers sliding up over it, not dropped (`regrasp` can tell the two apart)."""
 
     tag = "lift"
     params = (*PATH_PARAMS, *GUARD_PARAMS)
     reads = (K.OBSERVATION, K.HAND_STATE, K.ARM_STATE, K.CAMERA_FRAME)
     optional_reads = (K.GRASP_DECISION,)
-    writes = (K.GUARD_EVENTS, K.REGRASP_REQUEST, HELD_GRIP, ITEM_DROPPED)
+    writes = (K.GUARD_EVENTS, K.REGRASP_REQUEST, HELD_GRIP, ITEM_DROPPED, ITEM_RISE_MM)
     uses = ("arm", "hand", "camera")
 
     def start(self) -> Status | None:
@@ -42,6 +48,9 @@ class Lift(AsyncAction):
         self.write(K.GUARD_EVENTS, [])
         self.write(HELD_GRIP, dict(self.watch.grip))
         self.last_index = None
+        self.mount = camera_in_hand_of(cell.config)
+        self.top0_mm: float | None = None
+        self.rise_mm = 0.0
         arm = self.read(K.ARM_STATE)
         start_pose: Pose = arm.pose if arm is not None else cell.arm.pose()
         self.waypoints: list[Waypoint] = plan_path(self.p, start_pose)
@@ -71,6 +80,7 @@ class Lift(AsyncAction):
         hand.command(self.watch.grip)
         if frame is not None and frame.index != self.last_index and obs is not None:
             self.last_index = frame.index
+            self._follow_rise(frame, obs)
             status = self._guard(obs)
             if status is not None:
                 return status
@@ -84,6 +94,21 @@ class Lift(AsyncAction):
         if self.elapsed_s() > self.p.timeout_s:
             return self.fail(f"path not finished within {self.p.timeout_s:g} s")
         return Status.RUNNING
+
+    def _follow_rise(self, frame, obs) -> None:
+        """The item top's world height now against the lift's first frame; the largest rise so far."""
+        arm = self.read(K.ARM_STATE)
+        if self.mount is None or arm is None or obs.obj is None:
+            return
+        uv, z = object_depth_pixels(frame, obs.obj)
+        if len(z) < 10:
+            return
+        top = float(np.quantile(self.mount.pixels_to_hand_mm(frame.intrinsics, uv, z)[:, 2], 0.95))
+        world_top = float(arm.pose.z_mm) + top
+        if self.top0_mm is None:
+            self.top0_mm = world_top
+        self.rise_mm = max(self.rise_mm, world_top - self.top0_mm)
+        self.write(ITEM_RISE_MM, round(self.rise_mm, 2))
 
     def _guard(self, obs) -> Status | None:
         v = self.watch.update(obs, self.now(), self.leg + 1)

@@ -12,7 +12,7 @@ from vfgrasp_bt import keys as K
 from vfgrasp_bt.perception.geometry import object_depth_pixels, sample_depth_m
 
 from ._common import closures
-from ._guard import ITEM_DROPPED
+from ._guard import ITEM_DROPPED, ITEM_RISE_MM
 from .base import AsyncAction, Param
 
 
@@ -44,10 +44,14 @@ class Regrasp(AsyncAction):
               doc="regrasp an item that was dropped after the lift began (success means 'grasped and not "
                   "dropped', so by default a drop fails the run; when allowed, the run records that it "
                   "recovered from a drop)"),
+        Param("left_behind_mm", float, 0.0, "mm", (0.0, 50.0),
+              "an item lost in the lift whose top never rose more than this (the lift follows it in depth: "
+              "the fingers slid up over it and left it on the table) is regrasped without recover_drops "
+              "(0: every loss after the lift began counts as a drop)"),
     )
     reads = (K.HAND_STATE, K.OBJECT_MODEL)
     optional_reads = (K.REGRASP_REQUEST, K.GRASP_APPROACH, K.OBJECT_OBS, K.HAND_OBS, K.CAMERA_FRAME,
-                      K.ARM_STATE, K.PERCEPTION_SETTINGS, K.REGRASP_COUNT, ITEM_DROPPED)
+                      K.ARM_STATE, K.PERCEPTION_SETTINGS, K.REGRASP_COUNT, ITEM_DROPPED, ITEM_RISE_MM)
     writes = (K.REGRASP_COUNT, K.REGRASP_REQUEST, ITEM_DROPPED)
     uses = ("hand", "arm", "camera")
 
@@ -65,7 +69,8 @@ class Regrasp(AsyncAction):
             return Status.SUCCESS
         self.reason = self.read(K.REGRASP_REQUEST) or "the previous attempt failed"
         self.dropped = self.read(ITEM_DROPPED) or ""
-        if self.dropped and not self.p.recover_drops:
+        self.left_on_table = bool(self.dropped) and self._left_behind()
+        if self.dropped and not self.p.recover_drops and not self.left_on_table:
             return self.fail(f"the item was dropped ({self.dropped}): a run with a drop is not a success "
                              f"(recover_drops is off)")
         if count >= self.p.max_regrasps:
@@ -82,6 +87,12 @@ class Regrasp(AsyncAction):
         self.mount = camera_in_hand_of(cell.config)
         self.feedback_message = f"regrasp {count + 1}: opening ({self.reason})"
         return None
+
+    def _left_behind(self) -> bool:
+        """The lost item never rose more than left_behind_mm (as the lift followed it in depth)."""
+        rise = self.read(ITEM_RISE_MM)
+        self.risen_mm = float(rise) if rise is not None else math.inf
+        return self.p.left_behind_mm > 0 and self.risen_mm <= self.p.left_behind_mm
 
     def poll(self) -> Status:
         cell = self.require_cell()
@@ -192,8 +203,13 @@ class Regrasp(AsyncAction):
         self.write(K.REGRASP_REQUEST, "")
         if self.dropped:
             self.write(ITEM_DROPPED, "")
-            self.emit("recovered_from_drop", f"recovered from a drop (recover_drops): regrasping after {self.dropped}",
-                      snapshot=False)
+            if self.left_on_table:
+                self.emit("left_behind", f"the item never rose more than {self.risen_mm:.1f} mm: the fingers "
+                          f"slid up over it and left it on the table, regrasping after {self.dropped}",
+                          snapshot=False, risen_mm=round(self.risen_mm, 1))
+            else:
+                self.emit("recovered_from_drop", f"recovered from a drop (recover_drops): regrasping after "
+                          f"{self.dropped}", snapshot=False)
         self.emit("regrasp", f"regrasp {count}/{self.p.max_regrasps}: {self.reason}", snapshot=True,
                   count=count, shift_mm=round(self.shift_mm, 2), shift_y_mm=round(self.shift_y_mm, 2),
                   offset_px=round(offset_px, 1) if math.isfinite(offset_px) else None,

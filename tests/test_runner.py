@@ -180,3 +180,4 @@ def test_a_success_that_ground_truth_contradicts_is_flagged():
         "a probe that never lifts is not judged on lifted / placed"
     assert truth_disagrees("failure", {"dropped": True}) == []
     assert truth_disagrees("success", None) == []
+    assert truth_disagrees("success", {"placed": False, "dropped": False}, placed=True) == ["not placed"]

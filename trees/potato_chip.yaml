@@ -9,6 +9,12 @@
 # preshape_closure lifts the fingertips clear of the table and tilts the pads inward) and the
 # regrasp opens only to that pre-shape, so the converging pad faces meet the rim under its
 # equator and carry it from below.
+#
+# An off-centre chip pivots about the first finger that touches it while the other closes (the
+# paper's changed posture): close_until_contact watches the turn too (the chip's tracked texture in
+# the hand frame, the squeeze's own measure) and asks for a regrasp past 8 deg. A chip the lift leaves
+# on the table (the fingers slide up over it; the lift follows its top in depth and it never rose
+# left_behind_mm) is regrasped too; one lost after it rose is a drop and ends the run.
 recipe: potato_chip
 version: 1
 description: Light, brittle, curved chip.
@@ -21,6 +27,7 @@ params:
   preshape_closure: 0.13
   carry_height_mm: 20
   set_down_speed_per_s: 0.05
+  left_behind_mm: 3           # a chip lost in the lift that never rose 3 mm was left on the table: regrasp it
   regrasp_max_shift_mm: 35    # the chip is 55 mm long across the 20 mm pads: re-centre up to ~its half length
   contact_stall_frames: 0     # soft / light: the finger never stalls before damage; vision alone
   contact_overlap_px: 40      # ... with a larger overlap, past the eye-in-hand perspective overlap
@@ -54,9 +61,9 @@ tree:
                     memory: true
                     children:
                       - regrasp: {max_regrasps: $max_regrasps, open_closure: $preshape_closure,
-                                  max_shift_mm: $regrasp_max_shift_mm}
+                                  max_shift_mm: $regrasp_max_shift_mm, left_behind_mm: $left_behind_mm}
                       - close_until_contact: {speed: $contact_speed, stall_frames: $contact_stall_frames,
-                                              overlap_px: $contact_overlap_px}
+                                              overlap_px: $contact_overlap_px, rotation_deg: $squeeze_rotation_deg}
                       - squeeze: {thresholds: $squeeze, speed: $squeeze_speed, max_travel: $max_travel,
                                   rotation_deg: $squeeze_rotation_deg, rotation_from: $squeeze_rotation_from,
                                   settle_frames: $squeeze_settle_frames}

@@ -374,7 +374,8 @@ class Runner:
             "safe_state": {"applied": not safe_problems, "problems": safe_problems,
                            "hand": self.cell.safe_state.hand, "current_ma": self.cell.safe_state.current_ma},
             "ground_truth": truth,
-            "ground_truth_disagrees": truth_disagrees(outcome, truth),
+            "ground_truth_disagrees": truth_disagrees(outcome, truth,
+                                                      placed=any(e["kind"] == "placed" for e in decisions)),
         }
 
     def _plots(self, record: RunRecord) -> list[str]:
@@ -419,12 +420,16 @@ class Runner:
         return str(self.run_dir)
 
 
-def truth_disagrees(outcome: str, truth: dict[str, Any] | None) -> list[str]:
+def truth_disagrees(outcome: str, truth: dict[str, Any] | None, placed: bool = False) -> list[str]:
     """What a simulated cell's ground truth says against a successful run: the item dropped or
-    damaged (a probe that never lifts is not judged on lifted / placed)."""
+    damaged, or not placed when the tree says it placed it (a probe that never lifts or places is
+    not judged on lifted / placed)."""
     if outcome != "success" or not isinstance(truth, dict):
         return []
-    return [what for what in ("dropped", "damaged") if truth.get(what)]
+    out = [what for what in ("dropped", "damaged") if truth.get(what)]
+    if placed and truth.get("placed") is False:
+        out.append("not placed")
+    return out
 
 
 _ANONYMOUS = re.compile(r"^(sequence|selector|parallel)(\[\d+\])?$")

@@ -144,3 +144,38 @@ def test_a_finger_starting_to_move_is_not_stalled():
     assert close._stalled("left")
     close.history = {"left": [0.190, 0.200, 0.210]}  # free closing: 0.01 per frame
     assert not close._stalled("left")
+
+
+# a camera looking straight down the hand's -z (the synthetic scene's eye-in-hand view)
+DOWN_MOUNT = {"camera_in_hand": {"position_mm": [0.0, 0.0, 130.0], "look_at_mm": [0.0, 0.0, 0.0]}}
+
+
+def test_an_item_turning_while_the_fingers_close_requests_a_regrasp():
+    from .conftest import make_scripted_bench
+
+    close = CloseUntilContact(name="close", stall_frames=3, rotation_deg=5.0)  # pressing on until it stalls
+    bench = make_scripted_bench([*_prepare(), close], MockObject(start=ObjectState(x_m=0.006)), config=DOWN_MOUNT)
+    bench.world.turn_deg_per_frame = 0.8
+    assert bench.run(600) == Status.FAILURE
+    assert close.feedback_message.endswith("deg while the fingers closed on it (limit 5 deg)"), close.feedback_message
+    (event,) = bench.events("rotation_detected")
+    assert 5.0 < abs(event.values["angle_deg"]) < 5.0 + 3 * 0.8, event.values
+    assert bench.get(K.REGRASP_REQUEST) == close.feedback_message
+    assert bench.get(K.CONTACT_CLOSURE) is None, "no contact is reported for a turned item"
+
+
+def test_a_still_item_is_not_seen_turning_while_the_fingers_close():
+    from .conftest import make_scripted_bench
+
+    close = CloseUntilContact(name="close", stall_frames=0, rotation_deg=2.0)
+    bench = make_scripted_bench([*_prepare(), close], MockObject(start=ObjectState(x_m=0.006)), config=DOWN_MOUNT)
+    assert bench.run(300) == Status.SUCCESS
+    assert not bench.events("rotation_detected")
+
+
+def test_the_turn_watch_needs_the_camera_mount():
+    close = CloseUntilContact(name="close", rotation_deg=5.0)
+    bench = make_bench([*_prepare(), close])
+    assert bench.run(300) == Status.FAILURE
+    assert close.feedback_message == ("rotation_deg needs the cell config's camera_in_hand mount (the turn is "
+                                      "measured in the hand frame)")

@@ -87,3 +87,26 @@ def test_an_object_lost_from_view_fails():
     bench.world.vanish_at_z_mm = bench.rig.arm.pose().z_mm + 10
     assert bench.run(800) == Status.FAILURE
     assert lift.feedback_message == "object lost from view for 3 frames during the lift"
+
+
+# a camera looking straight down the hand's -z (the synthetic scene's eye-in-hand view)
+DOWN_MOUNT = {"camera_in_hand": {"position_mm": [0.0, 0.0, 130.0], "look_at_mm": [0.0, 0.0, 0.0]}}
+
+
+def test_with_the_camera_mount_the_lift_follows_the_items_rise():
+    from behaviours._guard import ITEM_RISE_MM
+
+    lift = Lift(name="lift", lift_mm=30, disturbance="none")
+    bench = make_scripted_bench(_carry(lift), config=DOWN_MOUNT)
+    assert bench.run(800) == Status.SUCCESS
+    # the held item rises with the hand: its depth in the eye-in-hand view stays, the arm goes up 30 mm
+    assert abs(bench.get(ITEM_RISE_MM) - 30.0) < 2.0, bench.get(ITEM_RISE_MM)
+
+
+def test_without_a_camera_mount_the_rise_is_not_measured():
+    from behaviours._guard import ITEM_RISE_MM
+
+    lift = Lift(name="lift", lift_mm=30, disturbance="none")
+    bench = make_scripted_bench(_carry(lift))
+    assert bench.run(800) == Status.SUCCESS
+    assert bench.get(ITEM_RISE_MM) is None

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import py_trees
+import pytest
 from py_trees.common import Status
 
 from behaviours.capture_background import CaptureBackground
@@ -68,10 +69,10 @@ def test_bounded():
     assert len(bench.events("regrasp")) == 1
 
 
-def _dropped_loop(regrasp):
+def _dropped_loop(regrasp, rise_mm: float | None = None):
     import py_trees as pt
 
-    from behaviours._guard import ITEM_DROPPED
+    from behaviours._guard import ITEM_DROPPED, ITEM_RISE_MM
 
     class LoseItem(pt.behaviour.Behaviour):
         """Stands in for a lift that saw the item leave the hand: records the drop and fails once."""
@@ -81,6 +82,7 @@ def _dropped_loop(regrasp):
             self.bb = self.attach_blackboard_client("lose")
             self.bb.register_key(ITEM_DROPPED, access=pt.common.Access.WRITE)
             self.bb.register_key(K.REGRASP_REQUEST, access=pt.common.Access.WRITE)
+            self.bb.register_key(ITEM_RISE_MM, access=pt.common.Access.WRITE)
             self.failed = False
 
         def update(self):
@@ -89,6 +91,8 @@ def _dropped_loop(regrasp):
             self.failed = True
             self.bb.set(ITEM_DROPPED, "object left the fingers during the lift")
             self.bb.set(K.REGRASP_REQUEST, "object left the fingers during the lift")
+            if rise_mm is not None:
+                self.bb.set(ITEM_RISE_MM, rise_mm)
             return Status.FAILURE
 
     attempt = py_trees.composites.Sequence("attempt", memory=True, children=[regrasp, LoseItem()])
@@ -115,6 +119,27 @@ def test_recover_drops_regrasps_and_records_the_recovery():
     assert event.message == ("recovered from a drop (recover_drops): regrasping after object left the "
                              "fingers during the lift")
     assert bench.get(ITEM_DROPPED) == ""
+
+
+def test_an_item_the_lift_left_on_the_table_is_regrasped():
+    from behaviours._guard import ITEM_DROPPED
+
+    regrasp = Regrasp(name="regrasp", left_behind_mm=3.0, centre=False)
+    bench = make_scripted_bench(_dropped_loop(regrasp, rise_mm=0.8), MockObject(spec=UPRIGHT))
+    assert bench.run(800) == Status.SUCCESS
+    (event,) = bench.events("left_behind")
+    assert event.message == ("the item never rose more than 0.8 mm: the fingers slid up over it and left it on "
+                             "the table, regrasping after object left the fingers during the lift")
+    assert not bench.events("recovered_from_drop") and bench.get(ITEM_DROPPED) == ""
+
+
+@pytest.mark.parametrize("rise_mm", [12.0, None])
+def test_an_item_that_rose_before_it_was_lost_is_a_drop(rise_mm):
+    regrasp = Regrasp(name="regrasp", left_behind_mm=3.0, centre=False)
+    bench = make_scripted_bench(_dropped_loop(regrasp, rise_mm=rise_mm), MockObject(spec=UPRIGHT))
+    assert bench.run(800) == Status.FAILURE
+    assert regrasp.feedback_message.endswith("(recover_drops is off)")
+    assert not bench.events("left_behind")
 
 
 # a camera looking straight down the hand's -z (image x along hand x, image down along hand -y),

@@ -18,12 +18,14 @@ from .base import AsyncAction, Param
 
 class Regrasp(AsyncAction):
     """First run in an attempt loop: nothing to redo, succeed at once. Each later run (the
-    previous attempt failed: the object turned during the squeeze, a guard gave up, ...) opens
-    the hand, returns to the approach pose, finds the object again with its colour model and
-    shifts the approach to centre the fingers on it: along the closing axis from its image offset
-    to the fingers' midline, and (`across`) across the fingers from its depth points taken into
-    the hand frame through the cell's `camera_in_hand` mount. Fails when the object is not seen or
-    after `max_regrasps`."""
+    previous attempt failed: the object turned as the fingers closed on it or in the squeeze, a
+    guard gave up, ...) opens the hand, returns to the approach pose, finds the object again with
+    its colour model and shifts the approach to centre the fingers on it: along the closing axis
+    from its image offset to the fingers' midline, and (`across`) across the fingers from its depth
+    points taken into the hand frame through the cell's `camera_in_hand` mount. An item dropped
+    after the lift began ends the run (unless `recover_drops`), except one the lift left on the
+    table (its top never rose `left_behind_mm`). Fails when the object is not seen or after
+    `max_regrasps`."""
 
     tag = "regrasp"
     params = (

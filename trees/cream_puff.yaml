@@ -14,7 +14,10 @@ params:
   grasp_pose: {x_mm: 300, y_mm: 0, z_mm: 21, r_deg: 0}   # pads at half the 42 mm height
   place_pose: {x_mm: 300, y_mm: 120, z_mm: 21, r_deg: 0}   # the grasp height: set down, not dropped
   squeeze_speed: 0.04
-  squeeze: {ifg1: 0.01, ifg2: 8.0, ifg3: 0.35, ifg4: 0.08}
+  # IfG3 0.45 mm: an off-centre puff (seed 9: the right finger touches at closure 0.10, the left at
+  # 0.14) shifts as the second finger presses and read 0.37 after 15 frames, ending the squeeze at
+  # 1.3 N with a grip that slipped out in the lift; at 0.45 IfG4 (the bulge) ends it, seeds 0-9 carried
+  squeeze: {ifg1: 0.01, ifg2: 8.0, ifg3: 0.45, ifg4: 0.08}
 tree:
   sequence:
     memory: true

@@ -26,3 +26,13 @@ def test_a_bad_number_is_refused(capsys):
     with pytest.raises(SystemExit):
         p.parse_args(["--seeds", "many"])
     assert "invalid int value: 'many'" in capsys.readouterr().err
+
+
+def test_catalogue_names_are_the_given_ones_or_the_whole_catalogue():
+    from drivers.sim.catalogue import object_names
+    from vfgrasp_bt.bench._args import catalogue_names
+
+    p = sim_bench_parser("demo", "Demo bench.", seeds=3, timeout_s=20.0)
+    add_catalogue_options(p, "sim", "", "demo.yaml")
+    assert catalogue_names(p.parse_args(["--objects", "tofu,egg"])) == ["tofu", "egg"]
+    assert catalogue_names(p.parse_args([])) == sorted(object_names()) and "potato_chip" in object_names()

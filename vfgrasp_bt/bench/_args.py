@@ -24,3 +24,10 @@ def add_catalogue_options(p: argparse.ArgumentParser, cell: str, cell_help: str,
     p.add_argument("--objects", help="comma-separated catalogue names (default: all)")
     p.add_argument("--cell", default=cell, help=f"simulated cell config (default {cell}{cell_help})")
     p.add_argument("--recipe", type=Path, help=f"the recipe to run (default trees/{recipe})")
+
+
+def catalogue_names(args: argparse.Namespace) -> list[str]:
+    """The --objects list, or every object of the simulated catalogue (sorted)."""
+    from drivers.sim.catalogue import object_names
+
+    return args.objects.split(",") if args.objects else sorted(object_names())

@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from ._args import add_catalogue_options, sim_bench_parser
+from ._args import add_catalogue_options, catalogue_names, sim_bench_parser
 
 
 def run_one(recipe: Any, object_name: str, seed: int, run_dir: Path, timeout_s: float,
@@ -84,7 +84,6 @@ def summarise(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from drivers.sim.catalogue import OBJECTS_DIR
     from vfgrasp_bt.recipe.loader import load_recipe
     from vfgrasp_bt.recipe.paths import trees_root
 
@@ -93,7 +92,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--no-calibrate", action="store_true",
                    help="use the cell's stored hand calibration instead of measuring the hand first")
     args = p.parse_args(argv)
-    names = args.objects.split(",") if args.objects else sorted(f.stem for f in OBJECTS_DIR.glob("*.yaml"))
+    names = catalogue_names(args)
     recipe = load_recipe(args.recipe or trees_root() / "adaptive.yaml")
     rows = []
     with tempfile.TemporaryDirectory() as tmp:

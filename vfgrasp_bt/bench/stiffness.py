@@ -19,7 +19,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from ._args import add_catalogue_options, sim_bench_parser
+from ._args import add_catalogue_options, catalogue_names, sim_bench_parser
 from .adaptive import calibrate_hand, run_one, spread
 
 MAX_SPREAD = 0.15
@@ -90,7 +90,6 @@ def _value(t: dict[str, Any]) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from drivers.sim.catalogue import OBJECTS_DIR
     from vfgrasp_bt.recipe.loader import load_recipe
     from vfgrasp_bt.recipe.paths import trees_root
 
@@ -100,7 +99,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--calibrate", action="store_true",
                    help="measure the hand first (for deformation: travel) instead of the stored calibration")
     args = p.parse_args(argv)
-    names = args.objects.split(",") if args.objects else sorted(f.stem for f in OBJECTS_DIR.glob("*.yaml"))
+    names = catalogue_names(args)
     recipe = load_recipe(args.recipe or trees_root() / "stiffness_probe.yaml")
     moduli = true_moduli(names)
     rows = []

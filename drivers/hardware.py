@@ -17,13 +17,16 @@ from typing import Any
 from vfgrasp_bt.errors import CellConfigError, Problem
 from vfgrasp_bt.yamlsafe import Location, loc_of
 
+from .camera_mount import CONFIG_KEY as CAMERA_KEY
+from .camera_mount import parse_camera_in_hand
 from .cell import Cell, SafeState, check_keys, parse_safe_state
 from .dynamixel_hand import MODELS, DynamixelHand, DynamixelHandSettings, FingerCalibration
 from .force import make_force_source
 from .mg400 import MG400Arm, MG400Settings
 from .realsense import ALIGN_MODES, FILTERS, PlaybackCamera, PlaybackSettings, RealSenseCamera, RealSenseSettings
 
-TOP_KEYS = ("kind", "cell", "description", "clock", "camera", "hand", "arm", "feeder", "safe_state", "force")
+TOP_KEYS = ("kind", "cell", "description", "clock", "camera", "hand", "arm", "feeder", "safe_state", "force",
+            CAMERA_KEY)
 CAMERA_DRIVERS = ("realsense", "playback")
 BAUD_RATES = (57600, 115200, 1000000, 2000000, 3000000, 4000000)
 
@@ -261,6 +264,10 @@ def parse_hardware_config(config: Mapping[str, Any]) -> HardwareConfig:
     if clock != "monotonic":
         p.problem(config, "clock", f"clock must be monotonic, got {clock!r}", "clock")
     camera, hand, arm, prompt = p.camera(), p.hand(), p.arm(), p.feeder()
+    if CAMERA_KEY in config:
+        _, why = parse_camera_in_hand(config[CAMERA_KEY])
+        if why is not None:
+            p.problem(config, CAMERA_KEY, why, CAMERA_KEY)
     try:
         safe = parse_safe_state(config)  # type: ignore[arg-type]
     except CellConfigError as e:

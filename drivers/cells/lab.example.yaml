@@ -6,6 +6,11 @@ cell: lab                      # the name used in run records
 description: D405 over a T-42 hand (two XM430-W350) on a DOBOT MG400.
 clock: monotonic               # the only clock for real devices (time.monotonic, never jumps)
 
+camera_in_hand:                 # where the D405 sits on the hand (mm, hand frame: origin at the TCP midway
+  position_mm: [0, -95, 75]     #   between the fingertip pads, x along the closing axis, y across the
+  look_at_mm: [0, 0, 0]         #   fingers, z up): its optical centre and the point it aims at. Measure
+                                #   it on your mount; regrasp (across), the tracked turn watch, the item's
+                                #   size and the lift's rise use it. Omit it and they say so.
 camera:
   driver: realsense            # realsense (live) | playback (a recording, see the end of this file)
   serial: "123456789012"       # the camera's serial number (quoted: it is text); omit for the only one

@@ -24,6 +24,22 @@ def test_the_documented_example_builds_without_touching_hardware():
     assert isinstance(cell.arm, MG400Arm) and cell.arm.settings.host == "192.168.1.6"
     assert isinstance(cell.clock, MonotonicClock) and isinstance(cell.feeder, OperatorFeeder)
     assert cell.safe_state.current_ma == 150.0
+    from drivers.camera_mount import camera_in_hand_of
+
+    mount = camera_in_hand_of(cell.config)
+    assert mount is not None and mount.position_mm == (0.0, -95.0, 75.0), "the documented camera mount"
+
+
+def test_a_bad_camera_mount_is_reported_with_its_line(tmp_path):
+    path = tmp_path / "bad.yaml"
+    path.write_text("kind: hardware\ncamera: {driver: playback, path: x.db3}\n"
+                    "hand: {driver: dynamixel, port: /dev/null, fingers: {left: {id: 1}, right: {id: 2}}}\n"
+                    "arm: {driver: mg400}\n"
+                    "camera_in_hand: {position_mm: [0, -95]}\n")
+    with pytest.raises(CellConfigError) as e:
+        make_cell(load_cell_config(path))
+    assert str(e.value).splitlines() == [
+        f"{path}:5:17 camera_in_hand: position_mm and look_at_mm must be [x, y, z] in mm"]
 
 
 def test_every_config_problem_is_reported_with_its_line(tmp_path):

@@ -61,6 +61,8 @@ class Param:
         return self.default is REQUIRED
 
     def coerce(self, value: Any, key: str | None = None) -> Any:
+        if value is None and self.default is None:
+            return None  # an optional parameter left unset (as a resolved recipe writes it: null)
         return coerce(value, self.type, key or self.name, self.unit, self.range, self.choices)
 
     def describe_range(self) -> str:

@@ -23,6 +23,8 @@ import numpy as np
 from vfgrasp_bt.errors import CellConfigError, DeviceTimeout
 from vfgrasp_bt.types import FINGERS, ArmMode, ArmState, FingerState, Frame, HandState, Intrinsics, Pose
 
+from .camera_mount import CONFIG_KEY as CAMERA_KEY
+from .camera_mount import parse_camera_in_hand
 from .cell import Cell, TruthSource, check_keys, parse_safe_state
 
 
@@ -222,6 +224,20 @@ def make_replay_cell(config: Mapping[str, Any]) -> Cell:
         raise CellConfigError.at(str(log), "the run log holds no camera frames (recorded with --frames-every 0?)")
     dev = ReplayDevices(ticks)
     has_force = any(t.force is not None for t in ticks)
+    resolved = dict(config)
+    mount = _recorded_camera_mount(run)
+    if mount is not None:
+        resolved[CAMERA_KEY] = mount   # the recorded cell's camera mount: the same hand frame
     return Cell(str(config.get("cell", f"replay:{run.name}")), ReplayCamera(dev), ReplayHand(dev), ReplayArm(dev),
                 dev.clock, ReplayForce(dev) if has_force else None, ReplayFeeder(), parse_safe_state(config),
-                dict(config), dev)
+                resolved, dev)
+
+
+def _recorded_camera_mount(run: Path) -> Any:
+    """The `camera_in_hand` the recorded run's cell had (its summary.json), if it had one."""
+    try:
+        summary = json.loads((run / "summary.json").read_text())
+    except (OSError, ValueError):
+        return None
+    mount = summary.get(CAMERA_KEY) if isinstance(summary, dict) else None
+    return mount if parse_camera_in_hand(mount)[0] is not None else None

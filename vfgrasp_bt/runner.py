@@ -360,6 +360,8 @@ class Runner:
         return {
             **{k: v for k, v in self.info.items() if k != "perception_settings"},
             "cell": self.cell.name,
+            # where the eye-in-hand camera sat (a replay of this run measures in the same hand frame)
+            "camera_in_hand": (self.cell.config or {}).get("camera_in_hand"),
             "outcome": outcome,
             "failure_reason": reason,
             "error_traceback": error_text or None,

@@ -77,3 +77,16 @@ def test_replay_cell_reports_recorded_states(recorded):
 def test_missing_run_folder_is_a_clear_error(tmp_path):
     with pytest.raises(CellConfigError, match="no run log at"):
         make_cell({"kind": "replay", "run": str(tmp_path / "nope"), "_path": "cell.yaml"})
+
+
+def test_the_replay_cell_takes_the_recorded_cells_camera_mount(tmp_path):
+    import json
+
+    from drivers.replay import _recorded_camera_mount
+
+    assert _recorded_camera_mount(tmp_path) is None, "no summary"
+    mount = {"position_mm": [0.0, -95.0, 75.0], "look_at_mm": [0.0, 0.0, 0.0]}
+    (tmp_path / "summary.json").write_text(json.dumps({"camera_in_hand": mount}))
+    assert _recorded_camera_mount(tmp_path) == mount
+    (tmp_path / "summary.json").write_text(json.dumps({"camera_in_hand": {"position_mm": [1, 2]}}))
+    assert _recorded_camera_mount(tmp_path) is None, "a malformed mount is not used"

@@ -39,5 +39,12 @@ def closures(state: HandState | None, fingers: tuple[str, ...]) -> dict[str, flo
     return {f: float(state.closure(f)) for f in fingers}
 
 
+def preshape_closure(choice: Mapping[str, Any] | None) -> float:
+    """The closure an approach's choice (`/grasp/preshape`, see `approach`) asks the hand to open no
+    further than: a hand pre-shaped for a low item skims the table, opening wider would push the
+    fingertips into it (0: no such choice)."""
+    return float((choice or {}).get("closure") or 0.0)
+
+
 def fmt_closures(values: Mapping[str, float]) -> str:
     return ", ".join(f"{f} {v:.3f}" for f, v in values.items())

@@ -35,6 +35,10 @@ GUARD_PARAMS: tuple[Param, ...] = (
           "the rotation guard ignores a nearly round region (major / minor axis ratio below this): its "
           "principal axis is noise and flips when the item is squashed"),
     Param("on_detection", str, "tighten", doc="reaction to a guard detection", choices=("tighten", "fail", "ignore")),
+    Param("inward", str, "react", doc="a drop-guard reading towards the palm (the object-to-fingers distance shrank: "
+          "the item pushed up into the hand, as a wedged item squeezed out of converging pads is, not falling): "
+          "react to it like any detection, or only note it (tightening squeezes a wedged item out faster)",
+          choices=("react", "note")),
     Param("tighten_step", float, 0.03, "1", (0.0, 0.5), "closure added per tightening"),
     Param("max_tightens", int, 3, "1", (0, 50), "tightenings allowed; one more detection fails"),
     Param("settle_frames", int, 4, "1", (0, 100),
@@ -148,6 +152,8 @@ class GripWatch:
             v.events.append((f"{kind}_detected",
                              f"object {what}: {r.value:+.2f} {unit} (threshold {threshold:g} {unit})",
                              {"value": round(r.value, 3), "threshold": threshold, "unit": unit, "snapshot": True}))
+            if kind == "drop" and r.value < 0 and self.p.inward == "note":
+                continue   # noted above; the guard has re-baselined on it
             if self.p.on_detection == "fail":
                 v.failure = f"{kind} detected during the {self.what} ({r.value:+.2f} {unit})"
                 return v

@@ -16,6 +16,7 @@ calibration's spread of the hand's own is hard (k is then a lower bound).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
@@ -70,6 +71,10 @@ class EstimateStiffness(AsyncAction):
         Param("travel_mm_per_closure", float, 0.0, "mm", (0.0, 1000.0),
               "fingertip travel per unit closure (0: the cell's hand calibration, `vfgrasp calibrate hand`; "
               "without one a stated default)"),
+        Param("image_check_px", float, 0.0, "px", (0.0, 20.0),
+              "travel: when the fit is refused, also look at the pads' gap at the contact in the image; if it "
+              "closed by less than this many pixels while the force rose, the item is hard and the travel was "
+              "it moving (riding up between converging pads), not compression (0: no check)"),
         Param("min_r2", float, 0.85, "1", (0.0, 1.0), "refuse fits with a lower R^2"),
         Param("max_relative_stderr", float, 0.2, "1", (0.0, 10.0), "refuse fits whose slope is less certain"),
         Param("resolution_mm", float, 0.05, "mm", (0.0, 20.0), "smallest deformation the measurement resolves"),
@@ -85,7 +90,7 @@ class EstimateStiffness(AsyncAction):
         Param("timeout_s", float, 5.0, "s", (0.1, 60.0), "fail when the probe has not finished by then"),
     )
     reads = (K.HAND_STATE, K.FORCE_N)
-    optional_reads = (K.CONTACT_CLOSURE, K.OBJECT_OBS, K.CAMERA_FRAME, K.BACKGROUND)
+    optional_reads = (K.CONTACT_CLOSURE, K.OBJECT_OBS, K.CAMERA_FRAME, K.BACKGROUND, K.ITEM_SIZE)
     writes = (K.STIFFNESS,)
     uses = ("hand", "force", "camera")
 
@@ -105,6 +110,7 @@ class EstimateStiffness(AsyncAction):
         self.mm_per_px: float | None = None
         self.size_mm = self._measure_size()
         self.samples: list[tuple[float, float, float | None]] = []  # travel mm, force N, width mm
+        self.gaps: list[float | None] = []  # travel with image_check_mm: the pads' gap at the contact, mm
         self.steps = 0
         self.step = self.p.approach_step
         self.load_index: int | None = None
@@ -217,6 +223,8 @@ class EstimateStiffness(AsyncAction):
         self.last_load = min(per_finger) if self.p.deformation == "image" else force
         sample = (travel, force, self._width_now())
         self.samples.append(sample)
+        if self.p.image_check_px > 0 and self.p.deformation == "travel":
+            self.gaps.append(self._pad_gap_mm(self.read(K.CAMERA_FRAME), self.read(K.OBJECT_OBS)))
         return sample
 
     def _width_now(self) -> float | None:
@@ -263,6 +271,12 @@ class EstimateStiffness(AsyncAction):
         also the item's volume (mm^3) from its height map when the background depth is known."""
         w, d, h = (float(v) for v in self.p.nominal_size_mm)
         self.volume_mm3: float | None = None
+        measured = self.read(K.ITEM_SIZE)
+        if measured is not None:
+            # measured by `approach` before the hand moved (the background no longer matches the view)
+            self.volume_mm3 = measured.volume_mm3
+            self.geometry_source = "hand frame"
+            return (measured.width_mm, measured.depth_mm, measured.height_mm)
         frame, obs = self.read(K.CAMERA_FRAME), self.read(K.OBJECT_OBS)
         if frame is None or obs is None:
             return (w, d, h)
@@ -331,7 +345,13 @@ class EstimateStiffness(AsyncAction):
                 fit = S.fit_hooke(deformation[keep], force[keep])
                 accepted = S.assess(fit, criteria)
         except S.PoorFit as e:
-            return self._refuse(str(e), keep)
+            checked = self._image_check(force, keep)
+            if checked is None:
+                return self._refuse(str(e), keep)
+            accepted, fit = checked, checked.fit
+            self.emit("stiffness_image_check", f"{e}; but the pads' gap at the contact closed by less than "
+                      f"{self.p.image_check_px:g} px ({self.image_check_mm:.2f} mm) while the force rose: the item "
+                      f"is hard (the finger travel was it moving, not compressing)")
         w, d, h = self.size_mm
         measured_k = accepted.stiffness_n_per_mm
         k, bound, hand_k = measured_k, accepted.bound, None
@@ -351,7 +371,7 @@ class EstimateStiffness(AsyncAction):
         klass = "hard" if bound else S.classify(modulus, bounds)
         result: dict[str, Any] = {
             "stiffness_n_per_mm": k, "bound": bound, "measured_n_per_mm": measured_k,
-            "hand_n_per_mm": hand_k,
+            "hand_n_per_mm": hand_k, "yield_force_n": accepted.yield_force_n,
             "modulus_pa": modulus, "modulus_model": self.p.modulus_model, "class": klass, "r2": fit.r2,
             "residual_n": fit.residual_rms_n,
             "stderr_n_per_mm": fit.stderr_n_per_mm if math.isfinite(fit.stderr_n_per_mm) else None,
@@ -367,9 +387,11 @@ class EstimateStiffness(AsyncAction):
         }
         self.write(K.STIFFNESS, result)
         rel = "at least " if bound else ""
-        self.feedback_message = f"{klass}: k {rel}{k:.3g} N/mm, E ~ {modulus:.3g} Pa"
+        gave = "" if accepted.yield_force_n is None else f", moved in the grip from {accepted.yield_force_n:.2f} N"
+        self.feedback_message = f"{klass}: k {rel}{k:.3g} N/mm, E ~ {modulus:.3g} Pa{gave}"
         self.emit("stiffness", self.feedback_message, stiffness_n_per_mm=round(k, 4),
                   measured_n_per_mm=round(measured_k, 4), bound=bound,
+                  yield_force_n=None if accepted.yield_force_n is None else round(accepted.yield_force_n, 4),
                   modulus_pa=round(modulus), modulus_model=self.p.modulus_model, klass=klass, r2=round(fit.r2, 3),
                   confidence=round(accepted.confidence, 3), samples=int(keep.sum()),
                   travel_mm_per_closure=round(self.travel_mm, 3), travel_from=self.travel_from,
@@ -377,6 +399,30 @@ class EstimateStiffness(AsyncAction):
                   size_mm=[round(v, 1) for v in self.size_mm],
                   volume_mm3=None if self.volume_mm3 is None else round(self.volume_mm3))
         return Status.SUCCESS
+
+    def _image_check(self, force: np.ndarray, keep: np.ndarray) -> S.StiffnessAssessment | None:
+        """A refused travel fit, checked in the image: hard when the pads' gap at the contact never
+        closed by `image_check_px` pixels over the loaded samples while the force rose (None: not
+        hard, or not measured in every loaded sample)."""
+        if self.p.image_check_px <= 0 or len(self.gaps) != len(self.samples) or not self.mm_per_px:
+            return None
+        self.image_check_mm = self.p.image_check_px * self.mm_per_px
+        gaps = np.array([np.nan if g is None else float(g) for g in self.gaps])[keep]
+        if gaps.size < 2 or not np.all(np.isfinite(gaps)):
+            return None
+        criteria = S.FitCriteria(min_r2=self.p.min_r2, max_relative_stderr=self.p.max_relative_stderr,
+                                 resolution_mm=self.image_check_mm)
+        try:
+            checked = S.assess_compression(gaps[0] - gaps, force[keep], criteria)
+        except S.PoorFit:
+            return None
+        if not checked.bound:
+            return None
+        # the fingers began to travel (the item to move) at this force: holding harder moves it on
+        travel = np.array([smp[0] for smp in self.samples])[keep]
+        moved = np.nonzero(travel - travel[0] >= self.p.resolution_mm)[0]
+        gave = float(force[keep][moved[0]]) if moved.size else None
+        return dataclasses.replace(checked, yield_force_n=gave)
 
     def _deformation(self) -> np.ndarray:
         """Each sample's compression in mm by the chosen measure, from the first measured width

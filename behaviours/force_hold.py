@@ -11,6 +11,7 @@ limit guard clamps every command). `/hand/shift_closure` offsets are added for i
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 from py_trees.common import Status
@@ -54,6 +55,9 @@ class ForceHold(VfBehaviour):
         Param("mass_g", float, 0.0, "g", (0.0, 5000.0), "object mass (0: estimated from its size)"),
         Param("min_force_n", float, 0.4, "N", (0.0, 50.0), "least hold force (force-sensing resolution)"),
         Param("max_force_n", float, 12.0, "N", (0.1, 100.0), "most force the hand may apply per finger"),
+        Param("yield_share", float, 0.8, "1", (0.05, 1.0),
+              "hold at most this share of the force at which the probe saw the item give way (a rigid start "
+              "that then yielded or moved in the grip: pressing harder squeezes it out or breaks it)"),
         Param("current_ma", float, 0.0, "mA", (0.0, 5000.0),
               "motor current limit while holding (0: leave it; the recipe's limits clamp it)"),
         Param("kp", float, 0.3, "1", (0.0, 5.0), "proportional gain, normalised by the plant gain"),
@@ -213,20 +217,35 @@ class ForceHold(VfBehaviour):
         mass_g = self.p.mass_g or float(stiffness.get("mass_g") or 0.0)
         if mass_g <= 0:
             raise ValueError("no force target: the object's mass is unknown; set mass_g")
+        # an item the probe saw move in the grip (a rigid item riding up between the pads) is held below
+        # that force: pressing harder moves it on, out of the grip
+        limit_n, gave = self.p.max_force_n, stiffness.get("yield_force_n")
+        if gave:
+            limit_n = min(limit_n, max(self.p.min_force_n, self.p.yield_share * float(gave)))
         try:
-            hold = S.choose_hold_force(float(stiffness["stiffness_n_per_mm"]), allowed, mass_g / 1000.0,
-                                       self.p.friction, self.p.accel_m_s2, self.p.safety, self.p.max_force_n,
-                                       self.p.min_force_n)
+            try:
+                hold = S.choose_hold_force(float(stiffness["stiffness_n_per_mm"]), allowed, mass_g / 1000.0,
+                                           self.p.friction, self.p.accel_m_s2, self.p.safety, limit_n,
+                                           self.p.min_force_n)
+            except S.NoFeasibleForce as e:
+                hand_clause = f"the hand can give at most {limit_n:.2f} N"
+                if limit_n < self.p.max_force_n and str(e).endswith(hand_clause):
+                    raise S.NoFeasibleForce(f"{str(e)[:-len(hand_clause)]}the probe saw the item move in the grip "
+                                            f"at {float(gave):.2f} N: it is held at most {limit_n:.2f} N "
+                                            f"({self.p.yield_share:g} of that)") from None
+                raise
         except S.NoFeasibleForce as e:
             if self.p.infeasible == "fail":
                 raise
             # the product comes first: hold at the most the deformation allows, and say so
-            hold = S.gentlest_hold(float(stiffness["stiffness_n_per_mm"]), allowed, self.p.max_force_n,
-                                   self.p.min_force_n)
+            hold = S.gentlest_hold(float(stiffness["stiffness_n_per_mm"]), allowed, limit_n, self.p.min_force_n)
             self.emit("force_infeasible", f"{e}; holding at {hold.force_n:.2f} N", target_n=round(hold.force_n, 3))
-        self.emit("force_target", f"{hold.force_n:.2f} N per finger (carry needs {hold.carry_min_n:.2f} N, "
-                                  f"deformation allows {hold.deform_max_n:.2f} N)",
-                  target_n=round(hold.force_n, 3), carry_min_n=round(hold.carry_min_n, 3),
+        carry = ("carrying needs more" if math.isnan(hold.carry_min_n)
+                 else f"carry needs {hold.carry_min_n:.2f} N")
+        self.emit("force_target", f"{hold.force_n:.2f} N per finger ({carry}, deformation allows "
+                                  f"{hold.deform_max_n:.2f} N)",
+                  target_n=round(hold.force_n, 3),
+                  carry_min_n=None if math.isnan(hold.carry_min_n) else round(hold.carry_min_n, 3),
                   deform_max_n=round(hold.deform_max_n, 3),
                   predicted_deformation_mm=round(hold.predicted_deformation_mm, 3))
         return hold.force_n, hold.deform_max_n

@@ -8,7 +8,7 @@ from vfgrasp_bt import keys as K
 from vfgrasp_bt.paths import Waypoint
 from vfgrasp_bt.types import Pose
 
-from ._common import closures
+from ._common import closures, preshape_closure
 from ._guard import GUARD_PARAMS, HELD_GRIP, ITEM_DROPPED, GripWatch, react
 from .base import AsyncAction, Param
 
@@ -23,7 +23,11 @@ class Place(AsyncAction):
     With `set_down_speed_per_s` the place ends by opening the fingers slowly to
     `set_down_closure` at the place pose: an item carried above the fingertips' level (pushed up
     between converging pads) then sinks with the widening pads onto the table instead of falling
-    from where the hand let go of it."""
+    from where the hand let go of it.
+
+    After a low `approach` (`/grasp/preshape`) the item is set down at the height it was picked
+    from (the place pose lowered by the approach's descent), opening slowly (the approach's
+    set-down speed unless one is given) to no wider than the pre-shape."""
 
     tag = "place"
     params = (
@@ -41,12 +45,15 @@ class Place(AsyncAction):
         *(p for p in GUARD_PARAMS if p.name != "rotation_deg"),
     )
     reads = (K.HAND_STATE,)
-    optional_reads = (K.OBSERVATION, K.CAMERA_FRAME, HELD_GRIP, K.GRASP_DECISION)
+    optional_reads = (K.OBSERVATION, K.CAMERA_FRAME, HELD_GRIP, K.GRASP_DECISION, K.GRASP_PRESHAPE)
     writes = (K.GUARD_EVENTS, K.REGRASP_REQUEST, HELD_GRIP, ITEM_DROPPED)
     uses = ("arm", "hand", "camera")
 
     def start(self) -> Status | None:
-        to = self.p.to
+        choice = self.read(K.GRASP_PRESHAPE) or {}
+        self.to = to = self.p.to.offset(dz_mm=float(choice.get("dz_mm") or 0.0))
+        self.set_down_closure = max(self.p.set_down_closure, preshape_closure(choice))
+        self.set_down_speed = self.p.set_down_speed_per_s or float(choice.get("set_down_speed_per_s") or 0.0)
         self.legs = [Waypoint(to.offset(dz_mm=self.p.above_mm), self.p.speed_mm_s, self.p.accel_mm_s2),
                      Waypoint(to, self.p.lower_speed_mm_s, self.p.accel_mm_s2)]
         if self.p.above_mm <= 0:
@@ -95,9 +102,9 @@ class Place(AsyncAction):
         if self.motion.error is not None:
             return self.fail(f"arm move failed: {self.motion.error}")
         if self.motion.done() and not self._next():
-            if self.p.set_down_speed_per_s > 0:
+            if self.set_down_speed > 0:
                 return self._set_down()
-            self.emit("placed", f"set down at {self.p.to}")
+            self.emit("placed", f"set down at {self.to}")
             return Status.SUCCESS
         if self.elapsed_s() > self.p.timeout_s:
             return self.fail(f"not placed within {self.p.timeout_s:g} s")
@@ -114,16 +121,16 @@ class Place(AsyncAction):
             self.opening = dict(held)
             self.open_t = now
             self.feedback_message = "placing: setting down"
-        step = self.p.set_down_speed_per_s * max(0.0, now - self.open_t)
+        step = self.set_down_speed * max(0.0, now - self.open_t)
         self.open_t = now
-        target = self.p.set_down_closure
+        target = self.set_down_closure
         self.opening = {f: max(target, c - step) for f, c in self.opening.items()}
         hand.command(self.opening)
         present = closures(self.read(K.HAND_STATE), fingers)
         if all(c <= target + 1e-9 for c in self.opening.values()) and all(
                 present[f] <= target + 0.03 for f in fingers):
-            self.emit("placed", f"set down at {self.p.to} (fingers opened to {target:g} at "
-                      f"{self.p.set_down_speed_per_s:g}/s)")
+            self.emit("placed", f"set down at {self.to} (fingers opened to {target:g} at "
+                      f"{self.set_down_speed:g}/s)")
             return Status.SUCCESS
         if self.elapsed_s() > self.p.timeout_s:
             return self.fail(f"not placed within {self.p.timeout_s:g} s")

@@ -11,7 +11,7 @@ from drivers.camera_mount import camera_in_hand_of
 from vfgrasp_bt import keys as K
 from vfgrasp_bt.perception.geometry import object_depth_pixels, sample_depth_m
 
-from ._common import closures
+from ._common import closures, preshape_closure
 from ._guard import ITEM_DROPPED, ITEM_RISE_MM
 from .base import AsyncAction, Param
 
@@ -30,7 +30,8 @@ class Regrasp(AsyncAction):
     tag = "regrasp"
     params = (
         Param("max_regrasps", int, 2, "1", (0, 20), "regrasps allowed in a run"),
-        Param("open_closure", float, 0.0, "1", (0.0, 1.0), "closure the hand opens to"),
+        Param("open_closure", float, 0.0, "1", (0.0, 1.0),
+              "closure the hand opens to (after a low `approach`, at least its pre-shape)"),
         Param("centre", bool, True, doc="shift the approach to centre the fingers on the object"),
         Param("across", bool, True,
               doc="also centre across the fingers (hand y, the pads' width) from the depth image; needs "
@@ -53,7 +54,8 @@ class Regrasp(AsyncAction):
     )
     reads = (K.HAND_STATE, K.OBJECT_MODEL)
     optional_reads = (K.REGRASP_REQUEST, K.GRASP_APPROACH, K.OBJECT_OBS, K.HAND_OBS, K.CAMERA_FRAME,
-                      K.ARM_STATE, K.PERCEPTION_SETTINGS, K.REGRASP_COUNT, ITEM_DROPPED, ITEM_RISE_MM)
+                      K.ARM_STATE, K.PERCEPTION_SETTINGS, K.REGRASP_COUNT, ITEM_DROPPED, ITEM_RISE_MM,
+                      K.GRASP_PRESHAPE)
     writes = (K.REGRASP_COUNT, K.REGRASP_REQUEST, ITEM_DROPPED)
     uses = ("hand", "arm", "camera")
 
@@ -79,7 +81,8 @@ class Regrasp(AsyncAction):
             return self.fail(f"regrasp limit {self.p.max_regrasps} reached (last: {self.reason})")
         cell = self.require_cell()
         self.fingers = tuple(cell.hand.fingers)
-        cell.hand.command(dict.fromkeys(self.fingers, self.p.open_closure))
+        self.open_closure = max(self.p.open_closure, preshape_closure(self.read(K.GRASP_PRESHAPE)))
+        cell.hand.command(dict.fromkeys(self.fingers, self.open_closure))
         self.phase = "open"
         self.motion = None
         self.frames = 0
@@ -105,9 +108,9 @@ class Regrasp(AsyncAction):
         if new_frame:
             self.last_index = frame.index
         if self.phase == "open":
-            cell.hand.command(dict.fromkeys(self.fingers, self.p.open_closure))
+            cell.hand.command(dict.fromkeys(self.fingers, self.open_closure))
             present = closures(self.read(K.HAND_STATE), self.fingers)
-            if all(c <= self.p.open_closure + 0.03 for c in present.values()):
+            if all(c <= self.open_closure + 0.03 for c in present.values()):
                 approach = self.read(K.GRASP_APPROACH)
                 if approach is not None:
                     self.motion = cell.arm.move_to(approach, self.p.speed_mm_s)

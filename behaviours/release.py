@@ -6,11 +6,13 @@ from py_trees.common import Status
 
 from vfgrasp_bt import keys as K
 
+from ._common import preshape_closure
 from .base import AsyncAction, Param
 
 
 class Release(AsyncAction):
-    """Open both fingers to a closure and succeed once they get there."""
+    """Open both fingers to a closure and succeed once they get there; after a low `approach` no
+    further than its pre-shape (opening wider would push the fingertips into the table)."""
 
     tag = "release"
     params = (
@@ -19,19 +21,21 @@ class Release(AsyncAction):
         Param("timeout_s", float, 3.0, "s", (0.1, 60.0), "fail when the fingers have not opened by then"),
     )
     reads = (K.HAND_STATE,)
+    optional_reads = (K.GRASP_PRESHAPE,)
     uses = ("hand", "feeder")
 
     def start(self) -> Status | None:
         hand = self.require_cell().hand
-        hand.command(dict.fromkeys(hand.fingers, self.p.closure))
+        self.closure = max(self.p.closure, preshape_closure(self.read(K.GRASP_PRESHAPE)))
+        hand.command(dict.fromkeys(hand.fingers, self.closure))
         self.emit("release", "opening the fingers", snapshot=True)
         return None
 
     def poll(self) -> Status:
         state = self.read(K.HAND_STATE)
         hand = self.require_cell().hand
-        hand.command(dict.fromkeys(hand.fingers, self.p.closure))
-        if state is not None and all(abs(state.closure(f) - self.p.closure) <= self.p.tolerance
+        hand.command(dict.fromkeys(hand.fingers, self.closure))
+        if state is not None and all(abs(state.closure(f) - self.closure) <= self.p.tolerance
                                      for f in hand.fingers):
             return Status.SUCCESS
         if self.elapsed_s() > self.p.timeout_s:

@@ -25,6 +25,7 @@ extends: base/food.yaml
 object: {sim: sausage}
 limits: {max_current_ma: 1000}   # the servo needs ~8 N per finger on heavy rigid items (pads get ~15 % of the tendon force)
 params:
+  low_item_mm: 26             # items lower than this that fit the pre-shaped fingers are approached low (approach)
   probe_force_n: 1.0          # the exploratory squeeze stops at this force per finger...
   probe_strain: 0.06          # ...or at this compression / width, whichever comes first
   allowed_strain: 0.15        # compression allowed while holding
@@ -33,8 +34,12 @@ params:
   max_force_n: 8.0            # most force per finger the servo may ask for
   on_detection: tighten       # a guard detection tightens the grip: for a hard item (held by its closure, below)
                               # that stands; for the others the servo's command wins and it raises its target
+  inward: note                # an item pushed up into the hand (squeezed out of the converging pads) is not
+                              # tightened: that squeezes it out faster (a flat chip held low)
   deformation: travel         # travel | width | image (the pads' gap in the image; use a fine camera, e.g. the sim_848 cell)
   deformation_resolution_mm: 0.05   # squeezes below this are "hard" (a lower bound on k)
+  image_check_px: 1.0         # a refused travel fit whose pads' gap at the contact closed by less than a pixel
+                              # in the image (0.54 mm at the pads on the 424x240 camera) is a hard item that moved
   contact_stall_frames: 2     # a finger counts as stopped when it closes under 30 % of its free speed over
   contact_stall_closure: 0.006  # 2 frames (free: 0.3 closure/s = 0.01 per frame at 30 fps); a finger that
                               # meets a round item above its equator slows like this and then rides over it
@@ -48,6 +53,7 @@ tree:
     children:
       - include: subtrees/prepare.yaml
         with: {grasp_pose: $grasp_pose}
+      - approach: {low_below_mm: $low_item_mm}
       - retry:
           attempts: 3
           child:
@@ -62,7 +68,8 @@ tree:
                     memory: true
                     children:
                       - estimate_stiffness: {probe_force_n: $probe_force_n, max_strain: $probe_strain,
-                                             deformation: $deformation, resolution_mm: $deformation_resolution_mm}
+                                             deformation: $deformation, resolution_mm: $deformation_resolution_mm,
+                                             image_check_px: $image_check_px}
                       - squeeze: {thresholds: $squeeze, speed: $squeeze_speed, max_travel: $max_travel}
                 - timeout:                # reach the grip force before the arm moves
                     duration_s: 1.5
@@ -76,7 +83,7 @@ tree:
                       - include: subtrees/transport.yaml
                         with: {place_pose: $place_pose, lift_mm: $lift_mm, disturbance: $disturbance,
                                max_accel_mm_s2: $shake_accel_mm_s2, drop_px: $drop_px,
-                               rotation_deg: $rotation_deg, on_detection: $on_detection}
+                               rotation_deg: $rotation_deg, on_detection: $on_detection, inward: $inward}
                       # ticked after the transport: lift and place command the grasp's closure each
                       # tick, and the hand sends the last command, so the servo's closure wins
                       - force_hold: {allowed_strain: $allowed_strain, friction: $friction,

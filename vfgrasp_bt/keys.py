@@ -109,9 +109,15 @@ for _k in (
 # Keys added with stiffness recognition, the force servo and in-hand moves (issue 7).
 FORCE_SERVO = "/force/servo"
 HAND_SHIFT = "/hand/shift_closure"
+ITEM_SIZE = "/object/size"
+GRASP_PRESHAPE = "/grasp/preshape"
 
 for _k in (
     Key(FORCE_SERVO, "dict", "force servo state: time (s), settled, error per finger (N), commanded closure"),
     Key(HAND_SHIFT, "dict", "differential closure offset per finger that force_hold adds (in-hand moves)"),
+    Key(ITEM_SIZE, f"{_P}.item_size.ItemSize",
+        "the item's size in the hand frame (mm) measured against the empty scene before the hand moved"),
+    Key(GRASP_PRESHAPE, "dict", "the chosen approach: fingers' pre-shape closure, height offset (mm) from the "
+        "grasp pose, set-down speed; regrasp, place and release open no further than the pre-shape"),
 ):
     register_key(_k)

@@ -110,6 +110,7 @@ class StiffnessAssessment:
     stiffness_n_per_mm: float
     bound: bool
     fit: HookeFit
+    yield_force_n: float | None = None   # the force at which the item began to move or give way in the grip
 
     @property
     def confidence(self) -> float:

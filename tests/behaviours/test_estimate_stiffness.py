@@ -240,3 +240,40 @@ def test_image_deformation_is_fitted_from_where_both_pads_press():
     # the mean) is added to the 1.5 N at which the probe stops
     assert result["stop"].startswith("probe force")
     assert 1.5 + 0.2 < result["peak_force_n"] < 1.5 + 0.25 + 0.2
+
+
+def _gaps(monkeypatch, gap_of_travel):
+    """The pads' gap at the contact as the image would measure it (0.5 mm per px), per finger travel."""
+    def gap(self, frame, obs):
+        self.mm_per_px = 0.5
+        travel = self.samples[-1][0] if self.samples else 0.0
+        return gap_of_travel(travel)
+    monkeypatch.setattr(EstimateStiffness, "_pad_gap_mm", gap)
+
+
+def test_a_refused_travel_fit_whose_pads_did_not_close_in_the_image_is_hard(monkeypatch):
+    # rigid at first, then the item moves (travel at little force): a poor Hooke's-law fit
+    _gaps(monkeypatch, lambda travel: 40.0)   # the pads' gap at the contact never closed
+    cell, rig, world = squeeze_cell(law=lambda d: min(3.0 * d, 0.6) + 0.05 * d)
+    probe, result = run_probe(cell, rig, world.contact_closure(), probe_force_n=1.0, image_check_px=1.0)
+    assert probe.status == Status.SUCCESS, probe.feedback_message
+    assert result["class"] == "hard" and result["bound"] is True
+    # the fingers began to travel at a measured force: the hold stays below it
+    assert 0.2 < result["yield_force_n"] < 1.0
+    (event,) = [e for e in probe.take_events() if e.kind == "stiffness_image_check"]
+    assert "closed by less than 1 px (0.50 mm) while the force rose" in event.message
+
+
+def test_a_refused_travel_fit_stands_when_the_image_saw_the_pads_close(monkeypatch):
+    _gaps(monkeypatch, lambda travel: 40.0 - travel)   # the image sees the compression
+    cell, rig, world = squeeze_cell(law=lambda d: min(3.0 * d, 0.6) + 0.05 * d)
+    probe, result = run_probe(cell, rig, world.contact_closure(), probe_force_n=1.0, image_check_px=1.0)
+    assert probe.status == Status.FAILURE
+    assert result["class"] is None and result["refused"].startswith("poor Hooke's-law fit")
+
+
+def test_without_the_image_check_the_same_curve_is_refused(monkeypatch):
+    _gaps(monkeypatch, lambda travel: 40.0)
+    cell, rig, world = squeeze_cell(law=lambda d: min(3.0 * d, 0.6) + 0.05 * d)
+    probe, result = run_probe(cell, rig, world.contact_closure(), probe_force_n=1.0)
+    assert probe.status == Status.FAILURE and result["class"] is None

@@ -301,3 +301,25 @@ def test_fallback_present_keeps_a_grip_that_already_carries():
     _grip_at(rig, world, 0.02)  # 1.2 N, more than the 0.74 N that carries 20 g
     tick(root, rig, 1)
     assert BB.get(K.FORCE_TARGET)["left"] == pytest.approx(1.2, abs=0.01)
+
+
+def test_an_item_seen_moving_in_the_probe_is_held_below_that_force():
+    # the carry force (0.89 N for 20 g) is more than the 0.5 N at which the probe saw the item move
+    value = {**stiffness(5.0), "yield_force_n": 0.5}
+    root, hold, rig, _world = make(5.0, value, infeasible="spare")
+    tick(root, rig, 40)
+    assert hold.status == Status.RUNNING
+    assert BB.get(K.FORCE_TARGET) == pytest.approx({"left": 0.4, "right": 0.4})   # 0.8 of 0.5 N
+    (event,) = [e for e in hold.events if e.kind == "force_infeasible"]
+    assert event.message == ("no grip force fits: carrying 20 g at 8 m/s^2 with friction 0.3 needs at least 0.89 N "
+                             "per finger, but the probe saw the item move in the grip at 0.50 N: it is held at most "
+                             "0.40 N (0.8 of that); holding at 0.40 N")
+
+
+def test_an_item_seen_moving_fails_the_hold_when_the_product_may_not_be_spared():
+    value = {**stiffness(5.0), "yield_force_n": 0.5}
+    root, hold, rig, _world = make(5.0, value)
+    tick(root, rig, 1)
+    assert hold.status == Status.FAILURE
+    assert hold.feedback_message.endswith("but the probe saw the item move in the grip at 0.50 N: it is held at "
+                                          "most 0.40 N (0.8 of that)")

@@ -110,3 +110,25 @@ def test_without_a_camera_mount_the_rise_is_not_measured():
     bench = make_scripted_bench(_carry(lift))
     assert bench.run(800) == Status.SUCCESS
     assert bench.get(ITEM_RISE_MM) is None
+
+
+def _pushed_up_into_the_hand(inward: str):
+    lift = Lift(name="lift", lift_mm=40, speed_mm_s=40, drop_px=3, max_tightens=3, inward=inward)
+    bench = make_scripted_bench(_carry(lift))
+    bench.world.slip_px_per_frame = -1.5   # up the image, towards the fingers' centroid
+    bench.world.slip_stops_at_closure = 0.05
+    return lift, bench
+
+
+def test_an_item_pushed_up_into_the_hand_is_only_noted_with_inward_note():
+    _lift, bench = _pushed_up_into_the_hand("note")
+    bench.run(800)
+    guards = bench.get(K.GUARD_EVENTS)
+    assert guards and all(g["kind"] == "drop" and g["value"] < -3 for g in guards)
+    assert not bench.events("tighten"), "tightening squeezes a wedged item out faster"
+
+
+def test_by_default_an_item_pushed_up_into_the_hand_is_tightened_on_like_any_slip():
+    _lift, bench = _pushed_up_into_the_hand("react")
+    assert bench.run(800) == Status.SUCCESS
+    assert len(bench.events("tighten")) == 2

@@ -104,3 +104,23 @@ def test_without_set_down_the_place_keeps_the_grip():
     bench = make_bench([place])
     assert bench.run(300) == Status.SUCCESS
     assert not bench.rig.hand.commands, "release opens the hand, not place"
+
+
+def test_after_a_low_approach_it_sets_down_at_the_pick_height_and_opens_to_the_pre_shape():
+    import py_trees
+
+    from vfgrasp_bt import keys as K
+
+    place = Place(name="place", to=TO, above_mm=20, watch=False)   # no set-down of its own
+    bench = make_bench([place])
+    py_trees.blackboard.Blackboard.set(K.GRASP_PRESHAPE, {"low": True, "closure": 0.13, "dz_mm": -4.0,
+                                                          "set_down_speed_per_s": 0.5})
+    hand = bench.rig.hand
+    hand.closure, hand.target = dict.fromkeys(hand.fingers, 0.3), dict.fromkeys(hand.fingers, 0.3)
+    assert bench.run(400) == Status.SUCCESS
+    assert [p for _, p, _ in bench.rig.arm.moves] == [Pose(250, 60, 46, 0), Pose(250, 60, 26, 0)]
+    opening = [c["left"] for _, c in bench.rig.hand.commands]
+    assert opening[-1] == pytest.approx(0.13) and min(opening) == pytest.approx(0.13)
+    (event,) = bench.events("placed")
+    assert event.message == ("set down at Pose(x_mm=250.0, y_mm=60.0, z_mm=26.0, r_deg=0.0) (fingers opened to 0.13 "
+                             "at 0.5/s)")

@@ -191,3 +191,15 @@ def test_across_can_be_turned_off():
     (event,) = bench.events("regrasp")
     assert event.values["across"] == "off"
     assert bench.rig.arm.pose().y_mm == start.y_mm
+
+
+def test_after_a_low_approach_the_regrasp_opens_only_to_the_pre_shape():
+    regrasp = Regrasp(name="regrasp", min_shift_mm=1.0)
+    bench = make_scripted_bench(_loop(regrasp), MockObject(spec=UPRIGHT, start=ObjectState(x_m=0.006)))
+    bench.world.turn_deg_per_frame = 0.8
+    py_trees.blackboard.Blackboard.set(K.GRASP_PRESHAPE, {"low": True, "closure": 0.05, "dz_mm": -4.0})
+    assert bench.run(1500) == Status.SUCCESS
+    assert len(bench.events("regrasp")) == 1
+    commands = [c for _, c in bench.rig.hand.commands]
+    opened = commands.index({"left": 0.05, "right": 0.05})   # the regrasp opening (the first close began at 0)
+    assert min(min(c.values()) for c in commands[opened:]) == pytest.approx(0.05), "never wider than the pre-shape"

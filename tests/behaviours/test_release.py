@@ -111,3 +111,18 @@ def test_parameters():
     assert str(e.value) == "timeout_s: 120 s is above the maximum 60 s"
     p = Release(tolerance="5 %", timeout_s="1 min").p
     assert (p.closure, p.tolerance, p.timeout_s) == (0.0, pytest.approx(0.05), 60.0)
+
+
+def test_after_a_low_approach_it_opens_no_further_than_the_pre_shape():
+    import py_trees
+
+    from vfgrasp_bt import keys as K
+
+    release = Release(name="drop")
+    rig, root = rooted(release)
+    py_trees.blackboard.Blackboard.set(K.GRASP_PRESHAPE, {"low": True, "closure": 0.13, "dz_mm": -4.0})
+    while tick(rig, root) == Status.RUNNING:
+        pass
+    assert release.status == Status.SUCCESS
+    assert rig.hand.commands[-1][1] == {"left": 0.13, "right": 0.13}
+    assert rig.hand.closure["left"] == pytest.approx(0.13, abs=0.03)

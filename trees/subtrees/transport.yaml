@@ -18,6 +18,7 @@ params:
   drop_px: 5.0
   rotation_deg: 8.0
   on_detection: tighten       # tighten | fail | ignore
+  inward: react               # react | note: a drop reading towards the palm (the item pushed up into the hand)
   tighten_step: 0.03
   max_tightens: 3
   settle_frames: 4            # after a tightening the lift's guards pause this many frames
@@ -34,9 +35,9 @@ tree:
       - lift: {lift_mm: $lift_mm, lift_off_mm: $lift_off_mm, lift_off_speed_mm_s: $lift_off_speed_mm_s,
                disturbance: $disturbance, amplitude_mm: $amplitude_mm, cycles: $cycles,
                axis: $axis, max_speed_mm_s: $max_speed_mm_s, max_accel_mm_s2: $max_accel_mm_s2,
-               drop_px: $drop_px, rotation_deg: $rotation_deg, on_detection: $on_detection,
+               drop_px: $drop_px, rotation_deg: $rotation_deg, on_detection: $on_detection, inward: $inward,
                tighten_step: $tighten_step, max_tightens: $max_tightens, settle_frames: $settle_frames}
       - place: {to: $place_pose, above_mm: $carry_height_mm, drop_px: $place_drop_px,
-                on_detection: $place_on_detection, tighten_step: $place_tighten_step,
+                on_detection: $place_on_detection, inward: $inward, tighten_step: $place_tighten_step,
                 max_tightens: $place_max_tightens, set_down_speed_per_s: $set_down_speed_per_s,
                 set_down_closure: $set_down_closure}

@@ -1,0 +1,164 @@
+"""`approach`: choose how the fingers meet the detected item, from its size in depth.
+
+Where the pads meet an item matters as much as how hard they press: a low convex item (a curved
+chip) that the pads meet above its equator is wedged out downward (the contact normal points
+below the horizontal by more than the friction angle) and creeps out of the grip in the carry.
+The fingers of an underactuated hand curl up as they close, so at the generic grasp height the
+pads of a hand closed to a 45 mm width sit higher than they do open. For such an item the hand
+pre-shapes its fingers (the fingertips lift clear of the table and the pads tilt inward) and
+descends, so the converging pads meet the item under its equator and carry it from below.
+
+The item is measured once, here, against the empty scene (the background was captured at this
+pose): its width along the closing axis and its height above the table in the hand frame, through
+the cell's `camera_in_hand` mount. That size is kept on the blackboard (`/object/size`) for later
+stages (the stiffness probe's contact geometry and mass estimate), since the background no longer
+matches the view once the hand has moved. The choice (`/grasp/preshape`) tells `regrasp`, `place`
+and `release` to open no further than the pre-shape (wider, the fingertips would push into the
+table) and `place` to set the item down at the height it was picked from.
+
+An item taller than `low_below_mm`, or too wide for the pre-shaped fingers (its width plus
+`clearance_mm` per side over `preshape_gap_mm`), is taken at the grasp pose as it is. Without a
+mount or the background's depth the item is not measured and the hand stays where it is (said so).
+"""
+
+from __future__ import annotations
+
+import typing
+
+from py_trees.common import Status
+
+from drivers.camera_mount import camera_in_hand_of
+from vfgrasp_bt import keys as K
+from vfgrasp_bt.perception.item_size import ItemSize, item_size
+
+from ._common import closures
+from .base import AsyncAction, Param
+
+if typing.TYPE_CHECKING:
+    from drivers.protocols import Motion
+
+
+class Approach(AsyncAction):
+    """Measure the detected item (width, height) against the empty scene, then either keep the
+    grasp pose or pre-shape the fingers and descend for a low item that fits between them."""
+
+    tag = "approach"
+    params = (
+        Param("low_below_mm", float, 0.0, "mm", (0.0, 200.0),
+              "items lower than this are approached low with pre-shaped fingers (0: never)"),
+        Param("flat_below", float, 0.6, "1", (0.05, 5.0),
+              "... and flatter than this (height / width): the contact normal's slope at a given height above "
+              "the equator grows with (width / height)^2, so a flat item is wedged out where a round one holds"),
+        Param("preshape_closure", float, 0.13, "1", (0.0, 0.6),
+              "the fingers' closure for a low approach (the fingertips lift, the pads tilt inward)"),
+        Param("preshape_gap_mm", float, 58.0, "mm", (1.0, 300.0),
+              "the fingertips' opening at the pre-shape closure (a hand fact: 58 mm on the simulated T-42 at "
+              "0.13)"),
+        Param("clearance_mm", float, 5.0, "mm", (0.0, 50.0),
+              "room wanted per side between the pre-shaped fingertips and the item"),
+        Param("dz_mm", float, -4.0, "mm", (-50.0, 0.0),
+              "height change of the low approach from the grasp pose (the pre-shaped fingertips skim the table)"),
+        Param("set_down_speed_per_s", float, 0.05, "1/s", (0.0, 2.0),
+              "a low-approached item is set down by opening at this speed to the pre-shape (place)"),
+        Param("look_frames", int, 3, "1", (1, 100), "camera frames to wait for the item's observation"),
+        Param("speed_mm_s", float, 60.0, "mm/s", (1.0, 1000.0), "arm speed of the descent"),
+        Param("tolerance", float, 0.03, "1", (0.001, 0.5), "closure error counted as pre-shaped"),
+        Param("timeout_s", float, 5.0, "s", (0.1, 60.0), "fail when the approach is not done by then"),
+    )
+    reads = (K.HAND_STATE, K.ARM_STATE)
+    optional_reads = (K.CAMERA_FRAME, K.OBJECT_OBS, K.BACKGROUND)
+    writes = (K.ITEM_SIZE, K.GRASP_PRESHAPE)
+    uses = ("arm", "hand", "camera")
+    motion: Motion | None = None
+
+    def start(self) -> Status | None:
+        self.motion = None
+        self.fingers = tuple(self.require_cell().hand.fingers)
+        self.phase = "measure"
+        self.frames = 0
+        self.last_index: int | None = None
+        self.feedback_message = "measuring the item"
+        return None
+
+    def _choose(self) -> Status:
+        size, why_not = self._measure()
+        choice: dict[str, typing.Any] = {"low": False, "closure": 0.0, "dz_mm": 0.0, "set_down_speed_per_s": 0.0}
+        if size is not None:
+            self.write(K.ITEM_SIZE, size)
+            choice.update(width_mm=round(size.width_mm, 1), height_mm=round(size.height_mm, 1))
+            why_not = self._why_not_low(size)
+        if why_not:
+            self.write(K.GRASP_PRESHAPE, choice)
+            self.emit("approach", f"at the grasp pose: {why_not}", **choice)
+            return Status.SUCCESS
+        choice.update(low=True, closure=self.p.preshape_closure, dz_mm=self.p.dz_mm,
+                      set_down_speed_per_s=self.p.set_down_speed_per_s)
+        self.write(K.GRASP_PRESHAPE, choice)
+        assert size is not None
+        self.emit("approach", f"low: the item is {size.height_mm:.0f} mm high (under {self.p.low_below_mm:g} mm) and "
+                  f"{size.width_mm:.0f} mm wide; fingers pre-shaped to {self.p.preshape_closure:g}, "
+                  f"{-self.p.dz_mm:g} mm lower", **choice)
+        self.require_cell().hand.command(dict.fromkeys(self.fingers, self.p.preshape_closure))
+        self.phase = "preshape"
+        self.feedback_message = "pre-shaping the fingers"
+        return Status.RUNNING
+
+    def _measure(self) -> tuple[ItemSize | None, str]:
+        frame, obs, background = self.read(K.CAMERA_FRAME), self.read(K.OBJECT_OBS), self.read(K.BACKGROUND)
+        bg_depth_m = getattr(background, "depth_m", None)
+        if frame is None or obs is None or bg_depth_m is None:
+            return None, "the item is not measured (no camera frame, object observation or background depth)"
+        mount = camera_in_hand_of(self.require_cell().config)
+        if mount is None:
+            return None, "the item is not measured (the cell config has no camera_in_hand mount)"
+        size = item_size(frame, obs.mask, obs.roi, bg_depth_m, mount)
+        if size is None or size.height_mm <= 1.0:
+            return None, "the item is not measured (too few of its pixels have depth)"
+        return size, ""
+
+    def _why_not_low(self, size: ItemSize) -> str:
+        p = self.p
+        if p.low_below_mm <= 0:
+            return "low approaches are off (low_below_mm 0)"
+        if size.height_mm >= p.low_below_mm:
+            return f"the item is {size.height_mm:.0f} mm high (low ones are under {p.low_below_mm:g} mm)"
+        if size.height_mm >= p.flat_below * size.width_mm:
+            return (f"the item is not flat ({size.height_mm:.0f} mm high, {size.width_mm:.0f} mm wide: low ones "
+                    f"flatter than {p.flat_below:g} are taken low)")
+        room = p.preshape_gap_mm - 2 * p.clearance_mm
+        if size.width_mm > room:
+            return (f"the item is {size.width_mm:.0f} mm wide: too wide for the pre-shaped fingers "
+                    f"({p.preshape_gap_mm:g} mm less {p.clearance_mm:g} mm per side)")
+        return ""
+
+    def poll(self) -> Status:
+        cell = self.require_cell()
+        if self.elapsed_s() > self.p.timeout_s:
+            return self.fail(f"approach not done within {self.p.timeout_s:g} s ({self.phase})")
+        if self.phase == "measure":
+            # the item's observation comes with the next frame after its detection
+            frame = self.read(K.CAMERA_FRAME)
+            if frame is not None and frame.index != self.last_index:
+                self.last_index = frame.index
+                self.frames += 1
+            if self.read(K.OBJECT_OBS) is None and self.frames < self.p.look_frames:
+                return Status.RUNNING
+            return self._choose()
+        if self.phase == "preshape":
+            cell.hand.command(dict.fromkeys(self.fingers, self.p.preshape_closure))
+            present = closures(self.read(K.HAND_STATE), self.fingers)
+            if all(abs(c - self.p.preshape_closure) <= self.p.tolerance for c in present.values()):
+                arm = self.read(K.ARM_STATE)
+                self.motion = cell.arm.move_to(arm.pose.offset(dz_mm=self.p.dz_mm), self.p.speed_mm_s)
+                self.phase = "descend"
+                self.feedback_message = "descending"
+            return Status.RUNNING
+        assert self.motion is not None
+        if self.motion.error is not None:
+            return self.fail(f"arm move failed: {self.motion.error}")
+        return Status.SUCCESS if self.motion.done() else Status.RUNNING
+
+    def cancel(self) -> None:
+        if self.motion is not None:
+            self.motion.cancel()
+

@@ -30,8 +30,9 @@ from py_trees.common import Status
 from drivers.camera_mount import camera_in_hand_of
 from vfgrasp_bt import keys as K
 from vfgrasp_bt.perception.item_size import ItemSize, item_size
+from vfgrasp_bt.perception.pipeline import Perceiver
 
-from ._common import closures
+from ._common import closures, settings_of
 from .base import AsyncAction, Param
 
 if typing.TYPE_CHECKING:
@@ -60,13 +61,12 @@ class Approach(AsyncAction):
               "height change of the low approach from the grasp pose (the pre-shaped fingertips skim the table)"),
         Param("set_down_speed_per_s", float, 0.05, "1/s", (0.0, 2.0),
               "a low-approached item is set down by opening at this speed to the pre-shape (place)"),
-        Param("look_frames", int, 3, "1", (1, 100), "camera frames to wait for the item's observation"),
         Param("speed_mm_s", float, 60.0, "mm/s", (1.0, 1000.0), "arm speed of the descent"),
         Param("tolerance", float, 0.03, "1", (0.001, 0.5), "closure error counted as pre-shaped"),
         Param("timeout_s", float, 5.0, "s", (0.1, 60.0), "fail when the approach is not done by then"),
     )
     reads = (K.HAND_STATE, K.ARM_STATE)
-    optional_reads = (K.CAMERA_FRAME, K.OBJECT_OBS, K.BACKGROUND)
+    optional_reads = (K.CAMERA_FRAME, K.OBJECT_OBS, K.OBJECT_MODEL, K.BACKGROUND, K.PERCEPTION_SETTINGS)
     writes = (K.ITEM_SIZE, K.GRASP_PRESHAPE)
     uses = ("arm", "hand", "camera")
     motion: Motion | None = None
@@ -75,10 +75,10 @@ class Approach(AsyncAction):
         self.motion = None
         self.fingers = tuple(self.require_cell().hand.fingers)
         self.phase = "measure"
-        self.frames = 0
-        self.last_index: int | None = None
         self.feedback_message = "measuring the item"
-        return None
+        # decided in this tick: the stages after it run exactly as without it when the item is not
+        # approached low
+        return self._choose()
 
     def _choose(self) -> Status:
         size, why_not = self._measure()
@@ -105,9 +105,13 @@ class Approach(AsyncAction):
 
     def _measure(self) -> tuple[ItemSize | None, str]:
         frame, obs, background = self.read(K.CAMERA_FRAME), self.read(K.OBJECT_OBS), self.read(K.BACKGROUND)
+        model = self.read(K.OBJECT_MODEL)
+        if obs is None and frame is not None and model is not None:
+            # just detected: `perceive` observes it from the next frame on; look for it in this one
+            obs = Perceiver(settings_of(self)).observe_object(frame, model)
         bg_depth_m = getattr(background, "depth_m", None)
         if frame is None or obs is None or bg_depth_m is None:
-            return None, "the item is not measured (no camera frame, object observation or background depth)"
+            return None, "the item is not measured (no camera frame, object seen or background depth)"
         mount = camera_in_hand_of(self.require_cell().config)
         if mount is None:
             return None, "the item is not measured (the cell config has no camera_in_hand mount)"
@@ -135,15 +139,6 @@ class Approach(AsyncAction):
         cell = self.require_cell()
         if self.elapsed_s() > self.p.timeout_s:
             return self.fail(f"approach not done within {self.p.timeout_s:g} s ({self.phase})")
-        if self.phase == "measure":
-            # the item's observation comes with the next frame after its detection
-            frame = self.read(K.CAMERA_FRAME)
-            if frame is not None and frame.index != self.last_index:
-                self.last_index = frame.index
-                self.frames += 1
-            if self.read(K.OBJECT_OBS) is None and self.frames < self.p.look_frames:
-                return Status.RUNNING
-            return self._choose()
         if self.phase == "preshape":
             cell.hand.command(dict.fromkeys(self.fingers, self.p.preshape_closure))
             present = closures(self.read(K.HAND_STATE), self.fingers)

@@ -59,19 +59,23 @@ def test_adaptive_recipe_carries_a_table_coloured_tofu_seen_by_depth(tmp_path):
     assert all(c["confirmed_by"] in ("force", "partner force") for c in contacts)
 
 
-def test_adaptive_recipe_raises_a_squeeze_that_stopped_early_on_an_egg(tmp_path):
-    """Egg, seed 3: the probe is refused and the visual squeeze stops at once (IfG1: the rigid egg
-    stalls the hand) with ~0.4 N, too little for 58 g; the servo raises the grip towards the carry
-    force, up to what the probe pressed the egg with, and the egg is carried (it fell at 0.41 N)."""
+def test_adaptive_recipe_raises_a_squeeze_that_stopped_early(tmp_path):
+    """Cream puff, seed 0: the probe is refused (a poor fit) and the visual squeeze stops at its first
+    frame (IfG3) with ~0.4 N; the servo raises the grip towards the carry force, never past what the
+    refused probe pressed the puff with, and the puff is carried undamaged. (The egg, seed 3, took
+    this path until the approach stage shifted the timing by a frame; its probe now fits.)"""
     import json
 
     from vfgrasp_bt.bench.adaptive import run_one
     from vfgrasp_bt.recipe.loader import load_recipe
     from vfgrasp_bt.recipe.paths import trees_root
 
-    row = run_one(load_recipe(trees_root() / "adaptive.yaml"), "egg", 3, tmp_path / "egg", 30.0)
+    row = run_one(load_recipe(trees_root() / "adaptive.yaml"), "cream_puff", 0, tmp_path / "puff", 30.0)
     assert row["success"], row
-    summary = json.loads((tmp_path / "egg" / "summary.json").read_text())
+    summary = json.loads((tmp_path / "puff" / "summary.json").read_text())
+    (refused,) = [d for d in summary["decisions"] if d["kind"] == "stiffness_refused"]
+    peak = max(row[1] for row in refused["values"]["curve"])
     targets = [d for d in summary["decisions"] if d["kind"] == "force_target"]
     assert "raised to" in targets[0]["message"], targets[0]
+    assert targets[0]["values"]["target_n"] <= peak + 1e-3
     assert targets[0]["values"]["target_n"] > targets[0]["values"]["present_n"]

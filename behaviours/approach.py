@@ -16,8 +16,13 @@ matches the view once the hand has moved. The choice (`/grasp/preshape`) tells `
 and `release` to open no further than the pre-shape (wider, the fingertips would push into the
 table) and `place` to set the item down at the height it was picked from.
 
-An item taller than `low_below_mm`, or too wide for the pre-shaped fingers (its width plus
-`clearance_mm` per side over `preshape_gap_mm`), is taken at the grasp pose as it is. Without a
+Only flat items are taken low (height under `flat_below` times the width): the slope of a convex
+item's surface normal a given height above its equator grows with (width / height)^2, so a flat
+item is wedged out where a round one of the same height holds (measured in the simulated cell: a
+25 mm high, 30 mm wide sausage is carried from the generic height 10/10, and taken low it was
+carried 6/10). An item taller than `low_below_mm`, not flat, or too wide for the pre-shaped
+fingers (its width plus `clearance_mm` per side over `preshape_gap_mm`), is taken at the grasp
+pose as it is. Without a
 mount or the background's depth the item is not measured and the hand stays where it is (said so).
 """
 

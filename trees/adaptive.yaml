@@ -17,6 +17,13 @@
 # force follows the closure, and servoing a noisy off-pad reading only jolts it; a guard detection in
 # the lift or place then tightens that closure. Every servo takes over from the hand's last command
 # (a loaded finger lags it; restarting from the present closure dropped a chip's grip 1.5 -> 0.6 N).
+# Where the pads meet the item: `approach` measures it in depth before the grasp; a low, flat one (a
+# curved chip: 22 mm high, 42 wide) is met under its equator with pre-shaped fingers 4 mm lower (at the
+# generic height the pads met it above and wedged it out downward: 0/10 carried). Low there, a rigid chip
+# rides up between the converging pads as they close, so the finger travel reads like tofu's; the
+# probe's refused travel fit is then checked in the image (the pads' gap at the contact did not close:
+# hard) and the hold stays below the force at which the fingers began to travel past the contact (0.8 of
+# it: pressing harder squeezes it up and out), and an item seen moving up into the hand is not tightened on.
 # Per-product recipes may `extends: adaptive.yaml` and override a parameter.
 recipe: adaptive
 version: 1
@@ -25,7 +32,8 @@ extends: base/food.yaml
 object: {sim: sausage}
 limits: {max_current_ma: 1000}   # the servo needs ~8 N per finger on heavy rigid items (pads get ~15 % of the tendon force)
 params:
-  low_item_mm: 26             # items lower than this that fit the pre-shaped fingers are approached low (approach)
+  low_item_mm: 26             # items lower than this, flatter than 0.6 (height / width) and fitting the pre-shaped
+                              # fingers are approached low (approach); the sausage (25 high, 30 wide) is not flat
   probe_force_n: 1.0          # the exploratory squeeze stops at this force per finger...
   probe_strain: 0.06          # ...or at this compression / width, whichever comes first
   allowed_strain: 0.15        # compression allowed while holding
@@ -40,6 +48,7 @@ params:
   deformation_resolution_mm: 0.05   # squeezes below this are "hard" (a lower bound on k)
   image_check_px: 1.0         # a refused travel fit whose pads' gap at the contact closed by less than a pixel
                               # in the image (0.54 mm at the pads on the 424x240 camera) is a hard item that moved
+                              # (the chip: 0.3 mm; the tofu, whose fit a chip's resembles, 1 mm and more)
   contact_stall_frames: 2     # a finger counts as stopped when it closes under 30 % of its free speed over
   contact_stall_closure: 0.006  # 2 frames (free: 0.3 closure/s = 0.01 per frame at 30 fps); a finger that
                               # meets a round item above its equator slows like this and then rides over it

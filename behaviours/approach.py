@@ -46,7 +46,7 @@ if typing.TYPE_CHECKING:
 
 class Approach(AsyncAction):
     """Measure the detected item (width, height) against the empty scene, then either keep the
-    grasp pose or pre-shape the fingers and descend for a low item that fits between them."""
+    grasp pose or pre-shape the fingers and descend for a low, flat item that fits between them."""
 
     tag = "approach"
     params = (

@@ -79,3 +79,28 @@ def test_adaptive_recipe_raises_a_squeeze_that_stopped_early(tmp_path):
     assert "raised to" in targets[0]["message"], targets[0]
     assert targets[0]["values"]["target_n"] <= peak + 1e-3
     assert targets[0]["values"]["target_n"] > targets[0]["values"]["present_n"]
+
+
+def test_adaptive_recipe_carries_a_potato_chip_met_low_and_held_below_where_it_moved(tmp_path):
+    """Potato chip, seed 0: `approach` finds it low and flat and meets it under its equator with
+    pre-shaped fingers; the rigid chip rides up between the pads as they close, so the travel fit is
+    refused, the image shows the pads did not close at the contact (hard), and the hold stays under
+    the force at which the fingers began to travel past the contact. At the generic height (before
+    the approach stage) it was wedged out and dropped on every seed."""
+    import json
+
+    from vfgrasp_bt.bench.adaptive import run_one
+    from vfgrasp_bt.recipe.loader import load_recipe
+    from vfgrasp_bt.recipe.paths import trees_root
+
+    row = run_one(load_recipe(trees_root() / "adaptive.yaml"), "potato_chip", 0, tmp_path / "chip", 30.0)
+    assert row["success"], row
+    decisions = json.loads((tmp_path / "chip" / "summary.json").read_text())["decisions"]
+    (approach,) = [d for d in decisions if d["kind"] == "approach"]
+    assert approach["values"]["low"] is True and approach["values"]["dz_mm"] == -4.0
+    assert [d for d in decisions if d["kind"] == "stiffness_image_check"]
+    (stiffness,) = [d for d in decisions if d["kind"] == "stiffness"]
+    assert stiffness["values"]["klass"] == "hard" and 0.3 < stiffness["values"]["yield_force_n"] < 1.5
+    target = next(d for d in decisions if d["kind"] == "force_target")
+    assert target["values"]["target_n"] <= 0.8 * stiffness["values"]["yield_force_n"] + 1e-3
+    assert row["peak_pad_force_n"] and max(row["peak_pad_force_n"].values()) < 3.0, "the chip breaks at 3 N"

@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import numpy as np
 from py_trees.common import Status
 
 from drivers.force import TRAVEL_FALLBACK, hand_calibration_for, travel_mm_per_closure_for
@@ -35,6 +36,22 @@ def probe_peak_n(stiffness: dict[str, Any]) -> float | None:
     curve = stiffness.get("curve") or []
     forces = [float(row[1]) for row in curve if len(row) >= 2]
     return max(forces) if forces else None
+
+
+def refused_slope_n_per_mm(stiffness: dict[str, Any]) -> float | None:
+    """The least-squares slope (N per mm of the probe's deformation) over a refused probe's fitted
+    samples; None when it was not refused, has fewer than three of them or its force did not rise."""
+    if not stiffness.get("refused"):
+        return None
+    rows = [r for r in stiffness.get("curve") or [] if len(r) >= 3 and r[2]]
+    if len(rows) < 3:
+        return None
+    d = np.array([float(r[0]) for r in rows])
+    f = np.array([float(r[1]) for r in rows])
+    if np.ptp(d) <= 0:
+        return None
+    slope = float(np.polyfit(d, f, 1)[0])
+    return slope if slope > 0 else None
 
 
 class ForceHold(VfBehaviour):
@@ -149,9 +166,12 @@ class ForceHold(VfBehaviour):
         self.travel_mm, self.travel_from = travel_mm_per_closure_for(cell.config, self.p.travel_mm_per_closure)
         if self.k and self.travel_from == TRAVEL_FALLBACK:
             self.emit("travel_default", f"fingertip travel: {TRAVEL_FALLBACK}", travel_mm_per_closure=self.travel_mm)
-        if self.k:
+        # a refused probe's slope classifies nothing, but it is the item the servo drives: normalising
+        # the gains by the hand alone makes the servo several times too slow on a soft item
+        k_plant = self.k or refused_slope_n_per_mm(stiffness)
+        if k_plant:
             # both fingers close together: the compression grows by twice one finger's travel
-            g_object = 2.0 * float(self.k) * self.travel_mm
+            g_object = 2.0 * float(k_plant) * self.travel_mm
             self.plant_n_per_closure = 1.0 / (1.0 / g_object + 1.0 / g_hand)
         else:
             self.plant_n_per_closure = g_hand

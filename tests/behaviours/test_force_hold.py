@@ -323,3 +323,18 @@ def test_an_item_seen_moving_fails_the_hold_when_the_product_may_not_be_spared()
     assert hold.status == Status.FAILURE
     assert hold.feedback_message.endswith("but the probe saw the item move in the grip at 0.50 N: it is held at "
                                           "most 0.40 N (0.8 of that)")
+
+
+def test_a_refused_probes_slope_sets_the_servo_gain_not_the_target():
+    from behaviours.force_hold import refused_slope_n_per_mm
+
+    curve = [[0.0, 0.3, 0], [0.0, 0.1, 1], [1.0, 0.6, 1], [2.0, 1.1, 1], [3.0, 1.6, 1]]   # 0.5 N/mm
+    refused = {"class": None, "refused": "poor Hooke's-law fit", "curve": curve, "mass_g": 20.0}
+    assert refused_slope_n_per_mm(refused) == pytest.approx(0.5)
+    assert refused_slope_n_per_mm({**refused, "curve": curve[:3]}) is None, "too few fitted samples"
+    assert refused_slope_n_per_mm({**refused, "refused": ""}) is None, "an accepted fit gives k itself"
+    root, hold, rig, _world = make(0.5, refused, fallback="carry", hand_n_per_closure=100.0,
+                                   travel_mm_per_closure=60.0)
+    tick(root, rig, 1)
+    # the item (2 * 0.5 N/mm * 60 mm per closure = 60 N per closure) in series with the hand (100)
+    assert hold.plant_n_per_closure == pytest.approx(1.0 / (1.0 / 60.0 + 1.0 / 100.0))

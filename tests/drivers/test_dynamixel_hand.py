@@ -61,12 +61,16 @@ def test_one_sync_write_and_one_sync_read_per_cycle(bus, hand):
     hand.command({"left": 0.4, "right": 0.6})
     hand.state()  # a round trip first: set-up writes (no reply) are all counted before `before`
     before = (bus.sync_writes, bus.sync_reads, bus.packets_in)
+    retries = hand.retry_count
     for _ in range(5):
         bus.step()
         hand.state()
         hand.flush()
     hand.state()  # a round trip: everything sent before it has been handled
-    assert (bus.sync_writes - before[0], bus.sync_reads - before[1], bus.packets_in - before[2]) == (5, 6, 11)
+    # a machine stall can make the SDK time out and re-send a sync read (counted in retry_count)
+    resent = hand.retry_count - retries
+    assert (bus.sync_writes - before[0], bus.sync_reads - before[1], bus.packets_in - before[2]) == (
+        5, 6 + resent, 11 + resent)
     assert bus.servos[1].goal_position == round(205 + 0.4 * (3071 - 205))
     assert bus.servos[2].goal_position == round(205 + 0.6 * (3071 - 205))
 

@@ -12,6 +12,7 @@ limit guard clamps every command). `/hand/shift_closure` offsets are added for i
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -54,6 +55,86 @@ def refused_slope_n_per_mm(stiffness: dict[str, Any]) -> float | None:
     return slope if slope > 0 else None
 
 
+CARRY_SPARE_PARAMS = (
+    Param("allowed_strain", float, 0.06, "1", (0.001, 0.9), "allowed compression / width at the hold force"),
+    Param("allowed_deformation_mm", float, 0.0, "mm", (0.0, 100.0),
+          "allowed compression in mm (0: from allowed_strain only; else the tighter of the two)"),
+    Param("friction", float, 0.3, "1", (0.01, 3.0), "friction coefficient assumed between pads and product"),
+    Param("accel_m_s2", float, 8.0, "m/s^2", (0.0, 100.0), "largest lift acceleration to carry the object through"),
+    Param("safety", float, 1.5, "1", (1.0, 10.0), "factor on the weight and inertia to carry"),
+    Param("mass_g", float, 0.0, "g", (0.0, 5000.0), "object mass (0: estimated from its size)"),
+    Param("min_force_n", float, 0.4, "N", (0.0, 50.0), "least hold force (force-sensing resolution)"),
+)
+"""What a hold force must do, carry the item and spare it: shared by `force_hold` and `hold_feasible`."""
+
+HOLD_CHOICE_PARAMS = (
+    *CARRY_SPARE_PARAMS,
+    Param("max_force_n", float, 12.0, "N", (0.1, 100.0), "most force the hand may apply per finger"),
+    Param("yield_share", float, 0.8, "1", (0.05, 1.0),
+          "hold at most this share of the force at which the probe saw the item give way (a rigid start "
+          "that then yielded or moved in the grip: pressing harder squeezes it out or breaks it)"),
+)
+"""How `force_hold` chooses a hold force from a stiffness estimate: CARRY_SPARE_PARAMS and its limits."""
+
+
+@dataclass(frozen=True)
+class HoldPlan:
+    """A stiffness estimate's hold: the allowance it was chosen under and the most force per finger
+    (`limit_n`: the hand, or below where the probe saw the item move) it may use."""
+
+    stiffness_n_per_mm: float
+    allowed_mm: float
+    mass_g: float
+    limit_n: float
+
+    def choose(self, p: Any) -> S.HoldForce:
+        """The gentlest force that carries and spares (`S.choose_hold_force`); raises
+        NoFeasibleForce saying which bound is in the way."""
+        return S.choose_hold_force(self.stiffness_n_per_mm, self.allowed_mm, self.mass_g / 1000.0, p.friction,
+                                   p.accel_m_s2, p.safety, self.limit_n, p.min_force_n)
+
+    def gentlest(self, p: Any) -> S.HoldForce:
+        """The most force the deformation allowance (and `limit_n`) permits."""
+        return S.gentlest_hold(self.stiffness_n_per_mm, self.allowed_mm, self.limit_n, p.min_force_n)
+
+
+def hold_plan(stiffness: dict[str, Any], p: Any, limited: bool = True) -> HoldPlan:
+    """The hold choice's inputs from an accepted stiffness estimate and the HOLD_CHOICE_PARAMS
+    values `p` (with `limited` False, only CARRY_SPARE_PARAMS: no force limit); ValueError naming
+    what is missing (width or mass unknown)."""
+    width = float(stiffness.get("width_mm") or 0.0)
+    allowed = p.allowed_strain * width if width > 0 else 0.0
+    if p.allowed_deformation_mm > 0:
+        allowed = min(allowed, p.allowed_deformation_mm) if allowed > 0 else p.allowed_deformation_mm
+    if allowed <= 0:
+        raise ValueError("no force target: the object's width is unknown; set allowed_deformation_mm")
+    mass_g = p.mass_g or float(stiffness.get("mass_g") or 0.0)
+    if mass_g <= 0:
+        raise ValueError("no force target: the object's mass is unknown; set mass_g")
+    # an item the probe saw move in the grip (a rigid item riding up between the pads) is held below
+    # that force: pressing harder moves it on, out of the grip
+    if not limited:
+        return HoldPlan(float(stiffness["stiffness_n_per_mm"]), allowed, mass_g, math.inf)
+    limit_n, gave = p.max_force_n, stiffness.get("yield_force_n")
+    if gave:
+        limit_n = min(limit_n, max(p.min_force_n, p.yield_share * float(gave)))
+    return HoldPlan(float(stiffness["stiffness_n_per_mm"]), allowed, mass_g, limit_n)
+
+
+def choose_or_explain(plan: HoldPlan, stiffness: dict[str, Any], p: Any) -> S.HoldForce:
+    """`plan.choose`, with a refusal that names the probe's yield force when that is what limits."""
+    try:
+        return plan.choose(p)
+    except S.NoFeasibleForce as e:
+        hand_clause = f"the hand can give at most {plan.limit_n:.2f} N"
+        if math.isfinite(plan.limit_n) and plan.limit_n < p.max_force_n and str(e).endswith(hand_clause):
+            gave = float(stiffness.get("yield_force_n") or 0.0)
+            raise S.NoFeasibleForce(f"{str(e)[:-len(hand_clause)]}the probe saw the item move in the grip "
+                                    f"at {gave:.2f} N: it is held at most {plan.limit_n:.2f} N "
+                                    f"({p.yield_share:g} of that)") from None
+        raise
+
+
 class ForceHold(VfBehaviour):
     """Reach and keep a grip force per finger with a PI servo acting on finger closure; the target
     is chosen from the estimated stiffness (or given). Keeps running (for a parallel branch beside
@@ -63,18 +144,7 @@ class ForceHold(VfBehaviour):
     tag = "force_hold"
     params = (
         Param("target_n", float, 0.0, "N", (0.0, 100.0), "force per finger (0: choose it from the stiffness)"),
-        Param("allowed_strain", float, 0.06, "1", (0.001, 0.9), "allowed compression / width at the hold force"),
-        Param("allowed_deformation_mm", float, 0.0, "mm", (0.0, 100.0),
-              "allowed compression in mm (0: from allowed_strain only; else the tighter of the two)"),
-        Param("friction", float, 0.3, "1", (0.01, 3.0), "friction coefficient assumed between pads and product"),
-        Param("accel_m_s2", float, 8.0, "m/s^2", (0.0, 100.0), "largest lift acceleration to carry the object through"),
-        Param("safety", float, 1.5, "1", (1.0, 10.0), "factor on the weight and inertia to carry"),
-        Param("mass_g", float, 0.0, "g", (0.0, 5000.0), "object mass (0: estimated from its size)"),
-        Param("min_force_n", float, 0.4, "N", (0.0, 50.0), "least hold force (force-sensing resolution)"),
-        Param("max_force_n", float, 12.0, "N", (0.1, 100.0), "most force the hand may apply per finger"),
-        Param("yield_share", float, 0.8, "1", (0.05, 1.0),
-              "hold at most this share of the force at which the probe saw the item give way (a rigid start "
-              "that then yielded or moved in the grip: pressing harder squeezes it out or breaks it)"),
+        *HOLD_CHOICE_PARAMS,
         Param("current_ma", float, 0.0, "mA", (0.0, 5000.0),
               "motor current limit while holding (0: leave it; the recipe's limits clamp it)"),
         Param("kp", float, 0.3, "1", (0.0, 5.0), "proportional gain, normalised by the plant gain"),
@@ -108,8 +178,10 @@ class ForceHold(VfBehaviour):
               "to the closure the hand was last told (a rigid item's force follows the closure; the servo's "
               "corrections to a noisy, off-pad reading only jolt it, and a lift's tightenings then stand)",
               choices=("servo", "closure")),
-        Param("infeasible", str, "fail", doc="when no force both carries and spares the product: fail, or hold "
-              "at the deformation limit", choices=("fail", "spare")),
+        Param("infeasible", str, "fail", doc="when no force both carries and spares the product: fail; hold at "
+              "the deformation limit; or hold the present grip (e.g. what a visual squeeze reached after "
+              "`hold_feasible` failed), raised towards carrying up to the probe's force, never past the "
+              "deformation limit", choices=("fail", "spare", "present")),
     )
     reads = (K.HAND_STATE, K.FORCE_N)
     optional_reads = (K.STIFFNESS, K.CONTACT_CLOSURE, K.HAND_SHIFT, K.GUARD_EVENTS)
@@ -181,84 +253,25 @@ class ForceHold(VfBehaviour):
             target = min(self.p.target_n, self.p.max_force_n)
             return target, target
         if not stiffness or stiffness.get("refused") or not stiffness.get("stiffness_n_per_mm"):
-            why = stiffness.get("refused") if stiffness else "no stiffness estimate on the blackboard"
-            forces = self.read(K.FORCE_N) or {}
-            present = min((float(forces.get(f, 0.0)) for f in self.fingers), default=0.0)
-            if self.p.fallback == "present" and self.handed_target_n is not None:
-                # a servo ran just before (e.g. the pre-lift hold): its target is the present grip, the
-                # measured force only fluctuates around it
-                target = min(self.handed_target_n, self.p.max_force_n)
-                self.emit("force_target", f"{target:.2f} N per finger: the grip held just before (no stiffness: "
-                                          f"{why})", target_n=round(target, 3))
-                return target, target
-            mass_g = self.p.mass_g or float(stiffness.get("mass_g") or 0.0)
-            if self.p.fallback == "present" and present >= self.p.min_force_n:
-                target = min(present, self.p.max_force_n)
-                note = ""
-                probed = probe_peak_n(stiffness)
-                if mass_g > 0 and probed is not None:
-                    # a squeeze that stopped early (a rigid item's hand stalls at once) may leave less than
-                    # carrying needs: raise it towards the carry force, but never past what the probe
-                    # pressed the item with (the item is known to take that)
-                    carry = S.carry_force_n(mass_g / 1000.0, self.p.friction, self.p.accel_m_s2, self.p.safety,
-                                            self.p.min_force_n)
-                    raised = min(carry, probed, self.p.max_force_n)
-                    if raised > target:
-                        note = (f", raised to {raised:.2f} N (carrying ~{mass_g:.0f} g needs {carry:.2f} N; the "
-                                f"probe pressed it with {probed:.2f} N)")
-                        target = raised
-                self.emit("force_target", f"{target:.2f} N per finger: the present grip{note} (no stiffness: {why})",
-                          target_n=round(target, 3), present_n=round(present, 3))
-                return target, target
-            if self.p.fallback in ("present", "carry") and mass_g > 0:
-                # no stiffness: the least force that carries the estimated mass, within the hand limit...
-                carry = S.carry_force_n(mass_g / 1000.0, self.p.friction, self.p.accel_m_s2, self.p.safety,
-                                        self.p.min_force_n)
-                target = min(carry, self.p.max_force_n)
-                # ...but never more than a refused probe pressed the item: nothing says it takes more
-                # (the size-based mass of a light, porous item is far too high: a 30 g cream puff was
-                # estimated at ~98 g and crushed at the 3.6 N that carries it)
-                probed = probe_peak_n(stiffness)
-                note = ""
-                if probed is not None and probed < target:
-                    target = max(probed, min(self.p.min_force_n, target))
-                    note = f", capped at the {probed:.2f} N the probe pressed it with"
-                self.emit("force_target", f"{target:.2f} N per finger: carries ~{mass_g:.0f} g{note} (no stiffness: "
-                                          f"{why})", target_n=round(target, 3), carry_min_n=round(carry, 3),
-                          probe_peak_n=None if probed is None else round(probed, 3))
-                return target, target
-            raise ValueError(f"no force target: give target_n or estimate the stiffness first ({why})")
-        width = float(stiffness.get("width_mm") or 0.0)
-        allowed = self.p.allowed_strain * width if width > 0 else 0.0
-        if self.p.allowed_deformation_mm > 0:
-            allowed = min(allowed, self.p.allowed_deformation_mm) if allowed > 0 else self.p.allowed_deformation_mm
-        if allowed <= 0:
-            raise ValueError("no force target: the object's width is unknown; set allowed_deformation_mm")
-        mass_g = self.p.mass_g or float(stiffness.get("mass_g") or 0.0)
-        if mass_g <= 0:
-            raise ValueError("no force target: the object's mass is unknown; set mass_g")
-        # an item the probe saw move in the grip (a rigid item riding up between the pads) is held below
-        # that force: pressing harder moves it on, out of the grip
-        limit_n, gave = self.p.max_force_n, stiffness.get("yield_force_n")
-        if gave:
-            limit_n = min(limit_n, max(self.p.min_force_n, self.p.yield_share * float(gave)))
+            return self._fallback_target(stiffness)
+        plan = hold_plan(stiffness, self.p)
         try:
-            try:
-                hold = S.choose_hold_force(float(stiffness["stiffness_n_per_mm"]), allowed, mass_g / 1000.0,
-                                           self.p.friction, self.p.accel_m_s2, self.p.safety, limit_n,
-                                           self.p.min_force_n)
-            except S.NoFeasibleForce as e:
-                hand_clause = f"the hand can give at most {limit_n:.2f} N"
-                if limit_n < self.p.max_force_n and str(e).endswith(hand_clause):
-                    raise S.NoFeasibleForce(f"{str(e)[:-len(hand_clause)]}the probe saw the item move in the grip "
-                                            f"at {float(gave):.2f} N: it is held at most {limit_n:.2f} N "
-                                            f"({self.p.yield_share:g} of that)") from None
-                raise
+            hold = choose_or_explain(plan, stiffness, self.p)
         except S.NoFeasibleForce as e:
             if self.p.infeasible == "fail":
                 raise
+            if self.p.infeasible == "present":
+                # the stiffness cannot choose: hold what the stage before established (a visual squeeze
+                # watches the deformation itself), spared by the deformation limit
+                deform_max = plan.gentlest(self.p).deform_max_n
+                target = self._present_target(stiffness, f"{e}", cap_n=max(self.p.min_force_n, deform_max))
+                if target is None:
+                    target = plan.gentlest(self.p).force_n
+                    self.emit("force_infeasible", f"{e}; no grip to hold: holding at {target:.2f} N",
+                              target_n=round(target, 3))
+                return target, max(target, deform_max)
             # the product comes first: hold at the most the deformation allows, and say so
-            hold = S.gentlest_hold(float(stiffness["stiffness_n_per_mm"]), allowed, limit_n, self.p.min_force_n)
+            hold = plan.gentlest(self.p)
             self.emit("force_infeasible", f"{e}; holding at {hold.force_n:.2f} N", target_n=round(hold.force_n, 3))
         carry = ("carrying needs more" if math.isnan(hold.carry_min_n)
                  else f"carry needs {hold.carry_min_n:.2f} N")
@@ -269,6 +282,70 @@ class ForceHold(VfBehaviour):
                   deform_max_n=round(hold.deform_max_n, 3),
                   predicted_deformation_mm=round(hold.predicted_deformation_mm, 3))
         return hold.force_n, hold.deform_max_n
+
+    def _present_target(self, stiffness: dict[str, Any], why: str, cap_n: float | None = None) -> float | None:
+        """The present grip as the target: a servo's that ran just before, or the measured force
+        (raised towards carrying the estimated mass, never past the probe's force), at most `cap_n`;
+        None when there is no grip to hold."""
+        cap = self.p.max_force_n if cap_n is None else min(cap_n, self.p.max_force_n)
+        capped = f", capped at {cap:.2f} N" if cap_n is not None else ""
+        if self.handed_target_n is not None:
+            # a servo ran just before (e.g. the pre-lift hold): its target is the present grip, the
+            # measured force only fluctuates around it
+            target = min(self.handed_target_n, cap)
+            self.emit("force_target", f"{target:.2f} N per finger: the grip held just before ({why})",
+                      target_n=round(target, 3))
+            return target
+        forces = self.read(K.FORCE_N) or {}
+        present = min((float(forces.get(f, 0.0)) for f in self.fingers), default=0.0)
+        if present < self.p.min_force_n:
+            return None
+        target = min(present, cap)
+        note = ""
+        probed = probe_peak_n(stiffness)
+        mass_g = self.p.mass_g or float(stiffness.get("mass_g") or 0.0)
+        if mass_g > 0 and probed is not None:
+            # a squeeze that stopped early (a rigid item's hand stalls at once) may leave less than
+            # carrying needs: raise it towards the carry force, but never past what the probe
+            # pressed the item with (the item is known to take that)
+            carry = S.carry_force_n(mass_g / 1000.0, self.p.friction, self.p.accel_m_s2, self.p.safety,
+                                    self.p.min_force_n)
+            raised = min(carry, probed, cap)
+            if raised > target:
+                note = (f", raised to {raised:.2f} N (carrying ~{mass_g:.0f} g needs {carry:.2f} N; the "
+                        f"probe pressed it with {probed:.2f} N)")
+                target = raised
+        self.emit("force_target", f"{target:.2f} N per finger: the present grip{note}{capped} ({why})",
+                  target_n=round(target, 3), present_n=round(present, 3))
+        return target
+
+    def _fallback_target(self, stiffness: dict[str, Any]) -> tuple[float, float]:
+        """Without a usable stiffness estimate: the `fallback` choice."""
+        reason = stiffness.get("refused") if stiffness else "no stiffness estimate on the blackboard"
+        why = f"no stiffness: {reason}"
+        if self.p.fallback == "present":
+            target = self._present_target(stiffness, why)
+            if target is not None:
+                return target, target
+        mass_g = self.p.mass_g or float(stiffness.get("mass_g") or 0.0)
+        if self.p.fallback in ("present", "carry") and mass_g > 0:
+            # no stiffness: the least force that carries the estimated mass, within the hand limit...
+            carry = S.carry_force_n(mass_g / 1000.0, self.p.friction, self.p.accel_m_s2, self.p.safety,
+                                    self.p.min_force_n)
+            target = min(carry, self.p.max_force_n)
+            # ...but never more than a refused probe pressed the item: nothing says it takes more
+            # (the size-based mass of a light, porous item is far too high: a 30 g cream puff was
+            # estimated at ~98 g and crushed at the 3.6 N that carries it)
+            probed = probe_peak_n(stiffness)
+            note = ""
+            if probed is not None and probed < target:
+                target = max(probed, min(self.p.min_force_n, target))
+                note = f", capped at the {probed:.2f} N the probe pressed it with"
+            self.emit("force_target", f"{target:.2f} N per finger: carries ~{mass_g:.0f} g{note} ({why})",
+                      target_n=round(target, 3), carry_min_n=round(carry, 3),
+                      probe_peak_n=None if probed is None else round(probed, 3))
+            return target, target
+        raise ValueError(f"no force target: give target_n or estimate the stiffness first ({reason})")
 
     def update(self) -> Status:
         if self.problem:

@@ -76,16 +76,25 @@ tree:
                 - selector:
                     memory: true
                     children:
-                      - estimate_stiffness: {probe_force_n: $probe_force_n, max_strain: $probe_strain,
-                                             deformation: $deformation, resolution_mm: $deformation_resolution_mm,
-                                             image_check_px: $image_check_px}
+                      - sequence:
+                          memory: true
+                          children:
+                            - estimate_stiffness: {probe_force_n: $probe_force_n, max_strain: $probe_strain,
+                                                   deformation: $deformation,
+                                                   resolution_mm: $deformation_resolution_mm,
+                                                   image_check_px: $image_check_px}
+                            # no force both carries the size-estimated mass and keeps F / k under the
+                            # allowed strain: the stiffness cannot choose, the visual squeeze decides
+                            - hold_feasible: {allowed_strain: $allowed_strain, friction: $friction,
+                                              accel_m_s2: $lift_accel_m_s2}
                       - squeeze: {thresholds: $squeeze, speed: $squeeze_speed, max_travel: $max_travel}
                 - timeout:                # reach the grip force before the arm moves
                     duration_s: 1.5
                     child:
                       force_hold: {allowed_strain: $allowed_strain, friction: $friction,
                                    accel_m_s2: $lift_accel_m_s2, max_force_n: $max_force_n,
-                                   fallback: present, infeasible: spare, grip_force: max, current_ma: 1000, duration_s: 0.2}
+                                   fallback: present, infeasible: present, grip_force: max, current_ma: 1000,
+                                   duration_s: 0.2}
                 - parallel:
                     policy: success_on_one
                     children:
@@ -97,6 +106,6 @@ tree:
                       # tick, and the hand sends the last command, so the servo's closure wins
                       - force_hold: {allowed_strain: $allowed_strain, friction: $friction,
                                      accel_m_s2: $lift_accel_m_s2, max_force_n: $max_force_n,
-                                     hard: closure, fallback: present, infeasible: spare, grip_force: max,
+                                     hard: closure, fallback: present, infeasible: present, grip_force: max,
                                      current_ma: 1000}
       - release: {}

@@ -338,3 +338,31 @@ def test_a_refused_probes_slope_sets_the_servo_gain_not_the_target():
     tick(root, rig, 1)
     # the item (2 * 0.5 N/mm * 60 mm per closure = 60 N per closure) in series with the hand (100)
     assert hold.plant_n_per_closure == pytest.approx(1.0 / (1.0 / 60.0 + 1.0 / 100.0))
+
+
+def test_infeasible_present_holds_what_the_squeeze_reached():
+    # 200 g on a soft item: carrying asks 8.9 N, 6 % of 50 mm at 0.5 N/mm allows 1.5 N. A visual squeeze
+    # (after hold_feasible failed) left 1.2 N: the servo keeps it, not the 1.5 N deformation limit
+    root, hold, rig, world = make(0.5, stiffness(0.5, mass_g=200.0), infeasible="present")
+    _grip_at(rig, world, 0.02)  # 2.4 mm: 1.2 N
+    tick(root, rig, 1)
+    assert BB.get(K.FORCE_TARGET)["left"] == pytest.approx(1.2, abs=0.01)
+    (chosen,) = [e for e in hold.events if e.kind == "force_target"]
+    assert chosen.message.startswith("1.20 N per finger: the present grip, capped at 1.50 N (no grip force fits: "
+                                     "carrying 200 g")
+    assert hold.target_max_n == pytest.approx(1.5)  # a guard detection may raise it up to the limit
+
+
+def test_infeasible_present_never_holds_past_the_deformation_limit():
+    root, _hold, rig, world = make(0.5, stiffness(0.5, mass_g=200.0), infeasible="present")
+    _grip_at(rig, world, 0.04)  # 4.8 mm: 2.4 N, more than the 1.5 N the deformation allows
+    tick(root, rig, 1)
+    assert BB.get(K.FORCE_TARGET)["left"] == pytest.approx(1.5)
+
+
+def test_infeasible_present_without_a_grip_holds_at_the_deformation_limit():
+    root, hold, rig, _world = make(0.5, stiffness(0.5, mass_g=200.0), infeasible="present")
+    tick(root, rig, 1)  # contact only: no force yet
+    assert BB.get(K.FORCE_TARGET)["left"] == pytest.approx(1.5)
+    (event,) = [e for e in hold.events if e.kind == "force_infeasible"]
+    assert event.message.endswith("no grip to hold: holding at 1.50 N")

@@ -1,0 +1,46 @@
+"""`hold_feasible`: a condition on the stiffness estimate: does a grip force both carry the item and
+spare it?
+
+`force_hold` chooses F* with 2 mu F* >= s m (g + a) and F*/k <= the allowed deformation. When no
+force fits (a light porous item whose size-based mass is several times its real one: a cream
+puff), holding at the deformation limit extrapolates the probe's straight line far past the force
+it pressed with. The hand's limit and the force at which the probe saw a hard item move are not
+checked here: a squeeze, which closes on until its indices stop it, would only press harder.
+After `estimate_stiffness` in a sequence, this condition fails then, so that a selector falls back
+to the visual squeeze (method A watches the deformation itself), and `force_hold {infeasible:
+present}` holds what that squeeze reached, spared by the deformation limit.
+"""
+
+from __future__ import annotations
+
+from py_trees.common import Status
+
+from vfgrasp_bt import keys as K
+from vfgrasp_bt import stiffness as S
+
+from .base import VfBehaviour
+from .force_hold import CARRY_SPARE_PARAMS, hold_plan
+
+
+class HoldFeasible(VfBehaviour):
+    """Succeed when the accepted stiffness estimate gives a hold force that carries the estimated
+    mass and keeps the predicted deformation under the allowance (the choice `force_hold` makes,
+    with the same parameters, before its force limits); fail, with the numbers, when none does, or
+    when there is no accepted estimate."""
+
+    tag = "hold_feasible"
+    params = CARRY_SPARE_PARAMS
+    reads = (K.STIFFNESS,)
+
+    def update(self) -> Status:
+        stiffness = self.read(K.STIFFNESS) or {}
+        if stiffness.get("refused") or not stiffness.get("stiffness_n_per_mm"):
+            why = stiffness.get("refused") or "no stiffness estimate on the blackboard"
+            return self.fail(f"no hold force to check: {why}")
+        try:
+            hold = hold_plan(stiffness, self.p, limited=False).choose(self.p)
+        except (S.NoFeasibleForce, ValueError) as e:
+            return self.fail(str(e))
+        self.feedback_message = (f"{hold.force_n:.2f} N per finger carries it; the deformation allows "
+                                 f"{hold.deform_max_n:.2f} N")
+        return Status.SUCCESS

@@ -11,6 +11,11 @@
 # estimated at ~98 g was crushed at the 3.6 N that would carry that). The squeeze itself is not
 # capped at the probe force: a heavy wet tofu whose probe is refused needs the squeeze's grip
 # (capping it with grip_force_reached dropped tofu seeds 1, 3, 9 at ~1 N).
+# When the probe fits but no force both carries the size-estimated mass and keeps F / k under the
+# allowed strain (hold_feasible fails), the stiffness cannot choose either: the visual squeeze decides
+# and the servo holds what it reached, never more than the deformation limit (infeasible: present).
+# Holding at that limit instead extrapolated the probe's line from its 1.0 N to 2.8 N and crushed a
+# cream puff (seed 1; its probe fitted where the other seeds' were refused).
 # The servo acts on the larger pad reading (grip_force: max): a finger touching a round or thin item
 # off its sensing pad reads ~0 N while the item, held between the two, presses both equally.
 # An item recognised as hard is held by the closure the pre-lift servo reached (hard: closure): its

@@ -119,3 +119,46 @@ def plot_stiffness(probe: dict[str, Any], path: Path) -> Path:
     if curve:
         ax.legend(fontsize=8)
     return _save(plt, fig, path)
+
+
+def plot_stiffness_bench(rows: list[dict[str, Any]], max_spread: float, path: Path) -> Path:
+    """`vfgrasp bench stiffness`: each probe's effective modulus per object (objects in the
+    catalogue's order of Young's modulus, rigid ones last), the catalogue value (a cross), a lower
+    bound drawn as a triangle, a refused probe as a mark at the bottom, and the band of the allowed
+    spread around each object's smallest estimate."""
+    import math
+
+    plt = _plt()
+    names = list(dict.fromkeys(r["object"] for r in rows))
+    true = {n: next(float(r["true_modulus_pa"]) for r in rows if r["object"] == n) for n in names}
+    names.sort(key=lambda n: (true[n], n))
+    fig, ax = plt.subplots(figsize=(max(6.0, 0.9 * len(names) + 2.0), 4.5))
+    estimates = [float(r["modulus_pa"]) for r in rows if r.get("modulus_pa")]
+    floor = min(estimates + [v for v in true.values() if math.isfinite(v)] or [1.0]) / 3.0
+    for i, n in enumerate(names):
+        mine = [r for r in rows if r["object"] == n]
+        done = [r for r in mine if r.get("modulus_pa")]
+        es = [float(r["modulus_pa"]) for r in done]
+        xs = [i + 0.25 * (j / max(1, len(mine) - 1) - 0.5) for j in range(len(mine))]
+        for x, r in zip(xs, mine, strict=True):
+            if r.get("modulus_pa"):
+                ax.plot(x, float(r["modulus_pa"]), "^" if r.get("bound") else "o", color="tab:blue", ms=6,
+                        mfc="none" if r.get("bound") else "tab:blue")
+            else:
+                ax.plot(x, floor, "x", color="tab:red", ms=6)
+        if es:
+            lo = min(es)
+            ok = max(es) <= lo * (1.0 + max_spread)
+            ax.fill_between([i - 0.3, i + 0.3], lo, lo * (1.0 + max_spread), color="tab:green" if ok else "tab:orange",
+                            alpha=0.2, lw=0)
+        if math.isfinite(true[n]):
+            ax.plot(i, true[n], "+", color="black", ms=12, mew=2)
+    ax.set_yscale("log")
+    ax.set_xticks(range(len(names)))
+    ax.set_xticklabels([n if math.isfinite(true[n]) else f"{n}\n(rigid)" for n in names], fontsize=8,
+                       rotation=30, ha="right")
+    ax.set_ylabel("effective modulus (Pa)")
+    ax.set_title(f"stiffness probe per seed (dots; triangles: lower bounds; x: refused); + catalogue E; "
+                 f"band: {100 * max_spread:.0f} % spread", fontsize=9)
+    ax.grid(alpha=0.3, which="both", axis="y")
+    return _save(plt, fig, path)

@@ -55,3 +55,15 @@ def test_probe_result_reads_the_run_folder(tmp_path):
 def test_true_moduli_from_the_catalogue():
     moduli = true_moduli(["tofu", "egg"])
     assert moduli["tofu"] == 15000.0 and math.isinf(moduli["egg"])
+
+
+def test_the_plot_draws_estimates_bounds_refusals_and_rigid_items(tmp_path):
+    import cv2
+
+    from vfgrasp_bt.report import plot_stiffness_bench
+
+    rows = [row("cream_puff", 8e3, 1.1e4), row("cream_puff", 8e3, 1.3e4), row("sausage", 2e5, None),
+            row("toy_cupcake", math.inf, 1.4e6, bound=True, klass="hard")]
+    out = plot_stiffness_bench(rows, 0.15, tmp_path / "sub" / "bench.png")
+    img = cv2.imread(str(out))
+    assert img is not None and img.shape[1] >= 500 and img.shape[0] >= 300

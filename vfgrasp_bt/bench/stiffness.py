@@ -1,4 +1,4 @@
-"""`vfgrasp bench stiffness [--json] [--seeds N] [--objects a,b]`: the stiffness probe
+"""`vfgrasp bench stiffness [--json] [--seeds N] [--objects a,b] [--plot F.png]`: the stiffness probe
 (`trees/stiffness_probe.yaml`: prepare, the exploratory squeeze, release) on catalogue objects of
 the simulated cell, N seeds each, against the catalogue's Young's moduli.
 
@@ -96,6 +96,7 @@ def main(argv: list[str] | None = None) -> int:
     p = sim_bench_parser("stiffness", __doc__, seeds=5, timeout_s=30.0,
                          keep_help="keep the run folders here (each has images/stiffness.png)")
     add_catalogue_options(p, "sim_848", ": the probe measures the pads' gap in the image", "stiffness_probe.yaml")
+    p.add_argument("--plot", type=Path, help="also draw every probe's estimate against the catalogue (PNG)")
     p.add_argument("--calibrate", action="store_true",
                    help="measure the hand first (for deformation: travel) instead of the stored calibration")
     args = p.parse_args(argv)
@@ -118,6 +119,10 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"{name} seed {seed}: {said} ({run['wall_s']} s)", file=sys.stderr, flush=True)
     table = summarise(rows)
     order = ranking(table)
+    if args.plot:
+        from vfgrasp_bt.report import plot_stiffness_bench
+
+        print(f"plot: {plot_stiffness_bench(rows, MAX_SPREAD, args.plot)}", file=sys.stderr)
     repeatable = all(t["modulus_spread"] is not None and t["modulus_spread"] <= MAX_SPREAD
                      for t in table if t["runs"] > 1 and not math.isinf(t["true_modulus_pa"]))
     if args.json:

@@ -104,3 +104,26 @@ def test_adaptive_recipe_carries_a_potato_chip_met_low_and_held_below_where_it_m
     target = next(d for d in decisions if d["kind"] == "force_target")
     assert target["values"]["target_n"] <= 0.8 * stiffness["values"]["yield_force_n"] + 1e-3
     assert row["peak_pad_force_n"] and max(row["peak_pad_force_n"].values()) < 3.0, "the chip breaks at 3 N"
+
+
+def test_adaptive_recipe_defers_to_the_squeeze_when_no_force_carries_and_spares(tmp_path):
+    """Cream puff, seed 1: the probe fits (k ~0.34 N/mm), but carrying the size-estimated ~100 g (the
+    puff weighs 30 g) needs more than the allowed strain permits. `hold_feasible` fails, the visual
+    squeeze decides, and the servo holds what it reached, raised no further than the probe pressed.
+    Held at the deformation limit instead (2.8 N), the puff was crushed."""
+    import json
+
+    from vfgrasp_bt.bench.adaptive import run_one
+    from vfgrasp_bt.recipe.loader import load_recipe
+    from vfgrasp_bt.recipe.paths import trees_root
+
+    row = run_one(load_recipe(trees_root() / "adaptive.yaml"), "cream_puff", 1, tmp_path / "puff", 30.0)
+    assert row["success"], row
+    decisions = json.loads((tmp_path / "puff" / "summary.json").read_text())["decisions"]
+    (stiffness,) = [d for d in decisions if d["kind"] == "stiffness"]
+    assert stiffness["values"]["klass"] == "soft"
+    assert [d for d in decisions if d["kind"] == "grasp_complete"], "the squeeze decided"
+    target = next(d for d in decisions if d["kind"] == "force_target")
+    assert "the present grip" in target["message"] and "(no grip force fits: carrying" in target["message"]
+    peak = max(r[1] for r in stiffness["values"]["curve"])
+    assert target["values"]["target_n"] <= peak + 1e-3

@@ -213,6 +213,22 @@ def _axis_size(obj: ObjectSpec) -> tuple[float, float, float]:
 # 47 N); p 1 made the chip bounce out, p 0.5 left a stand-alone 2 g sphere in a limit cycle.
 # Effective mass: the body's for a rigid item; half the flex mass for a trilinear flex (measured: a
 # flex on its face sinks like a rigid body of half its mass).
+#
+# Stiff item contacts on sim_848 (a helper's experiment, not adopted; `vfgrasp bench stiffness --seeds 5`
+# on strawberry, sausage, toy cake, chip, cream puff; before: 37, 91 (4/5 fits), 53, 42, 17 %, ranking 9/9).
+# solimp "0.9 0.9999 0.0001" on every item (with the 10 g floor) cut the strawberry's penetration per pad
+# over 0.5-1.5 N from 0.16 mm to 0.015 mm, stably (no d.warning, peak pad forces <= 4.3 N), but the probe
+# got worse: strawberry 1/5 fits (R^2 < 0.85: its own 0.13-0.29 mm is under a pixel), sausage 2/5 fits,
+# 246 % (the stiffer grip passes 1.5 N within 1-3 steps), toy cake 38 % (its reading is the pads' tilt),
+# chip hard, ranking 6/9. By ground truth the strawberry's own pad-felt stiffness then varies 3.7-8.0 N/mm
+# over the 5 seeds (117 %; 38 % with the default contact, whose compliance spreads the load over more flex
+# vertices; flex_min_vertices 8 did not cure it: the probe 55 %, sausage 383 %). "0.99 0.9999 0.0005":
+# strawberry 25 % (3/5 fits), sausage 3 % (2/5), toy cake 41 %, chip 8 % (hard, 3/5), cream puff 15 %; over
+# the catalogue also egg 75 % (16 % before), ranking 28/30 (sausage above strawberry and toy cake). A flat
+# 0.97: strawberry 89 %, sausage 477 %; a flat 0.999: 20 N impact peaks. The direct solref "-1e6 -2000"
+# (d 0.9) also cuts sinking ~8x (a stand-alone 8.5 g sphere 0.28 -> 0.02 mm at 1.5 N, no ripple at the 2 ms
+# step) but on the probe: sausage 0/3 fits, toy cake 56 %. Items stiffer than ~1.5e5 Pa then all read the
+# pads' tilt (~1.8-2e5 Pa), so the default contact's mass-dependent sinking is what ranks them today.
 CONTACT_TIMECONST_S = 0.004
 CONTACT_SOLIMP = (0.9, 0.95, 0.001)    # MuJoCo's default (dmin, dmax, width)
 CONTACT_DAMPING_EXPONENT = 0.25

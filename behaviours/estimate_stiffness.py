@@ -110,6 +110,7 @@ class EstimateStiffness(AsyncAction):
         self.mm_per_px: float | None = None
         self.size_mm = self._measure_size()
         self.samples: list[tuple[float, float, float | None]] = []  # travel mm, force N, width mm
+        self.pad_max_n: list[float] = []  # per sample, kept in step with self.samples
         self.gaps: list[float | None] = []  # travel with image_check_mm: the pads' gap at the contact, mm
         self.steps = 0
         self.step = self.p.approach_step
@@ -146,6 +147,7 @@ class EstimateStiffness(AsyncAction):
             # clamped travel would stay 0 while the force rises: a refused fit)
             self.contact = dict(self.target)
             self.samples.clear()
+            self.pad_max_n.clear()
             return self._next_step()
         if self.load_index is None:
             if load >= self.p.load_n:
@@ -161,6 +163,7 @@ class EstimateStiffness(AsyncAction):
                 self.step = min(self.step, self.p.step)
                 if force >= self.probe_limit_n and self.step > self.p.min_step:
                     self.samples.pop()
+                    self.pad_max_n.pop()
                     self.target = {f: self.target[f] - self.last_increment for f in self.fingers}
                     self.step = max(self.p.min_step, min(self.step, self.last_increment) / 4.0)
                     self.load_index = None
@@ -173,6 +176,7 @@ class EstimateStiffness(AsyncAction):
         if force >= self.probe_limit_n and loaded < self.p.min_samples and self.step > self.p.min_step:
             # Overshot with too few samples (a stiff object): back to the last target, smaller steps.
             self.samples.pop()
+            self.pad_max_n.pop()
             self.target = {f: self.target[f] - self.last_increment for f in self.fingers}
             self.step = max(self.p.min_step, min(self.step, self.last_increment) / 4.0)
             self.load_index = None  # the force falls back: find where it rises again
@@ -218,6 +222,9 @@ class EstimateStiffness(AsyncAction):
         forces = self.read(K.FORCE_N) or {}
         per_finger = [float(forces.get(f, 0.0)) for f in self.fingers]
         force = float(np.mean(per_finger))
+        # each sample's larger pad reading: an item between two pads presses both alike, and a finger
+        # touching it off its sensing pad reads low (what a servo acting on the larger reading compares)
+        self.pad_max_n.append(max(per_finger, default=0.0))
         # what marks the pads loading the object: the mean pad force, or for the image (a gap
         # between two pads pressing the item) the least loaded pad's
         self.last_load = min(per_finger) if self.p.deformation == "image" else force
@@ -379,7 +386,7 @@ class EstimateStiffness(AsyncAction):
             "width_mm": w, "depth_mm": d, "height_mm": h, "geometry": self.geometry_source,
             "volume_mm3": self.volume_mm3,
             "mass_g": (self.volume_mm3 / 1000.0 if self.volume_mm3 else S.estimate_mass_g(w, d, h)),
-            "peak_force_n": float(force.max()),
+            "peak_force_n": float(force.max()), "peak_pad_n": max(self.pad_max_n),
             "deformation_mm": float(deformation[keep].max() - deformation[keep][0]),
             "travel_mm_per_closure": self.travel_mm, "travel_from": self.travel_from,
             "stop": self.stop_reason, "refused": "",
@@ -396,7 +403,7 @@ class EstimateStiffness(AsyncAction):
                   confidence=round(accepted.confidence, 3), samples=int(keep.sum()),
                   travel_mm_per_closure=round(self.travel_mm, 3), travel_from=self.travel_from,
                   curve=result["curve"], offset_n=round(fit.offset_n, 4), geometry=self.geometry_source,
-                  size_mm=[round(v, 1) for v in self.size_mm],
+                  size_mm=[round(v, 1) for v in self.size_mm], peak_pad_n=round(result["peak_pad_n"], 4),
                   volume_mm3=None if self.volume_mm3 is None else round(self.volume_mm3))
         return Status.SUCCESS
 
@@ -460,8 +467,11 @@ class EstimateStiffness(AsyncAction):
                                 fitted[measured])
         else:
             curve = []
+        # the largest single-pad reading over the kept samples (None before any force)
+        peak = max(getattr(self, "pad_max_n", None) or [0.0]) or None
         self.write(K.STIFFNESS, {"class": None, "refused": reason, "samples": len(self.samples), "curve": curve,
+                                 "peak_pad_n": peak,
                                  "width_mm": w, "depth_mm": d, "height_mm": h, "volume_mm3": volume,
                                  "mass_g": volume / 1000.0 if volume else S.estimate_mass_g(w, d, h)})
-        self.emit("stiffness_refused", reason, curve=curve)
+        self.emit("stiffness_refused", reason, curve=curve, peak_pad_n=None if peak is None else round(peak, 4))
         return self.fail(f"stiffness not classified: {reason}")

@@ -29,11 +29,15 @@ DEFAULT_SERVO_N_PER_CLOSURE = 25.0
 """Plant gain used only when the cell has no hand calibration (say so: run `vfgrasp calibrate hand`)."""
 
 
-def probe_peak_n(stiffness: dict[str, Any]) -> float | None:
-    """The largest mean pad force a (refused) stiffness probe recorded, or None without a curve.
+def probe_peak_n(stiffness: dict[str, Any], grip_force: str = "each") -> float | None:
+    """The largest mean pad force a (refused) stiffness probe recorded, or None without a curve;
+    with `grip_force` "max", its largest single-pad reading where recorded (the measure a servo on
+    the larger reading compares: a finger touching the item off its sensing pad reads low).
 
     The probe stops at its force or strain limit, both chosen so it cannot damage the product, so
     this is a force the item has been seen to take."""
+    if grip_force == "max" and stiffness.get("peak_pad_n"):
+        return float(stiffness["peak_pad_n"])
     curve = stiffness.get("curve") or []
     forces = [float(row[1]) for row in curve if len(row) >= 2]
     return max(forces) if forces else None
@@ -302,7 +306,7 @@ class ForceHold(VfBehaviour):
             return None
         target = min(present, cap)
         note = ""
-        probed = probe_peak_n(stiffness)
+        probed = probe_peak_n(stiffness, self.p.grip_force)
         mass_g = self.p.mass_g or float(stiffness.get("mass_g") or 0.0)
         if mass_g > 0 and probed is not None:
             # a squeeze that stopped early (a rigid item's hand stalls at once) may leave less than
@@ -336,7 +340,7 @@ class ForceHold(VfBehaviour):
             # ...but never more than a refused probe pressed the item: nothing says it takes more
             # (the size-based mass of a light, porous item is far too high: a 30 g cream puff was
             # estimated at ~98 g and crushed at the 3.6 N that carries it)
-            probed = probe_peak_n(stiffness)
+            probed = probe_peak_n(stiffness, self.p.grip_force)
             note = ""
             if probed is not None and probed < target:
                 target = max(probed, min(self.p.min_force_n, target))

@@ -42,6 +42,8 @@ def test_fits_the_known_stiffness_and_classifies(k, klass):
     assert result["modulus_pa"] == pytest.approx(k * 50 / (20 * 40) * 1e6, rel=0.03)
     assert result["class"] == klass and result["geometry"] == "nominal"
     assert result["peak_force_n"] <= 1.5 + k * 2 * 0.006 * 60, "the probe stops near its force limit"
+    # both pads press the 1-D item alike: the largest single-pad reading is the mean's peak
+    assert result["peak_pad_n"] == pytest.approx(result["peak_force_n"], rel=0.02)
     (event,) = [e for e in probe.events if e.kind == "stiffness"]
     assert event.values["klass"] == klass
 

@@ -217,6 +217,12 @@ def test_probe_peak_of_a_record_without_a_curve_is_unknown():
 
     assert probe_peak_n({"refused": "no force"}) is None
     assert probe_peak_n({"curve": [[0.0, 0.2, 0], [0.1, 0.7, 1]]}) == pytest.approx(0.7)
+    # a servo on the larger pad reading compares the probe's largest single-pad reading (one finger
+    # touching the item off its sensing pad halves the mean)
+    probe = {"curve": [[0.0, 0.2, 0], [0.1, 0.4, 1]], "peak_pad_n": 0.8}
+    assert probe_peak_n(probe, "max") == pytest.approx(0.8)
+    assert probe_peak_n(probe, "each") == pytest.approx(0.4)
+    assert probe_peak_n({"curve": [[0.1, 0.4, 1]]}, "max") == pytest.approx(0.4)  # not recorded: the mean
 
 
 def guarded(root, rig):

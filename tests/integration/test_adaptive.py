@@ -62,8 +62,9 @@ def test_adaptive_recipe_carries_a_table_coloured_tofu_seen_by_depth(tmp_path):
 def test_adaptive_recipe_raises_a_squeeze_that_stopped_early(tmp_path):
     """Cream puff, seed 0: the probe is refused (a poor fit) and the visual squeeze stops at its first
     frame (IfG3) with ~0.4 N; the servo raises the grip towards the carry force, never past what the
-    refused probe pressed the puff with, and the puff is carried undamaged. (The egg, seed 3, took
-    this path until the approach stage shifted the timing by a frame; its probe now fits.)"""
+    refused probe pressed the puff with (its larger pad reading), and the puff is carried undamaged.
+    (The egg, seed 3, took this path until the approach stage shifted the timing by a frame; its
+    probe now fits.)"""
     import json
 
     from vfgrasp_bt.bench.adaptive import run_one
@@ -74,7 +75,8 @@ def test_adaptive_recipe_raises_a_squeeze_that_stopped_early(tmp_path):
     assert row["success"], row
     summary = json.loads((tmp_path / "puff" / "summary.json").read_text())
     (refused,) = [d for d in summary["decisions"] if d["kind"] == "stiffness_refused"]
-    peak = max(row[1] for row in refused["values"]["curve"])
+    peak = refused["values"]["peak_pad_n"]  # the servo acts on the larger pad reading
+    assert peak >= max(row[1] for row in refused["values"]["curve"])
     targets = [d for d in summary["decisions"] if d["kind"] == "force_target"]
     assert "raised to" in targets[0]["message"], targets[0]
     assert targets[0]["values"]["target_n"] <= peak + 1e-3
@@ -125,5 +127,4 @@ def test_adaptive_recipe_defers_to_the_squeeze_when_no_force_carries_and_spares(
     assert [d for d in decisions if d["kind"] == "grasp_complete"], "the squeeze decided"
     target = next(d for d in decisions if d["kind"] == "force_target")
     assert "the present grip" in target["message"] and "(no grip force fits: carrying" in target["message"]
-    peak = max(r[1] for r in stiffness["values"]["curve"])
-    assert target["values"]["target_n"] <= peak + 1e-3
+    assert target["values"]["target_n"] <= stiffness["values"]["peak_pad_n"] + 1e-3

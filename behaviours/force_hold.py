@@ -115,10 +115,10 @@ def hold_plan(stiffness: dict[str, Any], p: Any, limited: bool = True) -> HoldPl
     mass_g = p.mass_g or float(stiffness.get("mass_g") or 0.0)
     if mass_g <= 0:
         raise ValueError("no force target: the object's mass is unknown; set mass_g")
-    # an item the probe saw move in the grip (a rigid item riding up between the pads) is held below
-    # that force: pressing harder moves it on, out of the grip
     if not limited:
         return HoldPlan(float(stiffness["stiffness_n_per_mm"]), allowed, mass_g, math.inf)
+    # an item the probe saw move in the grip (a rigid item riding up between the pads) is held below
+    # that force: pressing harder moves it on, out of the grip
     limit_n, gave = p.max_force_n, stiffness.get("yield_force_n")
     if gave:
         limit_n = min(limit_n, max(p.min_force_n, p.yield_share * float(gave)))
@@ -267,10 +267,11 @@ class ForceHold(VfBehaviour):
             if self.p.infeasible == "present":
                 # the stiffness cannot choose: hold what the stage before established (a visual squeeze
                 # watches the deformation itself), spared by the deformation limit
-                deform_max = plan.gentlest(self.p).deform_max_n
+                gentlest = plan.gentlest(self.p)
+                deform_max = gentlest.deform_max_n
                 target = self._present_target(stiffness, f"{e}", cap_n=max(self.p.min_force_n, deform_max))
                 if target is None:
-                    target = plan.gentlest(self.p).force_n
+                    target = gentlest.force_n
                     self.emit("force_infeasible", f"{e}; no grip to hold: holding at {target:.2f} N",
                               target_n=round(target, 3))
                 return target, max(target, deform_max)

@@ -5,8 +5,12 @@ under the lift acceleration while the predicted deformation F*/k stays under the
 (`vfgrasp_bt.stiffness.choose_hold_force`). Each tick a PI law on the force error moves each
 finger's closure; its gains are normalised by the plant gain dF/dclosure, which follows from the
 object's stiffness in series with the hand's own compliance, so one set of gains fits soft and
-hard products. Closures stay within the contact closure and `max_closure` (and the runner's
-limit guard clamps every command). `/hand/shift_closure` offsets are added for in-hand moves.
+hard products. The first tick pre-loads the integral with `feedforward` (0.8) of the error: a
+closure step the plant model says reaches most of the target at once (a soft item taken from a
+near-empty grip to 2.4 N settled in 0.57 s on the PI alone, 0.17 s with it); not when k is only
+a hard item's lower bound (no plant model to size the step on). Closures stay within the contact
+closure and `max_closure` (and the runner's limit guard clamps every command).
+`/hand/shift_closure` offsets are added for in-hand moves.
 """
 
 from __future__ import annotations
@@ -153,6 +157,10 @@ class ForceHold(VfBehaviour):
               "motor current limit while holding (0: leave it; the recipe's limits clamp it)"),
         Param("kp", float, 0.3, "1", (0.0, 5.0), "proportional gain, normalised by the plant gain"),
         Param("ki", float, 8.0, "1/s", (0.0, 100.0), "integral gain, normalised by the plant gain"),
+        Param("feedforward", float, 0.8, "1", (0.0, 1.0),
+              "on the first tick, pre-load the integral with this share of the force error (a step of "
+              "share x error / plant gain in closure: the model's answer to the set-point, which the PI "
+              "would otherwise build up over several ticks; 0: none)"),
         Param("hand_n_per_closure", float, 0.0, "N", (0.0, 10000.0),
               "the servo's plant gain on a rigid item: pad force per unit commanded closure of one finger "
               "(0: the cell's hand calibration, `vfgrasp calibrate hand`)"),
@@ -218,6 +226,7 @@ class ForceHold(VfBehaviour):
         contact = self.read(K.CONTACT_CLOSURE) or {}
         self.floor = {f: max(0.0, float(contact.get(f, present[f])) - self.p.open_margin) for f in self.fingers}
         self.integral = dict.fromkeys(self.fingers, 0.0)
+        self.preload = self.p.feedforward > 0 and self.p.ki > 0
         self.on_target = 0
         self.settled_s: float | None = None
         self.starved_since: float | None = None
@@ -251,6 +260,11 @@ class ForceHold(VfBehaviour):
             self.plant_n_per_closure = 1.0 / (1.0 / g_object + 1.0 / g_hand)
         else:
             self.plant_n_per_closure = g_hand
+        # the feed-forward step needs a plant model: a hard item's k is only a lower bound (stepping on
+        # it overshot a toy cake's 6.5 N target to 9.2 N; on the hand's own gain, to 8.9 N, as its
+        # force lags the closure), so it gets the PI alone
+        if self.k and stiffness.get("bound"):
+            self.preload = False
 
     def _choose_target(self, stiffness: dict[str, Any]) -> tuple[float, float]:
         if self.p.target_n > 0:
@@ -377,12 +391,16 @@ class ForceHold(VfBehaviour):
             # an in-hand move retreats one finger on purpose: the floor moves with it
             lo, hi = max(0.0, self.floor[f] + min(0.0, offset)), self.p.max_closure
             base = self.base[f] + offset
+            if self.preload:
+                # a step of feedforward x e over the plant gain, held by the integral
+                self.integral[f] = self.p.feedforward * e / self.p.ki
             trial = self.integral[f] + e * dt
             u = base + (self.p.kp * e + self.p.ki * trial) / g
             # anti-windup: integrate only while the command is inside the hand limits
             if lo <= u <= hi:
                 self.integral[f] = trial
             self.command[f] = min(hi, max(lo, u))
+        self.preload = False
         hand.command(self.command)
         self.write(K.FORCE_TARGET, dict.fromkeys(self.fingers, target))
         within = all(abs(errors[f]) <= self.p.tolerance * target for f in self.fingers)

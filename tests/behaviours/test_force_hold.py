@@ -372,3 +372,45 @@ def test_infeasible_present_without_a_grip_holds_at_the_deformation_limit():
     assert BB.get(K.FORCE_TARGET)["left"] == pytest.approx(1.5)
     (event,) = [e for e in hold.events if e.kind == "force_infeasible"]
     assert event.message.endswith("no grip to hold: holding at 1.50 N")
+
+
+def _settled(hold):
+    (settled,) = [e for e in hold.events if e.kind == "force_settled"]
+    return settled
+
+
+def test_feedforward_steps_the_first_command_by_its_share_of_the_error_over_the_plant_gain():
+    root, hold, rig, _world = make(0.5, stiffness(0.5), feedforward=0.8, kp=0.3, ki=8.0)
+    tick(root, rig, 1)
+    g = hold.plant_n_per_closure
+    e = hold.target_n            # nothing is pressed at the contact closure; the first tick integrates no time
+    for f in rig.hand.fingers:
+        assert hold.command[f] - hold.base[f] == pytest.approx((0.3 * e + 0.8 * e) / g, rel=1e-6)
+    tick(root, rig, 59)
+    # the pre-load is taken once: afterwards it is an ordinary PI (the integral carries the step)
+    assert hold.preload is False
+
+
+def test_feedforward_settles_a_large_step_sooner_than_the_pi_alone():
+    times = {}
+    for ff in (0.0, 0.8):
+        py_trees.blackboard.Blackboard.clear()
+        root, hold, rig, _world = make(0.1, stiffness(0.1), allowed_strain=0.2, feedforward=ff)
+        trace = tick(root, rig, 60)
+        settled = _settled(hold)
+        times[ff] = settled.values["settle_time_s"]
+        target = hold.target_n
+        t_settled = settled.time_s
+        after = [f for t, f in trace if t >= t_settled]
+        assert all(abs(f[s] - target) <= 0.1 * target for f in after for s in f), f"feedforward {ff}: holds"
+    assert times[0.8] < times[0.0], times
+
+
+def test_no_feedforward_on_a_hard_items_lower_bound():
+    # the probe saw at least 1 N/mm: the plant gain is unknown above that, so no step is sized on it
+    # (stepping on the bound, or on the hand's own gain, overshot a toy cake's target in the sim)
+    bound = {**stiffness(1.0), "class": "hard", "bound": True}
+    root, hold, rig, _world = make(20.0, bound, target_n=3.0, feedforward=0.8, kp=0.3)
+    tick(root, rig, 1)
+    for f in rig.hand.fingers:
+        assert hold.command[f] - hold.base[f] == pytest.approx(0.3 * 3.0 / hold.plant_n_per_closure, rel=1e-6)

@@ -25,7 +25,20 @@ def test_a_bad_number_is_refused(capsys):
     p = sim_bench_parser("demo", "Demo bench.", seeds=3, timeout_s=20.0)
     with pytest.raises(SystemExit):
         p.parse_args(["--seeds", "many"])
-    assert "invalid int value: 'many'" in capsys.readouterr().err
+    assert "argument --seeds: expected a whole number, got 'many'" in capsys.readouterr().err
+    for bad, why in ((["--seeds", "0"], "--seeds: expected a whole number >= 1, got 0"),
+                     (["--first-seed", "-1"], "--first-seed: expected a whole number >= 0, got -1")):
+        with pytest.raises(SystemExit):
+            p.parse_args(bad)
+        assert why in capsys.readouterr().err
+
+
+def test_first_seed_shifts_the_seed_range():
+    from vfgrasp_bt.bench._args import seed_range
+
+    p = sim_bench_parser("demo", "Demo bench.", seeds=3, timeout_s=20.0)
+    assert list(seed_range(p.parse_args([]))) == [0, 1, 2]
+    assert list(seed_range(p.parse_args(["--seeds", "10", "--first-seed", "10"]))) == list(range(10, 20))
 
 
 def test_catalogue_names_are_the_given_ones_or_the_whole_catalogue():

@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from ._args import add_catalogue_options, catalogue_names, sim_bench_parser
+from ._args import add_catalogue_options, catalogue_names, seed_range, sim_bench_parser
 
 
 def run_one(recipe: Any, object_name: str, seed: int, run_dir: Path, timeout_s: float,
@@ -104,7 +104,7 @@ def main(argv: list[str] | None = None) -> int:
         if not args.no_calibrate:
             hand_cal = calibrate_hand(Path(tmp) / "sim.hand.yaml")
         for name in names:
-            for seed in range(args.seeds):
+            for seed in seed_range(args):
                 row = run_one(recipe, name, seed, root / f"{name}-{seed}", args.timeout_s, hand_cal, args.cell)
                 rows.append(row)
                 print(f"{name} seed {seed}: {'ok' if row['success'] else 'FAIL'} ({row['outcome']}"

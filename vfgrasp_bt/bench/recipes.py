@@ -16,7 +16,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from ._args import sim_bench_parser
+from ._args import seed_range, sim_bench_parser
 from .adaptive import run_one
 
 PRODUCTS = ("toy_cake", "toy_cupcake", "sausage", "potato_chip", "cream_puff", "hamburger_steak")
@@ -56,7 +56,7 @@ def main(argv: list[str] | None = None) -> int:
             recipe = load_recipe(trees_root() / f"{name}.yaml")
             item = (recipe.object or {}).get("sim") or name
             limit = damage_limit_n(item)
-            for seed in range(args.seeds):
+            for seed in seed_range(args):
                 run_dir = root / f"{name}-{seed}"
                 run = run_one(recipe, item, seed, run_dir, args.timeout_s)
                 peak = run.get("peak_pad_force_n")

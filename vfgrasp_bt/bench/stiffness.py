@@ -19,7 +19,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from ._args import add_catalogue_options, catalogue_names, sim_bench_parser
+from ._args import add_catalogue_options, catalogue_names, seed_range, sim_bench_parser
 from .adaptive import calibrate_hand, run_one, spread
 
 MAX_SPREAD = 0.15
@@ -108,7 +108,7 @@ def main(argv: list[str] | None = None) -> int:
         root = args.keep or Path(tmp)
         hand_cal = calibrate_hand(Path(tmp) / "sim.hand.yaml") if args.calibrate else None
         for name in names:
-            for seed in range(args.seeds):
+            for seed in seed_range(args):
                 run_dir = root / f"{name}-{seed}"
                 run = run_one(recipe, name, seed, run_dir, args.timeout_s, hand_cal, args.cell)
                 row = {"object": name, "seed": seed, "true_modulus_pa": moduli[name], "wall_s": run["wall_s"],

@@ -14,17 +14,19 @@ from .base import AsyncAction, Param
 
 class CloseUntilContact(AsyncAction):
     """Close both fingers at a set speed; each finger stops where its contour first overlaps the
-    object's by more than a threshold (the method's contact detection), so the first finger to
-    touch does not push the object into the other. An eye-in-hand view overlaps finger and object
-    before they touch, so the overlap must be confirmed: by the finger stalling, or (with a force
-    source and `contact_force_n` set) by the finger's measured contact force, which also confirms
-    soft, light or round items that give way or roll instead of stalling the finger. The force also
+    object's by more than a threshold (the method's contact detection), so the first finger to touch
+    does not push the object into the other. An eye-in-hand view overlaps finger and object before
+    they touch, so the overlap must be confirmed: by the finger stalling, or (with a force source
+    and `contact_force_n` set) by the finger's measured contact force, which also confirms soft,
+    light or round items that give way or roll instead of stalling the finger. The force also
     confirms the second finger when it presses the item off its own sensing pad: the item is pushed
     into the finger already stopped at contact, whose force rises by `contact_force_n` (the item is
-    held between the two). Fails on a timeout, or when a finger reaches the closure limit without
-    contact. With `rotation_deg` set, the item's turn is watched while the fingers close (an
-    off-centre item pivots about the first finger to touch it while the other closes on it): past the
-    limit a regrasp is requested and the stage fails, as the squeeze's own turn watch does."""
+    held between the two). Without a force source the same push shows in the joints: the finger
+    stopped at contact is pushed back open (`pushback_closure`). Fails on a timeout, or when a
+    finger reaches the closure limit without contact. With `rotation_deg` set, the item's turn is
+    watched while the fingers close (an off-centre item pivots about the first finger to touch it
+    while the other closes on it): past the limit a regrasp is requested and the stage fails, as the
+    squeeze's own turn watch does."""
 
     tag = "close_until_contact"
     params = (
@@ -38,6 +40,10 @@ class CloseUntilContact(AsyncAction):
         Param("contact_force_n", float, 0.0, "N", (0.0, 50.0),
               "a finger whose measured force reaches this (with the overlap) is in contact even if it has "
               "not stalled (0: off; needs the cell's force source; set it above the source's noise)"),
+        Param("pushback_closure", float, 0.004, "1", (0.0, 0.1),
+              "a finger stopped at contact and pushed back open by more than this confirms the other "
+              "finger's overlap: it is pressing the item into the stopped one (a rigid item does not let "
+              "it stall, and the stopped finger, holding only its position, gives way; 0: off)"),
         Param("force_frames", int, 2, "1", (1, 30),
               "frames in a row the force must stay at contact_force_n (a bump that pushes the item away "
               "is not a contact)"),
@@ -104,12 +110,15 @@ class CloseUntilContact(AsyncAction):
             force_n = float(forces.get(f, 0.0)) if forces else None
             pressed = force_n is not None and self.pressed_frames[f] >= self.p.force_frames
             pushing = force_n is not None and self.partner_frames[f] >= self.p.force_frames
-            if pressed or pushing or self._stalled(f):
+            pushed_back = self.p.pushback_closure > 0 and any(
+                present[t] < c - self.p.pushback_closure for t, c in self.touched.items() if t != f)
+            if pressed or pushing or pushed_back or self._stalled(f):
                 self.touched[f] = present[f]
                 extra = {"force_n": round(force_n, 3)} if force_n is not None else {}
                 if force_n is not None:
                     self.touch_force_n[f] = force_n
-                by = "force" if pressed else "partner force" if pushing else "stall"
+                by = ("force" if pressed else "partner force" if pushing
+                      else "partner pushed back" if pushed_back else "stall")
                 self.emit("contact", f"{f} finger touches the object", snapshot=True, finger=f,
                           overlap_px=int(overlap), closure=round(present[f], 4), confirmed_by=by, **extra)
         if new_frame:

@@ -179,3 +179,47 @@ def test_the_turn_watch_needs_the_camera_mount():
     assert bench.run(300) == Status.FAILURE
     assert close.feedback_message == ("rotation_deg needs the cell config's camera_in_hand mount (the turn is "
                                       "measured in the hand frame)")
+
+
+def _rigid_item_pushing_back(bench, v: dict[str, float]) -> float:
+    """The right pad meets a rigid item just past its overlap and stalls; the left meets it at
+    closure sum S and then pushes it, and with it the right finger (holding only its position),
+    open. Returns S."""
+    hand = bench.rig.hand
+    stop = {"right": v["right"] + 0.01}
+    s = stop["right"] + v["left"] + 0.03
+    step = hand.step
+
+    def pushing_step(dt_s: float) -> None:
+        hand.block_at["right"] = stop["right"]  # the rigid item, not the synthetic scene's soft one
+        step(dt_s)
+        over = hand.closure["left"] + hand.closure["right"] - s
+        if over > 0:
+            stop["right"] = hand.closure["right"] = max(0.0, hand.closure["right"] - over)
+    hand.step = pushing_step
+    return s
+
+
+def test_a_stopped_finger_pushed_back_open_confirms_the_other():
+    v = _vision_contact_closure()
+    close = CloseUntilContact(name="close", stall_frames=3)
+    bench = make_bench([*_prepare(), close])
+    s = _rigid_item_pushing_back(bench, v)
+    assert bench.run(300) == Status.SUCCESS
+    by = {e.values["finger"]: e.values["confirmed_by"] for e in bench.events("contact")}
+    assert by == {"right": "stall", "left": "partner pushed back"}
+    got = bench.get(K.CONTACT_CLOSURE)
+    # confirmed within a few frames of the push: the right was opened by little more than the threshold
+    assert got["left"] < s - got["right"] + 0.02, (got, s)
+    assert bench.rig.hand.closure["right"] > got["right"] - 0.02
+
+
+def test_without_the_pushback_rule_the_stopped_finger_is_pushed_open():
+    v = _vision_contact_closure()
+    close = CloseUntilContact(name="close", stall_frames=3, pushback_closure=0.0)
+    bench = make_bench([*_prepare(), close])
+    _rigid_item_pushing_back(bench, v)
+    bench.run(300)
+    (right,) = [e.values["closure"] for e in bench.events("contact") if e.values["finger"] == "right"]
+    # the left never stalls while it pushes: the right finger is driven open far past its contact
+    assert bench.rig.hand.closure["right"] < right - 0.05, (right, bench.rig.hand.closure)

@@ -40,10 +40,11 @@ class CloseUntilContact(AsyncAction):
         Param("contact_force_n", float, 0.0, "N", (0.0, 50.0),
               "a finger whose measured force reaches this (with the overlap) is in contact even if it has "
               "not stalled (0: off; needs the cell's force source; set it above the source's noise)"),
-        Param("pushback_closure", float, 0.004, "1", (0.0, 0.1),
+        Param("pushback_closure", float, 0.01, "1", (0.0, 0.1),
               "a finger stopped at contact and pushed back open by more than this confirms the other "
               "finger's overlap: it is pressing the item into the stopped one (a rigid item does not let "
-              "it stall, and the stopped finger, holding only its position, gives way; 0: off)"),
+              "it stall, and the stopped finger, holding only its position, gives way; a soft item's "
+              "spring-back opens a stopped finger by ~0.005; 0: off)"),
         Param("force_frames", int, 2, "1", (1, 30),
               "frames in a row the force must stay at contact_force_n (a bump that pushes the item away "
               "is not a contact)"),

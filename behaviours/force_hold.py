@@ -192,11 +192,12 @@ class ForceHold(VfBehaviour):
               choices=("servo", "closure")),
         Param("infeasible", str, "fail", doc="when no force both carries and spares the product: fail; hold at "
               "the deformation limit; or hold the present grip (e.g. what a visual squeeze reached after "
-              "`hold_feasible` failed), raised towards carrying up to the probe's force, never past the "
-              "deformation limit", choices=("fail", "spare", "present")),
+              "`hold_feasible` failed), raised towards carrying up to the probe's force; past the deformation "
+              "limit only when a squeeze ended on its grasp index (it watched the deformation itself)",
+              choices=("fail", "spare", "present")),
     )
     reads = (K.HAND_STATE, K.FORCE_N)
-    optional_reads = (K.STIFFNESS, K.CONTACT_CLOSURE, K.HAND_SHIFT, K.GUARD_EVENTS)
+    optional_reads = (K.STIFFNESS, K.CONTACT_CLOSURE, K.HAND_SHIFT, K.GUARD_EVENTS, K.GRASP_DECISION)
     writes = (K.FORCE_TARGET, K.FORCE_SERVO)
     uses = ("hand", "force")
 
@@ -283,7 +284,13 @@ class ForceHold(VfBehaviour):
                 # watches the deformation itself), spared by the deformation limit
                 gentlest = plan.gentlest(self.p)
                 deform_max = gentlest.deform_max_n
-                target = self._present_target(stiffness, f"{e}", cap_n=max(self.p.min_force_n, deform_max))
+                # a visual squeeze that ended on its grasp index watched the deformation itself: its
+                # grip stands (the limit above is F / k extrapolated from the probe's k: a tofu block
+                # probed at 0.15 N/mm, half its usual, was squeezed to 2.8 N undamaged, then held at
+                # the 1.26 N limit and dropped); without one, the limit caps the present grip
+                squeezed = bool((self.read(K.GRASP_DECISION) or {}).get("index"))
+                cap = None if squeezed else max(self.p.min_force_n, deform_max)
+                target = self._present_target(stiffness, f"{e}", cap_n=cap)
                 if target is None:
                     target = gentlest.force_n
                     self.emit("force_infeasible", f"{e}; no grip to hold: holding at {target:.2f} N",

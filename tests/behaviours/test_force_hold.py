@@ -366,6 +366,19 @@ def test_infeasible_present_never_holds_past_the_deformation_limit():
     assert BB.get(K.FORCE_TARGET)["left"] == pytest.approx(1.5)
 
 
+def test_infeasible_present_keeps_a_grip_a_squeeze_decided_past_the_predicted_limit():
+    # the limit is F / k from the probe's k; a squeeze that ended on its grasp index saw the real
+    # deformation: its grip stands (a stale, undecided squeeze record does not count)
+    for decision, expected in (({"index": "ifg4", "value": 0.151, "closure": {}}, 2.4), (None, 1.5)):
+        py_trees.blackboard.Blackboard.clear()
+        root, hold, rig, world = make(0.5, stiffness(0.5, mass_g=200.0), infeasible="present")
+        BB.set(K.GRASP_DECISION, decision)
+        _grip_at(rig, world, 0.04)  # 2.4 N
+        tick(root, rig, 1)
+        assert BB.get(K.FORCE_TARGET)["left"] == pytest.approx(expected, abs=0.01), decision
+        assert hold.target_max_n == pytest.approx(max(expected, 1.5), abs=0.01)
+
+
 def test_infeasible_present_without_a_grip_holds_at_the_deformation_limit():
     root, hold, rig, _world = make(0.5, stiffness(0.5, mass_g=200.0), infeasible="present")
     tick(root, rig, 1)  # contact only: no force yet

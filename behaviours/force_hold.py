@@ -280,8 +280,7 @@ class ForceHold(VfBehaviour):
             if self.p.infeasible == "fail":
                 raise
             if self.p.infeasible == "present":
-                # the stiffness cannot choose: hold what the stage before established (a visual squeeze
-                # watches the deformation itself), spared by the deformation limit
+                # the stiffness cannot choose: hold what the stage before established
                 gentlest = plan.gentlest(self.p)
                 deform_max = gentlest.deform_max_n
                 # a visual squeeze that ended on its grasp index watched the deformation itself: its

@@ -8,7 +8,8 @@ it pressed with. The hand's limit and the force at which the probe saw a hard it
 checked here: a squeeze, which closes on until its indices stop it, would only press harder.
 After `estimate_stiffness` in a sequence, this condition fails then, so that a selector falls back
 to the visual squeeze (method A watches the deformation itself), and `force_hold {infeasible:
-present}` holds what that squeeze reached, spared by the deformation limit.
+present}` holds what that squeeze reached (capped at the deformation limit only when no squeeze
+ended on its grasp index: the limit is F / k extrapolated from the probe's k).
 """
 
 from __future__ import annotations

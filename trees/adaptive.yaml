@@ -13,7 +13,9 @@
 # (capping it with grip_force_reached dropped tofu seeds 1, 3, 9 at ~1 N).
 # When the probe fits but no force both carries the size-estimated mass and keeps F / k under the
 # allowed strain (hold_feasible fails), the stiffness cannot choose either: the visual squeeze decides
-# and the servo holds what it reached, never more than the deformation limit (infeasible: present).
+# and the servo holds what it reached (infeasible: present; the F / k limit from the probe's k caps it
+# only when no squeeze ended on its grasp index: a tofu probed at half its usual k was squeezed to 2.8 N
+# undamaged, then held at a 1.26 N limit and dropped).
 # Holding at that limit instead extrapolated the probe's line from its 1.0 N to 2.8 N and crushed a
 # cream puff (seed 1; its probe fitted where the other seeds' were refused).
 # The servo acts on the larger pad reading (grip_force: max): a finger touching a round or thin item

@@ -206,10 +206,12 @@ def test_wrong_model_is_refused_at_setup():
 
 
 def test_a_missing_servo_is_named():
+    # retries: a present servo's reply may come late on a busy machine (the SDK's packet timeout is
+    # ~30 ms), which with none failed setup on servo 1 once; the missing one never answers
     with DynamixelEmulator([Servo(1)]) as emu:
         with pytest.raises(DeviceTimeout) as e:
-            DynamixelHand(hand_settings(emu.port, retries=0)).connect()
-    assert str(e.value).startswith("hand/right (Dynamixel id 2): ping: no status packet after 1 tries")
+            DynamixelHand(hand_settings(emu.port, retries=2)).connect()
+    assert str(e.value).startswith("hand/right (Dynamixel id 2): ping: no status packet after 3 tries")
 
 
 def test_relax_turns_torque_off_and_a_command_turns_it_on(bus, hand):

@@ -24,6 +24,9 @@ from .protocols import Clock
 
 log = logging.getLogger(__name__)
 
+DRAIN_MS = 50.0
+"""After a retried transaction, bytes arriving this long are a timed-out try's late reply: dropped."""
+
 # Control table (X-series and MX(2.0) share these addresses; hardware.md §2)
 ADDR_MODEL_NUMBER, ADDR_FIRMWARE, ADDR_RETURN_DELAY, ADDR_OPERATING_MODE = 0, 6, 9, 11
 ADDR_CURRENT_LIMIT, ADDR_TORQUE_ENABLE, ADDR_HARDWARE_ERROR = 38, 64, 70
@@ -256,6 +259,10 @@ class DynamixelHand:
             out = call()
             value, result, error = (out if len(out) == 3 else (None, *out))
             if result == sdk.COMM_SUCCESS:
+                if attempt > 0:
+                    # the timed-out try's reply may still come: the next transaction would take it
+                    # for its own (a write's status read as a 1-byte register gave garbage alarm bits)
+                    self._drain_late_replies()
                 if error & 0x7F:
                     raise DeviceFault(self._device(finger), f"{what}: status error: "
                                       f"{STATUS_ERRORS.get(error & 0x7F, f'code {error & 0x7F}')}")
@@ -268,6 +275,19 @@ class DynamixelHand:
             log.warning("%s: %s: %s, retrying (%d so far)", self._device(finger), what,
                         self._ph.getTxRxResult(result), self.retry_count)
         raise AssertionError("unreachable")
+
+    def _drain_late_replies(self, window_ms: float = DRAIN_MS) -> None:
+        """Read and drop whatever arrives on the bus within `window_ms` (the SDK's own port timer)."""
+        port = self._port
+        if port is None:
+            return
+        port.setPacketTimeoutMillis(window_ms)
+        dropped = 0
+        while not port.isPacketTimeout():
+            dropped += len(port.readPort(64) or b"")
+        port.clearPort()
+        if dropped:
+            log.warning("%s: dropped %d byte(s) of a late status packet after a retry", self.settings.port, dropped)
 
     def _comm_error(self, finger: str | None, what: str, result: int, attempts: int) -> DeviceError:
         sdk = self._sdk

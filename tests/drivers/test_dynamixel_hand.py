@@ -239,3 +239,47 @@ def test_missing_sdk_names_the_package(monkeypatch):
     monkeypatch.setitem(sys.modules, "dynamixel_sdk", None)
     with pytest.raises(DependencyNotInstalled, match=r"pip install 'dynamixel-sdk>=4.0'"):
         _import_sdk()
+
+
+class _LatePort:
+    """The SDK port's timer and reads, scripted: `late` bytes arrive during the drain window."""
+
+    def __init__(self, late: bytes, polls: int = 3):
+        self.late, self.polls, self.cleared, self.window_ms = late, polls, 0, None
+
+    def setPacketTimeoutMillis(self, ms):  # the SDK port's method names
+        self.window_ms = ms
+
+    def isPacketTimeout(self):
+        self.polls -= 1
+        return self.polls < 0
+
+    def readPort(self, n):
+        out, self.late = self.late[:n], self.late[n:]
+        return out
+
+    def clearPort(self):
+        self.cleared += 1
+
+
+def test_a_retried_transaction_drops_the_timed_out_trys_late_reply(bus, hand, caplog):
+    # a reply that missed the SDK's timeout lands after the retry succeeded: left on the port, the
+    # next transaction takes it for its own (a write's status read as a 1-byte register gave a fresh
+    # clone's setup garbage alarm bits); the driver reads the bus dry for a while after any retry
+    sdk = hand._sdk
+    real_port, late = hand._port, packet(1, bytes([0x55, 0]))
+    hand._port = fake = _LatePort(late)
+    replies = iter([(sdk.COMM_RX_TIMEOUT, 0), (sdk.COMM_SUCCESS, 0)])
+    try:
+        assert hand._txrx("left", "write test", lambda: next(replies)) is None
+    finally:
+        hand._port = real_port
+    assert fake.late == b"" and fake.cleared == 1 and fake.window_ms > 0
+    assert "dropped 11 byte(s) of a late status packet after a retry" in caplog.text
+    fake = _LatePort(late)
+    hand._port = fake
+    try:
+        hand._txrx("left", "write test", lambda: (sdk.COMM_SUCCESS, 0))
+    finally:
+        hand._port = real_port
+    assert fake.late == late and fake.cleared == 0, "no retry: nothing to drain"

@@ -227,7 +227,6 @@ class ForceHold(VfBehaviour):
         contact = self.read(K.CONTACT_CLOSURE) or {}
         self.floor = {f: max(0.0, float(contact.get(f, present[f])) - self.p.open_margin) for f in self.fingers}
         self.integral = dict.fromkeys(self.fingers, 0.0)
-        self.preload = self.p.feedforward > 0 and self.p.ki > 0
         self.on_target = 0
         self.settled_s: float | None = None
         self.starved_since: float | None = None
@@ -264,8 +263,8 @@ class ForceHold(VfBehaviour):
         # the feed-forward step needs a plant model: a hard item's k is only a lower bound (stepping on
         # it overshot a toy cake's 6.5 N target to 9.2 N; on the hand's own gain, to 8.9 N, as its
         # force lags the closure), so it gets the PI alone
-        if self.k and stiffness.get("bound"):
-            self.preload = False
+        bound = bool(self.k) and bool(stiffness.get("bound"))
+        self.preload = self.p.feedforward > 0 and self.p.ki > 0 and not bound
 
     def _choose_target(self, stiffness: dict[str, Any]) -> tuple[float, float]:
         if self.p.target_n > 0:

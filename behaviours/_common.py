@@ -7,11 +7,10 @@ import dataclasses
 from collections.abc import Mapping
 from typing import Any
 
-from vfgrasp_bt import keys as K
-from vfgrasp_bt.perception.settings import PerceptionSettings
-from vfgrasp_bt.types import HandState
-
-from .base import VfBehaviour
+from behaviours.base import VfBehaviour
+from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core.perception.settings import PerceptionSettings
+from vfgrasp_bt.core.types import HandState
 
 DEFAULT_SETTINGS = PerceptionSettings()
 

@@ -9,21 +9,12 @@ from typing import Any
 
 import cv2
 
-from vfgrasp_bt import keys as K
-from vfgrasp_bt.perception.guards import DropGuard, GuardReading, RotationGuard, finger_object_distance_px
-from vfgrasp_bt.perception.pipeline import Observation
+from behaviours.base import Param
+from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core.perception.guards import DropGuard, GuardReading, RotationGuard, finger_object_distance_px
+from vfgrasp_bt.core.perception.pipeline import Observation
 
-from .base import Param
-
-HELD_GRIP = K.register_key(K.Key("/hand/held_grip", "dict",
-                                 "finger closures the lift ended with (tightenings included), for place")).path
-
-ITEM_DROPPED = K.register_key(K.Key("/grasp/item_dropped", "str",
-                                   "why the item was seen leaving the hand after the lift began ('' when not)")).path
-
-ITEM_RISE_MM = K.register_key(K.Key("/grasp/item_rise_mm", "float",
-                                   "how far the item's top rose above the table during the lift (mm, from depth "
-                                   "through the camera mount; absent without one)")).path
+HELD_GRIP, ITEM_DROPPED, ITEM_RISE_MM = K.HELD_GRIP, K.ITEM_DROPPED, K.ITEM_RISE_MM
 
 GUARD_PARAMS: tuple[Param, ...] = (
     Param("drop_px", float, 6.0, "px", (0.0, 500.0),

@@ -1,14 +1,13 @@
-"""Arm paths for `lift`: a straight lift, or one of the disturbance presets of `vfgrasp_bt.paths`
+"""Arm paths for `lift`: a straight lift, or one of the disturbance presets of `vfgrasp_bt.core.lift_paths`
 (the paper's predefined path after the grasp: fast accelerations, a shake)."""
 
 from __future__ import annotations
 
 from typing import Any
 
-from vfgrasp_bt.paths import Waypoint, lift_path
-from vfgrasp_bt.types import Pose
-
-from .base import Param
+from behaviours.base import Param
+from vfgrasp_bt.core.lift_paths import Waypoint, lift_path
+from vfgrasp_bt.core.types import Pose
 
 PATH_PARAMS: tuple[Param, ...] = (
     Param("to", Pose, None, doc="where the path ends {x_mm, y_mm, z_mm, r_deg} (unset: straight above "

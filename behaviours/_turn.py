@@ -21,10 +21,10 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from drivers.camera_mount import CameraInHand
-from vfgrasp_bt.perception.geometry import sample_depth_m
-from vfgrasp_bt.perception.segmentation import ObjectObservation
-from vfgrasp_bt.types import Frame
+from vfgrasp_bt.core.camera_mount import CameraInHand
+from vfgrasp_bt.core.perception.geometry import sample_depth_m
+from vfgrasp_bt.core.perception.segmentation import ObjectObservation
+from vfgrasp_bt.core.types import Frame
 
 
 @dataclass(frozen=True)

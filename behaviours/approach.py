@@ -32,13 +32,12 @@ import typing
 
 from py_trees.common import Status
 
-from drivers.camera_mount import camera_in_hand_of
-from vfgrasp_bt import keys as K
-from vfgrasp_bt.perception.item_size import ItemSize, item_size
-from vfgrasp_bt.perception.pipeline import Perceiver
-
-from ._common import closures, settings_of
-from .base import AsyncAction, Param
+from behaviours._common import closures, settings_of
+from behaviours.base import AsyncAction, Param
+from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core.camera_mount import camera_in_hand_of
+from vfgrasp_bt.core.perception.item_size import ItemSize, item_size
+from vfgrasp_bt.core.perception.pipeline import Perceiver
 
 if typing.TYPE_CHECKING:
     from drivers.protocols import Motion

@@ -16,13 +16,12 @@ from typing import Any, ClassVar
 import py_trees
 from py_trees.common import Access, Status
 
-from vfgrasp_bt import keys as K
-from vfgrasp_bt.errors import ParameterError, did_you_mean
-
-from .params import REQUIRED, Param
+from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core.errors import ParameterError, did_you_mean
+from vfgrasp_bt.core.params import REQUIRED, Param
 
 if typing.TYPE_CHECKING:
-    from drivers.cell import Cell
+    from drivers.protocols import CellView
 
 
 @dataclass(frozen=True)
@@ -76,7 +75,7 @@ class VfBehaviour(py_trees.behaviour.Behaviour):
                 self.bb.register_key(key=key, access=Access.READ)
         for key in self.writes:
             self.bb.register_key(key=key, access=Access.WRITE)
-        self.cell: Cell | None = None
+        self.cell: CellView | None = None
         self.events: list[Event] = []
         self.started_s: float | None = None
 
@@ -114,7 +113,7 @@ class VfBehaviour(py_trees.behaviour.Behaviour):
         """Acquire the cell (`setup(cell=...)`); subclasses call super() then check devices."""
         self.cell = kwargs.get("cell")
 
-    def require_cell(self) -> Cell:
+    def require_cell(self) -> CellView:
         if self.cell is None:
             raise RuntimeError(f"{self.name}: setup(cell=...) was not called")
         return self.cell
@@ -195,7 +194,7 @@ def check_declarations(cls: type[VfBehaviour]) -> list[str]:
     for key in (*cls.reads, *cls.optional_reads, *cls.writes):
         if key not in K.SCHEMA:
             problems.append(f"{cls.__name__}: blackboard key {key} is not in the schema "
-                            "(vfgrasp_bt.keys.register_key)")
+                            "(vfgrasp_bt.core.keys.register_key)")
     for p in cls.params:
         if not p.doc:
             problems.append(f"{cls.__name__}.{p.name}: parameter has no doc")

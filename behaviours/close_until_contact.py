@@ -4,12 +4,11 @@ from __future__ import annotations
 
 from py_trees.common import Status
 
-from drivers.camera_mount import camera_in_hand_of
-from vfgrasp_bt import keys as K
-
-from ._common import closures, fmt_closures, settings_of
-from ._turn import TurnTracker
-from .base import AsyncAction, Param
+from behaviours._common import closures, fmt_closures, settings_of
+from behaviours._turn import TurnTracker
+from behaviours.base import AsyncAction, Param
+from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core.camera_mount import camera_in_hand_of
 
 
 class CloseUntilContact(AsyncAction):

@@ -4,12 +4,11 @@ from __future__ import annotations
 
 from py_trees.common import Status
 
-from vfgrasp_bt import keys as K
-from vfgrasp_bt.errors import PerceptionError
-from vfgrasp_bt.perception.segmentation import detect_object
-
-from ._common import settings_of
-from .base import Param, VfBehaviour
+from behaviours._common import settings_of
+from behaviours.base import Param, VfBehaviour
+from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core.errors import PerceptionError
+from vfgrasp_bt.core.perception.segmentation import detect_object
 
 
 class DetectObject(VfBehaviour):

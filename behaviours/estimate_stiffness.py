@@ -23,16 +23,15 @@ from typing import Any
 import numpy as np
 from py_trees.common import Status
 
-from drivers.camera_mount import camera_in_hand_of
-from drivers.force import DEFAULT_TRAVEL_MM_PER_CLOSURE, hand_calibration_for, travel_mm_per_closure_for
-from vfgrasp_bt import keys as K
-from vfgrasp_bt import stiffness as S
-from vfgrasp_bt.perception.geometry import object_width_mm
-from vfgrasp_bt.perception.item_size import item_size
-from vfgrasp_bt.perception.pads import contact_gap, contact_rows, measure_pad_gap
-
-from ._common import closures
-from .base import AsyncAction, Param
+from behaviours._common import closures
+from behaviours.base import AsyncAction, Param
+from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core import stiffness as S
+from vfgrasp_bt.core.calibration import DEFAULT_TRAVEL_MM_PER_CLOSURE, hand_calibration_for, travel_mm_per_closure_for
+from vfgrasp_bt.core.camera_mount import camera_in_hand_of
+from vfgrasp_bt.core.perception.geometry import object_width_mm
+from vfgrasp_bt.core.perception.item_size import item_size
+from vfgrasp_bt.core.perception.pads import contact_gap, contact_rows, measure_pad_gap
 
 __all__ = ["DEFAULT_TRAVEL_MM_PER_CLOSURE", "EstimateStiffness"]  # the default lives in drivers.force
 

@@ -2,7 +2,7 @@
 
 The target comes from the stiffness estimate: F* per finger such that 2 mu F* carries the object
 under the lift acceleration while the predicted deformation F*/k stays under the allowance
-(`vfgrasp_bt.stiffness.choose_hold_force`). Each tick a PI law on the force error moves each
+(`vfgrasp_bt.core.stiffness.choose_hold_force`). Each tick a PI law on the force error moves each
 finger's closure; its gains are normalised by the plant gain dF/dclosure, which follows from the
 object's stiffness in series with the hand's own compliance, so one set of gains fits soft and
 hard products. The first tick pre-loads the integral with `feedforward` (0.8) of the error: a
@@ -22,12 +22,11 @@ from typing import Any
 import numpy as np
 from py_trees.common import Status
 
-from drivers.force import TRAVEL_FALLBACK, hand_calibration_for, travel_mm_per_closure_for
-from vfgrasp_bt import keys as K
-from vfgrasp_bt import stiffness as S
-
-from ._common import closures
-from .base import Param, VfBehaviour
+from behaviours._common import closures
+from behaviours.base import Param, VfBehaviour
+from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core import stiffness as S
+from vfgrasp_bt.core.calibration import TRAVEL_FALLBACK, hand_calibration_for, travel_mm_per_closure_for
 
 DEFAULT_SERVO_N_PER_CLOSURE = 25.0
 """Plant gain used only when the cell has no hand calibration (say so: run `vfgrasp calibrate hand`)."""

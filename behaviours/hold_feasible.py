@@ -16,11 +16,10 @@ from __future__ import annotations
 
 from py_trees.common import Status
 
-from vfgrasp_bt import keys as K
-from vfgrasp_bt import stiffness as S
-
-from .base import VfBehaviour
-from .force_hold import CARRY_SPARE_PARAMS, hold_plan
+from behaviours.base import VfBehaviour
+from behaviours.force_hold import CARRY_SPARE_PARAMS, hold_plan
+from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core import stiffness as S
 
 
 class HoldFeasible(VfBehaviour):

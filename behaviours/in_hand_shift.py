@@ -22,12 +22,11 @@ from typing import Any
 import numpy as np
 from py_trees.common import Status
 
-from drivers.force import travel_mm_per_closure_for
-from vfgrasp_bt import keys as K
-from vfgrasp_bt.perception.geometry import object_depth_pixels
-
-from ._common import closures
-from .base import AsyncAction, Param
+from behaviours._common import closures
+from behaviours.base import AsyncAction, Param
+from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core.calibration import travel_mm_per_closure_for
+from vfgrasp_bt.core.perception.geometry import object_depth_pixels
 
 MEASURES = ("auto", "vision", "closure")
 

@@ -5,16 +5,15 @@ from __future__ import annotations
 import numpy as np
 from py_trees.common import Status
 
-from drivers.camera_mount import camera_in_hand_of
-from vfgrasp_bt import keys as K
-from vfgrasp_bt.paths import Waypoint
-from vfgrasp_bt.perception.geometry import object_depth_pixels
-from vfgrasp_bt.types import Pose
-
-from ._common import closures
-from ._guard import GUARD_PARAMS, HELD_GRIP, ITEM_DROPPED, ITEM_RISE_MM, GripWatch, react
-from ._path import PATH_PARAMS, plan_path
-from .base import AsyncAction
+from behaviours._common import closures
+from behaviours._guard import GUARD_PARAMS, HELD_GRIP, ITEM_DROPPED, ITEM_RISE_MM, GripWatch, react
+from behaviours._path import PATH_PARAMS, plan_path
+from behaviours.base import AsyncAction
+from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core.camera_mount import camera_in_hand_of
+from vfgrasp_bt.core.lift_paths import Waypoint
+from vfgrasp_bt.core.perception.geometry import object_depth_pixels
+from vfgrasp_bt.core.types import Pose
 
 
 class Lift(AsyncAction):

@@ -6,9 +6,8 @@ import typing
 
 from py_trees.common import Status
 
-from vfgrasp_bt.types import Pose
-
-from .base import AsyncAction, Param
+from behaviours.base import AsyncAction, Param
+from vfgrasp_bt.core.types import Pose
 
 if typing.TYPE_CHECKING:
     from drivers.protocols import Motion

@@ -6,11 +6,10 @@ from typing import Any
 
 from py_trees.common import Status
 
-from vfgrasp_bt import keys as K
-from vfgrasp_bt.perception.pipeline import Perceiver
-
-from ._common import as_settings
-from .base import Param, VfBehaviour
+from behaviours._common import as_settings
+from behaviours.base import Param, VfBehaviour
+from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core.perception.pipeline import Perceiver
 
 
 class Perceive(VfBehaviour):

@@ -4,13 +4,12 @@ from __future__ import annotations
 
 from py_trees.common import Status
 
-from vfgrasp_bt import keys as K
-from vfgrasp_bt.paths import Waypoint
-from vfgrasp_bt.types import Pose
-
-from ._common import closures, preshape_closure
-from ._guard import GUARD_PARAMS, HELD_GRIP, ITEM_DROPPED, GripWatch, react
-from .base import AsyncAction, Param
+from behaviours._common import closures, preshape_closure
+from behaviours._guard import GUARD_PARAMS, HELD_GRIP, ITEM_DROPPED, GripWatch, react
+from behaviours.base import AsyncAction, Param
+from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core.lift_paths import Waypoint
+from vfgrasp_bt.core.types import Pose
 
 
 class Place(AsyncAction):

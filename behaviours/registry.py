@@ -12,7 +12,7 @@ import pkgutil
 from importlib.metadata import entry_points
 from types import ModuleType
 
-from .base import VfBehaviour, check_declarations
+from behaviours.base import VfBehaviour, check_declarations
 
 log = logging.getLogger(__name__)
 

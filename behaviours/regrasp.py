@@ -7,13 +7,12 @@ import math
 import numpy as np
 from py_trees.common import Status
 
-from drivers.camera_mount import camera_in_hand_of
-from vfgrasp_bt import keys as K
-from vfgrasp_bt.perception.geometry import object_depth_pixels, sample_depth_m
-
-from ._common import closures, preshape_closure
-from ._guard import ITEM_DROPPED, ITEM_RISE_MM
-from .base import AsyncAction, Param
+from behaviours._common import closures, preshape_closure
+from behaviours._guard import ITEM_DROPPED, ITEM_RISE_MM
+from behaviours.base import AsyncAction, Param
+from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core.camera_mount import camera_in_hand_of
+from vfgrasp_bt.core.perception.geometry import object_depth_pixels, sample_depth_m
 
 
 class Regrasp(AsyncAction):

@@ -4,10 +4,9 @@ from __future__ import annotations
 
 from py_trees.common import Status
 
-from vfgrasp_bt import keys as K
-
-from ._common import preshape_closure
-from .base import AsyncAction, Param
+from behaviours._common import preshape_closure
+from behaviours.base import AsyncAction, Param
+from vfgrasp_bt.core import keys as K
 
 
 class Release(AsyncAction):

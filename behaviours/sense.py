@@ -4,9 +4,8 @@ from __future__ import annotations
 
 from py_trees.common import Status
 
-from vfgrasp_bt import keys as K
-
-from .base import Param, VfBehaviour
+from behaviours.base import Param, VfBehaviour
+from vfgrasp_bt.core import keys as K
 
 
 class Sense(VfBehaviour):

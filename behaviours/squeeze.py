@@ -6,15 +6,14 @@ from typing import Any
 
 from py_trees.common import Status
 
-from drivers.camera_mount import camera_in_hand_of
-from vfgrasp_bt import keys as K
-from vfgrasp_bt.perception.geometry import axis_angle_diff_deg
-from vfgrasp_bt.perception.ifg import INDEX_NAMES, GraspIndexMonitor, IfGThresholds, IfGValues
-
-from ._common import closures, fmt_closures, settings_of
-from ._guard import elongation
-from ._turn import TurnTracker
-from .base import AsyncAction, Param
+from behaviours._common import closures, fmt_closures, settings_of
+from behaviours._guard import elongation
+from behaviours._turn import TurnTracker
+from behaviours.base import AsyncAction, Param
+from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core.camera_mount import camera_in_hand_of
+from vfgrasp_bt.core.perception.geometry import axis_angle_diff_deg
+from vfgrasp_bt.core.perception.ifg import INDEX_NAMES, GraspIndexMonitor, IfGThresholds, IfGValues
 
 
 def thresholds_dict(th: IfGThresholds) -> dict[str, float]:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from py_trees.common import Status
 
-from .base import AsyncAction, Param
+from behaviours.base import AsyncAction, Param
 
 
 class Wait(AsyncAction):

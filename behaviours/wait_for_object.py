@@ -6,12 +6,11 @@ import math
 
 from py_trees.common import Status
 
-from vfgrasp_bt import keys as K
-from vfgrasp_bt.errors import PerceptionError
-from vfgrasp_bt.perception.segmentation import detect_object
-
-from ._common import settings_of
-from .base import AsyncAction, Param
+from behaviours._common import settings_of
+from behaviours.base import AsyncAction, Param
+from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core.errors import PerceptionError
+from vfgrasp_bt.core.perception.segmentation import detect_object
 
 
 class WaitForObject(AsyncAction):

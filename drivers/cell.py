@@ -15,10 +15,10 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from vfgrasp_bt import yamlsafe
-from vfgrasp_bt.errors import CellConfigError, FileProblem, Problem, did_you_mean
-
-from .protocols import Arm, Camera, Clock, Feeder, ForceSensor, Hand
+from drivers.protocols import Arm, Camera, Clock, Feeder, ForceSensor, Hand
+from vfgrasp_bt.core import yamlsafe
+from vfgrasp_bt.core.errors import CellConfigError, FileProblem, Problem, did_you_mean
+from vfgrasp_bt.core.yamlsafe import check_keys
 
 log = logging.getLogger(__name__)
 
@@ -134,17 +134,6 @@ def load_cell_config(name_or_path: str | Path) -> yamlsafe.LocDict:
     return data
 
 
-def check_keys(mapping: Mapping[str, Any], allowed: tuple[str, ...] | list[str], file: str,
-               prefix: str = "") -> list[Problem]:
-    """Problems for keys of a config mapping that are not `allowed`, with positions and near misses."""
-    problems = []
-    for k in mapping:
-        if k in allowed or str(k).startswith("_"):
-            continue
-        loc = mapping.key_loc(k) if isinstance(mapping, yamlsafe.LocDict) else yamlsafe.Location(file)
-        problems.append(Problem(loc, f"unknown key '{prefix}{k}'{did_you_mean(str(k), allowed)}",
-                                key=f"{prefix}{k}"))
-    return problems
 
 
 def parse_safe_state(config: yamlsafe.LocDict) -> SafeState:

@@ -17,10 +17,9 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from vfgrasp_bt.errors import ConnectionLost, DependencyNotInstalled, DeviceError, DeviceFault, DeviceTimeout
-from vfgrasp_bt.types import FINGERS, FingerState, HandState
-
-from .protocols import Clock
+from drivers.protocols import Clock
+from vfgrasp_bt.core.errors import ConnectionLost, DependencyNotInstalled, DeviceError, DeviceFault, DeviceTimeout
+from vfgrasp_bt.core.types import FINGERS, FingerState, HandState
 
 log = logging.getLogger(__name__)
 

@@ -12,9 +12,8 @@ from collections import Counter
 from collections.abc import Mapping
 from typing import Any
 
-from vfgrasp_bt.types import ArmState, HandState, Limits, Pose
-
-from .protocols import Arm, Clock, Hand, Motion
+from drivers.protocols import Arm, Clock, Hand, Motion
+from vfgrasp_bt.core.types import ArmState, HandState, Limits, Pose
 
 
 class GuardedHand:

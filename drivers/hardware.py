@@ -14,16 +14,15 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from vfgrasp_bt.errors import CellConfigError, Problem
-from vfgrasp_bt.yamlsafe import Location, loc_of
-
-from .camera_mount import CONFIG_KEY as CAMERA_KEY
-from .camera_mount import parse_camera_in_hand
-from .cell import Cell, SafeState, check_keys, parse_safe_state
-from .dynamixel_hand import MODELS, DynamixelHand, DynamixelHandSettings, FingerCalibration
-from .force import make_force_source
-from .mg400 import MG400Arm, MG400Settings
-from .realsense import ALIGN_MODES, FILTERS, PlaybackCamera, PlaybackSettings, RealSenseCamera, RealSenseSettings
+from drivers.cell import Cell, SafeState, parse_safe_state
+from drivers.dynamixel_hand import MODELS, DynamixelHand, DynamixelHandSettings, FingerCalibration
+from drivers.force import make_force_source
+from drivers.mg400 import MG400Arm, MG400Settings
+from drivers.realsense import ALIGN_MODES, FILTERS, PlaybackCamera, PlaybackSettings, RealSenseCamera, RealSenseSettings
+from vfgrasp_bt.core.camera_mount import CONFIG_KEY as CAMERA_KEY
+from vfgrasp_bt.core.camera_mount import parse_camera_in_hand
+from vfgrasp_bt.core.errors import CellConfigError, Problem
+from vfgrasp_bt.core.yamlsafe import Location, check_keys, loc_of
 
 TOP_KEYS = ("kind", "cell", "description", "clock", "camera", "hand", "arm", "feeder", "safe_state", "force",
             CAMERA_KEY)

@@ -24,10 +24,9 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from vfgrasp_bt.errors import ConnectionLost, DeviceError, DeviceFault, DeviceTimeout
-from vfgrasp_bt.types import ArmMode, ArmState, Pose
-
-from .protocols import Clock
+from drivers.protocols import Clock
+from vfgrasp_bt.core.errors import ConnectionLost, DeviceError, DeviceFault, DeviceTimeout
+from vfgrasp_bt.core.types import ArmMode, ArmState, Pose
 
 log = logging.getLogger(__name__)
 

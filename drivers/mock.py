@@ -14,8 +14,9 @@ from typing import Any
 
 import numpy as np
 
-from vfgrasp_bt.errors import CellConfigError, DeviceError, DeviceTimeout, Problem
-from vfgrasp_bt.types import (
+from drivers.cell import Cell, TruthSource, parse_safe_state
+from vfgrasp_bt.core.errors import CellConfigError, DeviceError, DeviceTimeout, Problem
+from vfgrasp_bt.core.types import (
     FINGERS,
     ArmMode,
     ArmState,
@@ -25,9 +26,7 @@ from vfgrasp_bt.types import (
     Intrinsics,
     Pose,
 )
-from vfgrasp_bt.yamlsafe import loc_of
-
-from .cell import Cell, TruthSource, check_keys, parse_safe_state
+from vfgrasp_bt.core.yamlsafe import check_keys, loc_of
 
 
 class ManualClock:
@@ -431,7 +430,7 @@ def make_mock_cell(config: Mapping[str, Any]) -> Cell:
                    height=int(cam.get("height", 240)))
     scene = cam.get("scene", "blank")
     if scene == "synthetic":
-        from .mock_scene import attach_synthetic_scene
+        from drivers.mock_scene import attach_synthetic_scene
 
         attach_synthetic_scene(rig)
     return cell_from_rig(rig, str(config.get("cell", "mock")), config)

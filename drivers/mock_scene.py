@@ -12,11 +12,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 from typing import Any
 
-from vfgrasp_bt.perception.synthetic import ObjectSpec, ObjectState, SyntheticScene
-from vfgrasp_bt.types import Frame
-
-from .cell import TruthSource
-from .mock import MockRig
+from drivers.cell import TruthSource
+from drivers.mock import MockRig
+from vfgrasp_bt.core.perception.synthetic import ObjectSpec, ObjectState, SyntheticScene
+from vfgrasp_bt.core.types import Frame
 
 
 @dataclass

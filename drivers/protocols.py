@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
-from vfgrasp_bt.types import ArmState, Frame, HandState, Intrinsics, Pose
+from vfgrasp_bt.core.types import ArmState, Frame, HandState, Intrinsics, Pose
 
 
 @runtime_checkable
@@ -105,3 +105,19 @@ class Feeder(Protocol):
     def request_object(self) -> None: ...
 
     def remove_object(self) -> None: ...
+
+
+class CellView(Protocol):
+    """What a behaviour sees of a cell: its devices, its clock and its config (never ground truth).
+
+    `drivers.cell.Cell` is the implementation; the runner hands behaviours `Cell.for_behaviours()`
+    with the hand and arm wrapped in the recipe's limit guards."""
+
+    name: str
+    camera: Camera
+    hand: Hand
+    arm: Arm
+    clock: Clock
+    force: ForceSensor | None
+    feeder: Feeder | None
+    config: Mapping[str, Any]

@@ -21,8 +21,8 @@ from typing import Any
 
 import numpy as np
 
-from vfgrasp_bt.errors import ConnectionLost, DependencyNotInstalled, DeviceError, DeviceTimeout
-from vfgrasp_bt.types import Frame, Intrinsics
+from vfgrasp_bt.core.errors import ConnectionLost, DependencyNotInstalled, DeviceError, DeviceTimeout
+from vfgrasp_bt.core.types import Frame, Intrinsics
 
 log = logging.getLogger(__name__)
 

@@ -20,12 +20,12 @@ from typing import Any
 import cv2
 import numpy as np
 
-from vfgrasp_bt.errors import CellConfigError, DeviceTimeout
-from vfgrasp_bt.types import FINGERS, ArmMode, ArmState, FingerState, Frame, HandState, Intrinsics, Pose
-
-from .camera_mount import CONFIG_KEY as CAMERA_KEY
-from .camera_mount import parse_camera_in_hand
-from .cell import Cell, TruthSource, check_keys, parse_safe_state
+from drivers.cell import Cell, TruthSource, parse_safe_state
+from vfgrasp_bt.core.camera_mount import CONFIG_KEY as CAMERA_KEY
+from vfgrasp_bt.core.camera_mount import parse_camera_in_hand
+from vfgrasp_bt.core.errors import CellConfigError, DeviceTimeout
+from vfgrasp_bt.core.types import FINGERS, ArmMode, ArmState, FingerState, Frame, HandState, Intrinsics, Pose
+from vfgrasp_bt.core.yamlsafe import check_keys
 
 
 @dataclass

@@ -35,9 +35,9 @@ from typing import Any
 
 import numpy as np
 
-from vfgrasp_bt import yamlsafe
-from vfgrasp_bt.errors import FileProblem, Location, ObjectFileError, Problem, did_you_mean
-from vfgrasp_bt.types import HAND_APPEARANCE
+from vfgrasp_bt.core import yamlsafe
+from vfgrasp_bt.core.errors import FileProblem, Location, ObjectFileError, Problem, did_you_mean
+from vfgrasp_bt.core.types import HAND_APPEARANCE
 
 OBJECTS_DIR = Path(__file__).parent / "objects"
 SHAPES = ("box", "ellipsoid", "cylinder", "capsule", "disc", "thin_shell")

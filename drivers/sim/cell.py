@@ -15,19 +15,19 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
+from drivers.cell import Cell, parse_safe_state
 from drivers.force import make_force_source
-from vfgrasp_bt import yamlsafe
-from vfgrasp_bt.errors import CellConfigError, FileProblem, Location, ObjectFileError, Problem
-
-from ..camera_mount import CONFIG_KEY as CAMERA_KEY
-from ..camera_mount import CameraInHand, parse_camera_in_hand
-from ..cell import Cell, check_keys, parse_safe_state
-from .catalogue import ObjectSpec, load_object, object_names
-from .devices import SimArm, SimCamera, SimClock, SimFeeder, SimForce, SimHand
-from .model import CONTACT_FLOOR_RANGE_G, DEFAULT_FLEX_MIN_VERTICES, FLEX_MIN_VERTICES_RANGE, CameraMount
-from .noise import DepthNoise
-from .truth import SimTruth
-from .world import RESOLUTIONS, SimWorld
+from drivers.sim.catalogue import ObjectSpec, load_object, object_names
+from drivers.sim.devices import SimArm, SimCamera, SimClock, SimFeeder, SimForce, SimHand
+from drivers.sim.model import CONTACT_FLOOR_RANGE_G, DEFAULT_FLEX_MIN_VERTICES, FLEX_MIN_VERTICES_RANGE, CameraMount
+from drivers.sim.noise import DepthNoise
+from drivers.sim.truth import SimTruth
+from drivers.sim.world import RESOLUTIONS, SimWorld
+from vfgrasp_bt.core import yamlsafe
+from vfgrasp_bt.core.camera_mount import CONFIG_KEY as CAMERA_KEY
+from vfgrasp_bt.core.camera_mount import CameraInHand, parse_camera_in_hand
+from vfgrasp_bt.core.errors import CellConfigError, FileProblem, Location, ObjectFileError, Problem
+from vfgrasp_bt.core.yamlsafe import check_keys
 
 SIM_KEYS = ("kind", "cell", "description", "resolution", "fps", "object", "seed", "depth_noise",
             "safe_state", "force", "placement_offset_mm", "flex_min_vertices",

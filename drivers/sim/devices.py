@@ -11,11 +11,10 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from vfgrasp_bt.errors import DeviceError
-from vfgrasp_bt.types import FINGERS, ArmMode, ArmState, FingerState, Frame, HandState, Intrinsics, Pose
-
-from .noise import DepthNoise
-from .world import ArmMove, SimWorld
+from drivers.sim.noise import DepthNoise
+from drivers.sim.world import ArmMove, SimWorld
+from vfgrasp_bt.core.errors import DeviceError
+from vfgrasp_bt.core.types import FINGERS, ArmMode, ArmState, FingerState, Frame, HandState, Intrinsics, Pose
 
 DEPTH_SCALE_M = 1e-4
 """D405 default depth units (hardware.md §4)."""

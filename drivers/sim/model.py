@@ -17,9 +17,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from vfgrasp_bt.types import FINGERS, HAND_APPEARANCE
-
-from .catalogue import ObjectSpec, dot_color
+from drivers.sim.catalogue import ObjectSpec, dot_color
+from vfgrasp_bt.core.types import FINGERS, HAND_APPEARANCE
 
 PARK_Z_M = -2.0
 """Where the item waits before it is fed: under the (visual-only) floor, out of every view."""

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from vfgrasp_bt.errors import DependencyNotInstalled
+from vfgrasp_bt.core.errors import DependencyNotInstalled
 
 LABEL_BACKGROUND, LABEL_TABLE, LABEL_HAND, LABEL_OBJECT, LABEL_ARM = 0, 1, 2, 3, 4
 LABEL_NAMES = {LABEL_BACKGROUND: "background", LABEL_TABLE: "table", LABEL_HAND: "hand",

@@ -28,10 +28,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from drivers.cell import TruthSource
-from vfgrasp_bt.types import FINGERS
+from vfgrasp_bt.core.types import FINGERS
 
 if TYPE_CHECKING:
-    from .world import SimWorld
+    from drivers.sim.world import SimWorld
 
 LIFT_MM = 10.0
 # A fall of the item relative to the hand (after the last frame it was held) that means it left

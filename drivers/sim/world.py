@@ -14,10 +14,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from vfgrasp_bt.types import FINGERS, Intrinsics, Pose
-
-from .catalogue import ObjectSpec
-from .model import (
+from drivers.sim.catalogue import ObjectSpec
+from drivers.sim.model import (
     DEFAULT_FLEX_MIN_VERTICES,
     OBJECT_GROUP,
     PARK_Z_M,
@@ -26,8 +24,8 @@ from .model import (
     SceneParams,
     build_mjcf,
 )
-from .motion import ArmLimits, Brake, Segment
-from .render import (
+from drivers.sim.motion import ArmLimits, Brake, Segment
+from drivers.sim.render import (
     LABEL_ARM,
     LABEL_BACKGROUND,
     LABEL_HAND,
@@ -36,8 +34,9 @@ from .render import (
     CameraRenderer,
     _mujoco,
 )
-from .servo import ServoModel
-from .truth import TruthTracker
+from drivers.sim.servo import ServoModel
+from drivers.sim.truth import TruthTracker
+from vfgrasp_bt.core.types import FINGERS, Intrinsics, Pose
 
 RESOLUTIONS = ((424, 240), (640, 480), (848, 480))
 HOME_POSE = Pose(300.0, 0.0, 150.0, 0.0)

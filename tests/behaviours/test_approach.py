@@ -10,10 +10,9 @@ from behaviours.approach import Approach
 from behaviours.capture_background import CaptureBackground
 from behaviours.detect_object import DetectObject
 from behaviours.wait_for_object import WaitForObject
-from vfgrasp_bt import keys as K
-from vfgrasp_bt.errors import ParameterError
-
-from .conftest import make_bench
+from tests.behaviours.conftest import make_bench
+from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core.errors import ParameterError
 
 # a camera looking straight down the hand's -z, like the synthetic scene's eye-in-hand view
 DOWN_MOUNT = {"camera_in_hand": {"position_mm": [0.0, 0.0, 130.0], "look_at_mm": [0.0, 0.0, 0.0]}}

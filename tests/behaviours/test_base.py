@@ -6,8 +6,8 @@ import pytest
 from py_trees.common import Status
 
 from behaviours.base import AsyncAction, Param, VfBehaviour
-from vfgrasp_bt import keys as K
-from vfgrasp_bt.errors import ParameterError
+from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core.errors import ParameterError
 
 
 class Two(VfBehaviour):

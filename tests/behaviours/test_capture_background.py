@@ -7,9 +7,8 @@ from py_trees.common import Status
 
 from behaviours.capture_background import CaptureBackground
 from drivers.mock import cell_from_rig, make_rig
-from vfgrasp_bt import keys as K
-
-from .conftest import make_bench
+from tests.behaviours.conftest import make_bench
+from vfgrasp_bt.core import keys as K
 
 
 def test_averages_the_requested_frames_after_settling():

@@ -9,10 +9,9 @@ from behaviours.close_until_contact import CloseUntilContact
 from behaviours.detect_object import DetectObject
 from behaviours.wait_for_object import WaitForObject
 from drivers.mock_scene import MockObject
-from vfgrasp_bt import keys as K
-from vfgrasp_bt.perception.synthetic import ObjectState
-
-from .conftest import make_bench
+from tests.behaviours.conftest import make_bench
+from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core.perception.synthetic import ObjectState
 
 
 def _prepare():
@@ -151,7 +150,7 @@ DOWN_MOUNT = {"camera_in_hand": {"position_mm": [0.0, 0.0, 130.0], "look_at_mm":
 
 
 def test_an_item_turning_while_the_fingers_close_requests_a_regrasp():
-    from .conftest import make_scripted_bench
+    from tests.behaviours.conftest import make_scripted_bench
 
     close = CloseUntilContact(name="close", stall_frames=3, rotation_deg=5.0)  # pressing on until it stalls
     bench = make_scripted_bench([*_prepare(), close], MockObject(start=ObjectState(x_m=0.006)), config=DOWN_MOUNT)
@@ -165,7 +164,7 @@ def test_an_item_turning_while_the_fingers_close_requests_a_regrasp():
 
 
 def test_a_still_item_is_not_seen_turning_while_the_fingers_close():
-    from .conftest import make_scripted_bench
+    from tests.behaviours.conftest import make_scripted_bench
 
     close = CloseUntilContact(name="close", stall_frames=0, rotation_deg=2.0)
     bench = make_scripted_bench([*_prepare(), close], MockObject(start=ObjectState(x_m=0.006)), config=DOWN_MOUNT)

@@ -10,9 +10,9 @@ from py_trees.common import Status
 
 from behaviours._common import DEFAULT_SETTINGS, as_settings, closures, fmt_closures, settings_of
 from behaviours.base import VfBehaviour
-from vfgrasp_bt import keys as K
-from vfgrasp_bt.perception.settings import PerceptionSettings
-from vfgrasp_bt.types import FingerState, HandState
+from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core.perception.settings import PerceptionSettings
+from vfgrasp_bt.core.types import FingerState, HandState
 
 
 class Reader(VfBehaviour):

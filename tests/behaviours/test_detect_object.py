@@ -8,11 +8,10 @@ from behaviours.capture_background import CaptureBackground
 from behaviours.detect_object import DetectObject
 from behaviours.wait_for_object import WaitForObject
 from drivers.mock_scene import MockObject
-from vfgrasp_bt import keys as K
-from vfgrasp_bt.perception.synthetic import ObjectSpec
-from vfgrasp_bt.types import HAND_APPEARANCE
-
-from .conftest import Feed, make_bench
+from tests.behaviours.conftest import Feed, make_bench
+from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core.perception.synthetic import ObjectSpec
+from vfgrasp_bt.core.types import HAND_APPEARANCE
 
 
 def _stages(detect, wait=True):

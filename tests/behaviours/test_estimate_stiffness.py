@@ -9,9 +9,8 @@ from py_trees.common import Status
 from behaviours.estimate_stiffness import EstimateStiffness
 from behaviours.sense import Sense
 from drivers.mock import cell_from_rig, make_rig
-from vfgrasp_bt import keys as K
-
-from .force_world import squeeze_cell
+from tests.behaviours.force_world import squeeze_cell
+from vfgrasp_bt.core import keys as K
 
 
 def run_probe(cell, rig, start_closure, max_ticks=300, **params):
@@ -100,9 +99,8 @@ def image_squeeze_cell(k_n_per_mm: float):
     """A SqueezeWorld whose camera renders the synthetic hand at the mock hand's closures: each
     finger of the synthetic scene moves 50 mm per unit closure in its plane (0.05 m half gap)."""
     from drivers.mock import make_rig
-    from vfgrasp_bt.perception.synthetic import SyntheticScene
-
-    from .force_world import SqueezeWorld
+    from tests.behaviours.force_world import SqueezeWorld
+    from vfgrasp_bt.core.perception.synthetic import SyntheticScene
 
     scene = SyntheticScene(width=848, height=480, seed=7)
     holder = {}
@@ -137,7 +135,7 @@ def test_image_deformation_needs_the_fingers_in_view():
 
 
 def test_the_travel_comes_from_the_hand_calibration_else_the_stated_default(tmp_path):
-    from drivers.force import HandCalibration, hand_calibration_to_yaml
+    from vfgrasp_bt.core.calibration import HandCalibration, hand_calibration_to_yaml
 
     # the world's pads move 150 mm per closure; the calibration says so, the default (60) does not
     (tmp_path / "calibration").mkdir()

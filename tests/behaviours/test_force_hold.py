@@ -8,9 +8,8 @@ from py_trees.common import Status
 
 from behaviours.force_hold import ForceHold
 from behaviours.sense import Sense
-from vfgrasp_bt import keys as K
-
-from .force_world import squeeze_cell
+from tests.behaviours.force_world import squeeze_cell
+from vfgrasp_bt.core import keys as K
 
 BB = py_trees.blackboard.Blackboard
 
@@ -231,7 +230,7 @@ def guarded(root, rig):
     import dataclasses
 
     from drivers.guard import GuardedHand
-    from vfgrasp_bt.types import Limits
+    from vfgrasp_bt.core.types import Limits
 
     hold = root.children[-1]
     cell = dataclasses.replace(hold.cell, hand=GuardedHand(rig.hand, Limits(max_closure_speed_per_s=100.0), rig.clock))

@@ -9,8 +9,7 @@ from py_trees.common import Status
 from behaviours.grip_force_reached import GripForceReached
 from behaviours.sense import Sense
 from drivers.mock import cell_from_rig, make_rig
-
-from .force_world import squeeze_cell
+from tests.behaviours.force_world import squeeze_cell
 
 BB = py_trees.blackboard.Blackboard
 

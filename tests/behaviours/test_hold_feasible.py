@@ -6,9 +6,8 @@ import py_trees
 from py_trees.common import Status
 
 from behaviours.hold_feasible import HoldFeasible
-from vfgrasp_bt import keys as K
-
-from .force_world import squeeze_cell
+from tests.behaviours.force_world import squeeze_cell
+from vfgrasp_bt.core import keys as K
 
 BB = py_trees.blackboard.Blackboard
 

@@ -13,9 +13,8 @@ from py_trees.common import ParallelPolicy, Status
 from behaviours.force_hold import ForceHold
 from behaviours.in_hand_shift import InHandShift, object_x_mm
 from behaviours.sense import Sense
-from vfgrasp_bt import keys as K
-
-from .force_world import squeeze_cell
+from tests.behaviours.force_world import squeeze_cell
+from vfgrasp_bt.core import keys as K
 
 BB = py_trees.blackboard.Blackboard
 
@@ -166,7 +165,7 @@ def test_without_an_image_auto_measures_by_the_closures():
 
 
 def test_the_travel_comes_from_the_hand_calibration(tmp_path):
-    from drivers.force import HandCalibration, hand_calibration_to_yaml
+    from vfgrasp_bt.core.calibration import HandCalibration, hand_calibration_to_yaml
 
     (tmp_path / "calibration").mkdir()
     cal = HandCalibration(25.0, 90.0, 0.1, (0.2, 1.0), travel_mm_per_closure=60.0)

@@ -10,9 +10,8 @@ from behaviours.detect_object import DetectObject
 from behaviours.lift import Lift
 from behaviours.squeeze import Squeeze
 from behaviours.wait_for_object import WaitForObject
-from vfgrasp_bt import keys as K
-
-from .conftest import make_scripted_bench
+from tests.behaviours.conftest import make_scripted_bench
+from vfgrasp_bt.core import keys as K
 
 STOP_WHEN_BLOCKED = {"ifg1": 0.05, "ifg2": 1e6, "ifg3": 1e6, "ifg4": 1e6}
 

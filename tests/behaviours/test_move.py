@@ -9,8 +9,8 @@ from py_trees.common import Status
 from behaviours.move import Move
 from behaviours.sense import Sense
 from drivers.mock import Fault, MockRig, cell_from_rig, make_rig
-from vfgrasp_bt.errors import DeviceFault, ParameterError
-from vfgrasp_bt.types import Pose
+from vfgrasp_bt.core.errors import DeviceFault, ParameterError
+from vfgrasp_bt.core.types import Pose
 
 HOME = Pose(250.0, 0.0, 120.0, 0.0)
 

@@ -8,10 +8,9 @@ from behaviours.capture_background import CaptureBackground
 from behaviours.detect_object import DetectObject
 from behaviours.perceive import Perceive
 from behaviours.wait_for_object import WaitForObject
-from vfgrasp_bt import keys as K
-from vfgrasp_bt.perception.settings import PerceptionSettings
-
-from .conftest import make_bench
+from tests.behaviours.conftest import make_bench
+from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core.perception.settings import PerceptionSettings
 
 
 def test_hand_only_until_the_object_model_exists():

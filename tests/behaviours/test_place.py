@@ -8,9 +8,8 @@ import pytest
 from py_trees.common import Status
 
 from behaviours.place import Place
-from vfgrasp_bt.types import Pose
-
-from .conftest import make_bench
+from tests.behaviours.conftest import make_bench
+from vfgrasp_bt.core.types import Pose
 
 TO = {"x_mm": 250, "y_mm": 60, "z_mm": 30}
 
@@ -49,7 +48,7 @@ def _carry_then_place(place):
 
 
 def test_an_object_lost_during_the_place_fails_the_run():
-    from .conftest import make_bench, make_scripted_bench
+    from tests.behaviours.conftest import make_bench, make_scripted_bench
 
     here = make_bench([]).rig.arm.pose()   # the place is straight below the lift: no image shift
     place = Place(name="place", to={"x_mm": here.x_mm, "y_mm": here.y_mm, "z_mm": here.z_mm},
@@ -109,7 +108,7 @@ def test_without_set_down_the_place_keeps_the_grip():
 def test_after_a_low_approach_it_sets_down_at_the_pick_height_and_opens_to_the_pre_shape():
     import py_trees
 
-    from vfgrasp_bt import keys as K
+    from vfgrasp_bt.core import keys as K
 
     place = Place(name="place", to=TO, above_mm=20, watch=False)   # no set-down of its own
     bench = make_bench([place])

@@ -12,9 +12,9 @@ from py_trees.common import Status
 from behaviours import registry as registry_module
 from behaviours.base import Param, VfBehaviour
 from behaviours.registry import ENTRY_POINT_GROUP, Registry, default_registry
-from vfgrasp_bt.cli import main
-from vfgrasp_bt.recipe.builder import build_tree
-from vfgrasp_bt.recipe.loader import load_recipe
+from vfgrasp_bt.app.cli import main
+from vfgrasp_bt.app.recipe.builder import build_tree
+from vfgrasp_bt.app.recipe.loader import load_recipe
 
 PLUGIN = '''
 from py_trees.common import Status

@@ -13,10 +13,9 @@ from behaviours.regrasp import Regrasp
 from behaviours.squeeze import Squeeze
 from behaviours.wait_for_object import WaitForObject
 from drivers.mock_scene import MockObject
-from vfgrasp_bt import keys as K
-from vfgrasp_bt.perception.synthetic import ObjectSpec, ObjectState
-
-from .conftest import make_scripted_bench
+from tests.behaviours.conftest import make_scripted_bench
+from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core.perception.synthetic import ObjectSpec, ObjectState
 
 # upright and elongated, so its principal axis stays well defined while it is squashed
 UPRIGHT = ObjectSpec(half_width_m=0.012, half_height_m=0.024)

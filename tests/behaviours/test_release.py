@@ -9,7 +9,7 @@ from py_trees.common import Status
 from behaviours.release import Release
 from behaviours.sense import Sense
 from drivers.mock import MockRig, cell_from_rig, make_rig
-from vfgrasp_bt.errors import ParameterError
+from vfgrasp_bt.core.errors import ParameterError
 
 
 def rooted(release: Release, closed_at: float = 0.6) -> tuple[MockRig, py_trees.composites.Sequence]:
@@ -116,7 +116,7 @@ def test_parameters():
 def test_after_a_low_approach_it_opens_no_further_than_the_pre_shape():
     import py_trees
 
-    from vfgrasp_bt import keys as K
+    from vfgrasp_bt.core import keys as K
 
     release = Release(name="drop")
     rig, root = rooted(release)

@@ -8,9 +8,9 @@ from py_trees.common import Status
 
 from behaviours.sense import Sense
 from drivers.mock import cell_from_rig, make_rig
-from vfgrasp_bt import keys as K
-from vfgrasp_bt.errors import DeviceFault, DeviceTimeout, ParameterError
-from vfgrasp_bt.types import ArmState, Frame, HandState
+from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core.errors import DeviceFault, DeviceTimeout, ParameterError
+from vfgrasp_bt.core.types import ArmState, Frame, HandState
 
 
 def bb(key: str):

@@ -11,10 +11,9 @@ from behaviours.detect_object import DetectObject
 from behaviours.squeeze import Squeeze
 from behaviours.wait_for_object import WaitForObject
 from drivers.mock_scene import MockObject
-from vfgrasp_bt import keys as K
-from vfgrasp_bt.perception.synthetic import ObjectState
-
-from .conftest import make_bench, make_scripted_bench
+from tests.behaviours.conftest import make_bench, make_scripted_bench
+from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core.perception.synthetic import ObjectState
 
 OUT_OF_REACH = {"ifg1": 0.0, "ifg2": 1e6, "ifg3": 1e6, "ifg4": 1e6}
 

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 from behaviours._turn import TurnTracker, rigid_turn_deg
-from drivers.camera_mount import CameraInHand
-from vfgrasp_bt.perception.segmentation import ObjectObservation
-from vfgrasp_bt.types import Frame, Intrinsics
+from vfgrasp_bt.core.camera_mount import CameraInHand
+from vfgrasp_bt.core.perception.segmentation import ObjectObservation
+from vfgrasp_bt.core.types import Frame, Intrinsics
 
 W, H = 320, 240
 CENTRE = (160.0, 120.0)

@@ -9,7 +9,7 @@ from py_trees.common import Status
 from behaviours.sense import Sense
 from behaviours.wait import Wait
 from drivers.mock import cell_from_rig, make_rig
-from vfgrasp_bt.errors import ParameterError
+from vfgrasp_bt.core.errors import ParameterError
 
 
 def test_waits_on_the_cell_clock_without_the_camera():

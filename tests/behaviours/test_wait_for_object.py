@@ -6,9 +6,8 @@ from py_trees.common import Status
 
 from behaviours.capture_background import CaptureBackground
 from behaviours.wait_for_object import WaitForObject
-from vfgrasp_bt import keys as K
-
-from .conftest import make_bench
+from tests.behaviours.conftest import make_bench
+from vfgrasp_bt.core import keys as K
 
 
 def test_requests_an_item_and_succeeds_once_it_is_still():

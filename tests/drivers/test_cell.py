@@ -7,10 +7,11 @@ from pathlib import Path
 import pytest
 
 from drivers import cell as cellmod
-from drivers.cell import CELLS_DIR, Cell, SafeState, check_keys, load_cell_config, make_cell, parse_safe_state
+from drivers.cell import CELLS_DIR, Cell, SafeState, load_cell_config, make_cell, parse_safe_state
 from drivers.mock import ManualClock, MockArm, MockCamera, MockHand, cell_from_rig, make_rig
-from vfgrasp_bt import yamlsafe
-from vfgrasp_bt.errors import CellConfigError, Location
+from vfgrasp_bt.core import yamlsafe
+from vfgrasp_bt.core.errors import CellConfigError, Location
+from vfgrasp_bt.core.yamlsafe import check_keys
 
 KINDS = ", ".join(cellmod.KINDS)
 

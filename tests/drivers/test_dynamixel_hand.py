@@ -6,8 +6,9 @@ import sys
 
 import pytest
 
-from drivers import conformance
-from drivers.dynamixel_emulator import (
+from drivers.dynamixel_hand import DynamixelHand, FingerCalibration, _import_sdk
+from drivers.testing import conformance
+from drivers.testing.dynamixel_emulator import (
     CURRENT_LIMIT,
     GOAL_CURRENT,
     GOAL_POSITION,
@@ -18,11 +19,15 @@ from drivers.dynamixel_emulator import (
     PRESENT_TEMPERATURE,
     RETURN_DELAY,
     TORQUE_ENABLE,
+    DynamixelEmulator,
+    Servo,
+    crc16,
+    packet,
+    stuff,
+    unstuff,
 )
-from drivers.dynamixel_hand import DynamixelHand, FingerCalibration, _import_sdk
-from tests.emulators.dynamixel_emulator import DynamixelEmulator, Servo, crc16, packet, stuff, unstuff
-from tests.emulators.settings import hand_settings
-from vfgrasp_bt.errors import ConnectionLost, DependencyNotInstalled, DeviceFault, DeviceTimeout
+from drivers.testing.settings import hand_settings
+from vfgrasp_bt.core.errors import ConnectionLost, DependencyNotInstalled, DeviceFault, DeviceTimeout
 
 pytest_plugins = ["tests.emulators.fixtures"]
 

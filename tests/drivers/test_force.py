@@ -4,20 +4,16 @@ from __future__ import annotations
 
 import pytest
 
-from drivers.force import (
+from drivers.force import CurrentForceEstimator, MockTactileLink, TactileGripSensor, default_regions, make_force_source
+from drivers.mock import make_rig
+from vfgrasp_bt.core.calibration import (
     CurrentCalibration,
-    CurrentForceEstimator,
-    MockTactileLink,
-    TactileGripSensor,
     calibration_to_yaml,
-    default_regions,
     fit_current_calibration,
     load_calibration,
-    make_force_source,
 )
-from drivers.mock import make_rig
-from vfgrasp_bt.errors import CellConfigError, DeviceTimeout
-from vfgrasp_bt.yamlsafe import load_text
+from vfgrasp_bt.core.errors import CellConfigError, DeviceTimeout
+from vfgrasp_bt.core.yamlsafe import load_text
 
 CAL = {f: CurrentCalibration(0.02, 40.0, 5.0, 0.05, 0.04) for f in ("left", "right")}
 
@@ -135,7 +131,12 @@ def test_factory_errors_point_at_the_config(text, message):
 
 
 def test_hand_calibration_round_trips_and_is_found_beside_the_cell(tmp_path):
-    from drivers.force import HandCalibration, hand_calibration_for, hand_calibration_to_yaml, load_hand_calibration
+    from vfgrasp_bt.core.calibration import (
+        HandCalibration,
+        hand_calibration_for,
+        hand_calibration_to_yaml,
+        load_hand_calibration,
+    )
 
     cal = HandCalibration(25.9, 92.2, 0.55, (0.2, 1.0), 6, ("toy_cake", "toy_cupcake"))
     (tmp_path / "calibration").mkdir()
@@ -147,7 +148,7 @@ def test_hand_calibration_round_trips_and_is_found_beside_the_cell(tmp_path):
 
 
 def test_hand_calibration_errors_name_the_key(tmp_path):
-    from drivers.force import load_hand_calibration
+    from vfgrasp_bt.core.calibration import load_hand_calibration
 
     path = tmp_path / "bad.yaml"
     path.write_text("hand_calibration: 1\nservo_n_per_closure: -1\nhand_n_per_closure: 0\nspread: 0\n")
@@ -157,7 +158,7 @@ def test_hand_calibration_errors_name_the_key(tmp_path):
 
 
 def test_hand_calibration_travel_is_optional_and_round_trips(tmp_path):
-    from drivers.force import HandCalibration, hand_calibration_to_yaml, load_hand_calibration
+    from vfgrasp_bt.core.calibration import HandCalibration, hand_calibration_to_yaml, load_hand_calibration
 
     old = tmp_path / "old.yaml"  # written before travel_mm_per_closure existed: still format 1
     old.write_text("hand_calibration: 1\nservo_n_per_closure: 25\nhand_n_per_closure: 90\nspread: 0.5\n")
@@ -171,7 +172,7 @@ def test_hand_calibration_travel_is_optional_and_round_trips(tmp_path):
 
 @pytest.mark.parametrize("value", ["0", "-3", "true", "fast"])
 def test_hand_calibration_travel_must_be_positive(tmp_path, value):
-    from drivers.force import load_hand_calibration
+    from vfgrasp_bt.core.calibration import load_hand_calibration
 
     path = tmp_path / "bad.yaml"
     path.write_text("hand_calibration: 1\nservo_n_per_closure: 25\nhand_n_per_closure: 90\nspread: 0.5\n"

@@ -6,13 +6,13 @@ import io
 
 import pytest
 
-from drivers import conformance
 from drivers.cell import load_cell_config, make_cell
 from drivers.dynamixel_hand import DynamixelHand
 from drivers.hardware import MonotonicClock, OperatorFeeder
 from drivers.mg400 import MG400Arm
 from drivers.realsense import PlaybackCamera, RealSenseCamera
-from vfgrasp_bt.errors import CellConfigError
+from drivers.testing import conformance
+from vfgrasp_bt.core.errors import CellConfigError
 
 pytest_plugins = ["tests.emulators.fixtures"]
 
@@ -24,7 +24,7 @@ def test_the_documented_example_builds_without_touching_hardware():
     assert isinstance(cell.arm, MG400Arm) and cell.arm.settings.host == "192.168.1.6"
     assert isinstance(cell.clock, MonotonicClock) and isinstance(cell.feeder, OperatorFeeder)
     assert cell.safe_state.current_ma == 150.0
-    from drivers.camera_mount import camera_in_hand_of
+    from vfgrasp_bt.core.camera_mount import camera_in_hand_of
 
     mount = camera_in_hand_of(cell.config)
     assert mount is not None and mount.position_mm == (0.0, -95.0, 75.0), "the documented camera mount"

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import pytest
 
-from drivers import conformance
 from drivers.mg400 import MG400Arm, parse_feedback
-from tests.emulators.mg400_emulator import TEST_VALUE, MG400Emulator
-from tests.emulators.settings import arm_settings
-from vfgrasp_bt.errors import ConnectionLost, DeviceFault
-from vfgrasp_bt.types import ArmMode, Pose
+from drivers.testing import conformance
+from drivers.testing.mg400_emulator import TEST_VALUE, MG400Emulator
+from drivers.testing.settings import arm_settings
+from vfgrasp_bt.core.errors import ConnectionLost, DeviceFault
+from vfgrasp_bt.core.types import ArmMode, Pose
 
 pytest_plugins = ["tests.emulators.fixtures"]
 

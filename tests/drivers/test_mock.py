@@ -19,8 +19,8 @@ from drivers.mock import (
     d405_intrinsics,
     make_rig,
 )
-from vfgrasp_bt.errors import DeviceError, DeviceFault, DeviceTimeout
-from vfgrasp_bt.types import ArmMode, Frame, Pose
+from vfgrasp_bt.core.errors import DeviceError, DeviceFault, DeviceTimeout
+from vfgrasp_bt.core.types import ArmMode, Frame, Pose
 
 DT = 1.0 / 30.0
 

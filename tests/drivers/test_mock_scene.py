@@ -11,7 +11,7 @@ import pytest
 
 from drivers.mock import MockRig, make_rig
 from drivers.mock_scene import MockObject, SyntheticWorld, attach_synthetic_scene
-from vfgrasp_bt.perception.synthetic import ObjectState
+from vfgrasp_bt.core.perception.synthetic import ObjectState
 
 FINGERS = ("left", "right")
 

@@ -13,7 +13,7 @@ import pytest
 from drivers import protocols as P
 from drivers.cell import load_cell_config
 from drivers.dynamixel_hand import DynamixelHand, DynamixelHandSettings, FingerCalibration
-from drivers.force import CurrentCalibration, CurrentForceEstimator, MockTactileLink, TactileGripSensor, default_regions
+from drivers.force import CurrentForceEstimator, MockTactileLink, TactileGripSensor, default_regions
 from drivers.guard import GuardedArm, GuardedHand
 from drivers.hardware import MonotonicClock, OperatorFeeder
 from drivers.mg400 import MG400Arm, MG400Motion, MG400Settings
@@ -31,8 +31,9 @@ from drivers.replay import (
     Tick,
 )
 from drivers.sim import devices as sim
-from vfgrasp_bt.errors import DeviceError
-from vfgrasp_bt.types import Limits, Pose
+from vfgrasp_bt.core.calibration import CurrentCalibration
+from vfgrasp_bt.core.errors import DeviceError
+from vfgrasp_bt.core.types import Limits, Pose
 
 PROTOCOLS = (P.Clock, P.Camera, P.Hand, P.Motion, P.Arm, P.ForceSensor, P.Feeder)
 

@@ -8,7 +8,6 @@ import sys
 import numpy as np
 import pytest
 
-from drivers import conformance
 from drivers.realsense import (
     PlaybackCamera,
     PlaybackSettings,
@@ -17,8 +16,9 @@ from drivers.realsense import (
     import_rs,
     record_frames,
 )
-from tests.emulators.realsense_helpers import INTRINSICS, record_synthetic, synthetic_frame
-from vfgrasp_bt.errors import ConnectionLost, DependencyNotInstalled, DeviceTimeout
+from drivers.testing import conformance
+from drivers.testing.realsense_recording import INTRINSICS, record_synthetic, synthetic_frame
+from vfgrasp_bt.core.errors import ConnectionLost, DependencyNotInstalled, DeviceTimeout
 
 pytest_plugins = ["tests.emulators.fixtures"]
 

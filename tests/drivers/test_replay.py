@@ -13,10 +13,10 @@ from drivers import make_cell
 from drivers.mock import cell_from_rig, make_rig
 from drivers.mock_scene import attach_synthetic_scene
 from drivers.replay import load_ticks
-from vfgrasp_bt import keys as K
-from vfgrasp_bt.errors import CellConfigError, DeviceTimeout
-from vfgrasp_bt.runner import Runner, RunOptions
-from vfgrasp_bt.types import Limits
+from vfgrasp_bt.app.runner import Runner, RunOptions
+from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core.errors import CellConfigError, DeviceTimeout
+from vfgrasp_bt.core.types import Limits
 
 
 @pytest.fixture

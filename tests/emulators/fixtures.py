@@ -8,13 +8,12 @@ from pathlib import Path
 
 import pytest
 
-from drivers.dynamixel_emulator import DynamixelEmulator, Servo
 from drivers.dynamixel_hand import DynamixelHand
 from drivers.mg400 import MG400Arm
-
-from .mg400_emulator import MG400Emulator
-from .realsense_helpers import record_synthetic
-from .settings import arm_settings, hand_settings, lab_config_text
+from drivers.testing.dynamixel_emulator import DynamixelEmulator, Servo
+from drivers.testing.mg400_emulator import MG400Emulator
+from drivers.testing.realsense_recording import record_synthetic
+from drivers.testing.settings import arm_settings, hand_settings, lab_config_text
 
 
 @pytest.fixture

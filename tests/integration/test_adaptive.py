@@ -14,7 +14,7 @@ pytest.importorskip("mujoco")
 from drivers.cell import load_cell_config
 from drivers.force import CurrentForceEstimator
 from drivers.sim.cell import make_sim_cell
-from vfgrasp_bt.commands.calibrate import calibrate_force
+from vfgrasp_bt.app.commands.calibrate import calibrate_force
 
 pytestmark = pytest.mark.sim
 
@@ -44,9 +44,9 @@ def test_current_calibration_on_the_sim_cell_matches_the_pads():
 def test_adaptive_recipe_carries_a_table_coloured_tofu_seen_by_depth(tmp_path):
     """White tofu on a grey table: no colour tells it from the empty scene, so it is segmented by
     depth; contact is confirmed by the pad force (the soft block never stalls a finger)."""
-    from vfgrasp_bt.bench.adaptive import run_one
-    from vfgrasp_bt.recipe.loader import load_recipe
-    from vfgrasp_bt.recipe.paths import trees_root
+    from vfgrasp_bt.app.bench.adaptive import run_one
+    from vfgrasp_bt.app.recipe.loader import load_recipe
+    from vfgrasp_bt.app.recipe.paths import trees_root
 
     row = run_one(load_recipe(trees_root() / "adaptive.yaml"), "tofu", 0, tmp_path / "tofu", 30.0)
     assert row["success"], row
@@ -67,9 +67,9 @@ def test_adaptive_recipe_raises_a_squeeze_that_stopped_early(tmp_path):
     probe now fits.)"""
     import json
 
-    from vfgrasp_bt.bench.adaptive import run_one
-    from vfgrasp_bt.recipe.loader import load_recipe
-    from vfgrasp_bt.recipe.paths import trees_root
+    from vfgrasp_bt.app.bench.adaptive import run_one
+    from vfgrasp_bt.app.recipe.loader import load_recipe
+    from vfgrasp_bt.app.recipe.paths import trees_root
 
     row = run_one(load_recipe(trees_root() / "adaptive.yaml"), "cream_puff", 0, tmp_path / "puff", 30.0)
     assert row["success"], row
@@ -91,9 +91,9 @@ def test_adaptive_recipe_carries_a_potato_chip_met_low_and_held_below_where_it_m
     the approach stage) it was wedged out and dropped on every seed."""
     import json
 
-    from vfgrasp_bt.bench.adaptive import run_one
-    from vfgrasp_bt.recipe.loader import load_recipe
-    from vfgrasp_bt.recipe.paths import trees_root
+    from vfgrasp_bt.app.bench.adaptive import run_one
+    from vfgrasp_bt.app.recipe.loader import load_recipe
+    from vfgrasp_bt.app.recipe.paths import trees_root
 
     row = run_one(load_recipe(trees_root() / "adaptive.yaml"), "potato_chip", 0, tmp_path / "chip", 30.0)
     assert row["success"], row
@@ -115,9 +115,9 @@ def test_adaptive_recipe_defers_to_the_squeeze_when_no_force_carries_and_spares(
     Held at the deformation limit instead (2.8 N), the puff was crushed."""
     import json
 
-    from vfgrasp_bt.bench.adaptive import run_one
-    from vfgrasp_bt.recipe.loader import load_recipe
-    from vfgrasp_bt.recipe.paths import trees_root
+    from vfgrasp_bt.app.bench.adaptive import run_one
+    from vfgrasp_bt.app.recipe.loader import load_recipe
+    from vfgrasp_bt.app.recipe.paths import trees_root
 
     row = run_one(load_recipe(trees_root() / "adaptive.yaml"), "cream_puff", 1, tmp_path / "puff", 30.0)
     assert row["success"], row

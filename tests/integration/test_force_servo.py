@@ -49,9 +49,9 @@ def run(tmp_path_factory):
     import py_trees
 
     from drivers import make_cell
-    from vfgrasp_bt.commands.run import cell_config_for
-    from vfgrasp_bt.recipe.loader import load_recipe
-    from vfgrasp_bt.runner import RunOptions, run_recipe
+    from vfgrasp_bt.app.commands.run import cell_config_for
+    from vfgrasp_bt.app.recipe.loader import load_recipe
+    from vfgrasp_bt.app.runner import RunOptions, run_recipe
 
     py_trees.blackboard.Blackboard.clear()
     recipe = load_recipe(TREES / "adaptive.yaml")

@@ -9,10 +9,10 @@ import pytest
 from drivers.cell import load_cell_config, make_cell
 from drivers.realsense import record_frames
 from drivers.sim.cell import make_sim_cell
-from tests.emulators.settings import lab_config_text
-from vfgrasp_bt.recipe.loader import load_recipe
-from vfgrasp_bt.runner import RunOptions, run_recipe
-from vfgrasp_bt.types import Pose
+from drivers.testing.settings import lab_config_text
+from vfgrasp_bt.app.recipe.loader import load_recipe
+from vfgrasp_bt.app.runner import RunOptions, run_recipe
+from vfgrasp_bt.core.types import Pose
 
 pytest_plugins = ["tests.emulators.fixtures"]
 

@@ -54,9 +54,9 @@ LEFT_BEHIND_CHIP = {"seed": 2, "cell": {"placement_offset_mm": [0.0, 22.0]}}
 
 def run(recipe_path: str, run_dir: str, seed: int = 0, cell_overrides: dict | None = None) -> dict:
     from drivers import make_cell
-    from vfgrasp_bt.commands.run import cell_config_for
-    from vfgrasp_bt.recipe.loader import load_recipe
-    from vfgrasp_bt.runner import RunOptions, run_recipe
+    from vfgrasp_bt.app.commands.run import cell_config_for
+    from vfgrasp_bt.app.recipe.loader import load_recipe
+    from vfgrasp_bt.app.runner import RunOptions, run_recipe
 
     recipe = load_recipe(Path(recipe_path))
     config = cell_config_for("sim", recipe, None, seed)
@@ -102,7 +102,7 @@ def summaries(tmp_path_factory) -> dict[str, dict]:
 def test_the_guard_settings_reach_the_place(name, tmp_path):
     # no sim run: the transport subtree passes the place's guard settings through, so a 'guard
     # off' variant turns off the place's drop guard too, and a recipe keeps the place's defaults
-    from vfgrasp_bt.recipe.loader import load_recipe
+    from vfgrasp_bt.app.recipe.loader import load_recipe
 
     def place(recipe_path: Path) -> dict:
         nodes = [n for n in load_recipe(recipe_path).nodes() if n.tag == "place"]

@@ -31,9 +31,9 @@ FRAME_S = 1 / 30
 
 def run(seed: int, run_dir: str) -> dict:
     from drivers import make_cell
-    from vfgrasp_bt.commands.run import cell_config_for
-    from vfgrasp_bt.recipe.loader import load_recipe
-    from vfgrasp_bt.runner import RunOptions, run_recipe
+    from vfgrasp_bt.app.commands.run import cell_config_for
+    from vfgrasp_bt.app.recipe.loader import load_recipe
+    from vfgrasp_bt.app.runner import RunOptions, run_recipe
 
     recipe = load_recipe(RECIPE)
     cell = make_cell(cell_config_for("sim", recipe, None, seed))

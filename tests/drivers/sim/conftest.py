@@ -7,7 +7,7 @@ import pytest
 
 from drivers.cell import Cell, load_cell_config
 from drivers.sim.cell import make_sim_cell
-from vfgrasp_bt.types import Pose
+from vfgrasp_bt.core.types import Pose
 
 
 @pytest.fixture

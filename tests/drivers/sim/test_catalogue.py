@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from drivers.sim.catalogue import in_hand_range, load_catalogue, load_object, load_object_file
-from vfgrasp_bt.errors import ObjectFileError
+from vfgrasp_bt.core.errors import ObjectFileError
 
 PAPER_AND_MORE = {"toy_cake", "toy_cupcake", "sausage", "potato_chip", "cream_puff",
                   "hamburger_steak", "tofu", "strawberry", "egg"}

@@ -8,8 +8,8 @@ import pytest
 
 from drivers.cell import load_cell_config
 from drivers.sim.cell import make_sim_cell
-from vfgrasp_bt.errors import DeviceError
-from vfgrasp_bt.types import Pose
+from vfgrasp_bt.core.errors import DeviceError
+from vfgrasp_bt.core.types import Pose
 
 
 @pytest.fixture(scope="module")

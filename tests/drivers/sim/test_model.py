@@ -9,7 +9,7 @@ import pytest
 from drivers.sim.catalogue import load_object
 from drivers.sim.model import HandGeometry, SceneParams, build_mjcf
 from drivers.sim.world import d405_intrinsics
-from vfgrasp_bt.types import HAND_APPEARANCE
+from vfgrasp_bt.core.types import HAND_APPEARANCE
 
 
 def scene(width=424, height=240, hand=None) -> SceneParams:

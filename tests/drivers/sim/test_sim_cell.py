@@ -6,7 +6,7 @@ import pytest
 
 from drivers.cell import load_cell_config, make_cell
 from drivers.sim.cell import make_sim_cell
-from vfgrasp_bt.errors import CellConfigError
+from vfgrasp_bt.core.errors import CellConfigError
 
 
 def _config(tmp_path, text):

@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-from drivers.conformance import check_arm, check_camera, check_cell, check_force, check_hand
-
-from .conftest import new_cell, run_frames
+from drivers.testing.conformance import check_arm, check_camera, check_cell, check_force, check_hand
+from tests.drivers.sim.conftest import new_cell, run_frames
 
 
 def test_check_cell_passes_on_the_sim_cell():

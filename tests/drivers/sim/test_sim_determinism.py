@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import hashlib
 
-from .conftest import close_until_stall, new_cell, run_frames
+from tests.drivers.sim.conftest import close_until_stall, new_cell, run_frames
 
 
 def _episode(seed: int) -> tuple[list[str], dict]:

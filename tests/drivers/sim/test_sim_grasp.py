@@ -5,9 +5,8 @@ from __future__ import annotations
 import pytest
 
 from drivers.sim.catalogue import load_catalogue
-from vfgrasp_bt.paths import lift_path
-
-from .conftest import close_until_stall, lower_and_feed, move, new_cell, run_frames, squeeze
+from tests.drivers.sim.conftest import close_until_stall, lower_and_feed, move, new_cell, run_frames, squeeze
+from vfgrasp_bt.core.lift_paths import lift_path
 
 CATALOGUE = {s.name: s for s in load_catalogue()}
 

@@ -7,9 +7,8 @@ import pytest
 
 from drivers.sim.catalogue import Appearance, DamageLimits, ObjectSpec, Placement
 from drivers.sim.devices import DEPTH_SCALE_M
-from vfgrasp_bt.types import HAND_APPEARANCE
-
-from .conftest import lower_and_feed, new_cell, run_frames
+from tests.drivers.sim.conftest import lower_and_feed, new_cell, run_frames
+from vfgrasp_bt.core.types import HAND_APPEARANCE
 
 SPHERE = ObjectSpec(name="ball", shape="ellipsoid", size_mm=(40.0, 40.0, 40.0), mass_g=30.0,
                     appearance=Appearance(((40, 160, 60),), None), friction=0.5,

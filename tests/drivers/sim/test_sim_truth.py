@@ -6,9 +6,8 @@ from __future__ import annotations
 import pytest
 
 from drivers.sim.truth import DROP_FALL_MM, DROP_FRAMES
-from vfgrasp_bt.types import FINGERS
-
-from .conftest import close_until_stall, lower_and_feed, move, new_cell, run_frames, squeeze
+from tests.drivers.sim.conftest import close_until_stall, lower_and_feed, move, new_cell, run_frames, squeeze
+from vfgrasp_bt.core.types import FINGERS
 
 pytestmark = pytest.mark.sim
 

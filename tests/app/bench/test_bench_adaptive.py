@@ -1,0 +1,27 @@
+"""`vfgrasp bench adaptive`'s table: per-object success, stiffness spread and servo settle times."""
+
+from __future__ import annotations
+
+from vfgrasp_bt.app.bench.adaptive import spread, summarise
+
+
+def _row(obj, seed, success, settle, modulus=None, reason=""):
+    return {"object": obj, "seed": seed, "success": success, "reason": reason, "damaged": False,
+            "stiffness_n_per_mm": 1.0 if modulus else None, "modulus_pa": modulus, "class": "soft",
+            "settle_time_s": settle}
+
+
+def test_summary_counts_successes_and_reports_settle_median_and_max():
+    rows = [_row("tofu", 0, True, 0.3, 2e4), _row("tofu", 1, True, 0.5, 3e4),
+            _row("tofu", 2, False, None, None, reason="dropped"), _row("egg", 0, True, 0.7)]
+    tofu, egg = summarise(rows)
+    assert (tofu["successes"], tofu["runs"]) == (2, 3)
+    assert tofu["settle_median_s"] == 0.5 and tofu["settle_max_s"] == 0.5
+    assert tofu["failures"] == ["dropped"]
+    assert tofu["modulus_spread"] == spread([2e4, 3e4]) == 0.5
+    assert egg["settle_median_s"] == egg["settle_max_s"] == 0.7
+
+
+def test_an_object_whose_servo_never_settled_has_no_settle_figures():
+    (only,) = summarise([_row("chip", 0, False, None, reason="dropped")])
+    assert only["settle_median_s"] is None and only["settle_max_s"] is None

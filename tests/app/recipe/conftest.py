@@ -1,0 +1,142 @@
+"""Small test behaviours in their own Registry, so recipe tests do not depend on the real stages."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import pytest
+from py_trees.common import Status
+
+from behaviours.base import Param, VfBehaviour
+from behaviours.registry import Registry
+from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core.params import field_doc
+from vfgrasp_bt.core.types import Pose
+
+HERE = Path(__file__).parent
+
+
+@dataclass(frozen=True)
+class Thresholds:
+    ifg1: float = field(default=2.0, metadata=field_doc("px", (0, 50), "centroid change"))
+    ifg2: float = field(default=6.0, metadata=field_doc("px", (0, 50), "area change"))
+    ifg3: float = field(default=0.8, metadata=field_doc("1", (0, 1), "flow agreement"))
+    ifg4: float = field(default=0.15, metadata=field_doc("1", (0, 1), "overlap share"))
+
+
+class Scripted(VfBehaviour):
+    """Return the statuses of `script` one per tick (R running, S success, F failure), then the last."""
+
+    tag = "scripted"
+    params = (Param("script", str, "S", doc="statuses per tick: R, S or F"),)
+
+    def initialise(self) -> None:
+        self.i = 0
+        self.starts = getattr(self, "starts", 0) + 1
+
+    def update(self) -> Status:
+        c = self.p.script[min(self.i, len(self.p.script) - 1)]
+        self.i += 1
+        return {"R": Status.RUNNING, "S": Status.SUCCESS, "F": Status.FAILURE}[c]
+
+
+class Capture(VfBehaviour):
+    """Learn the background."""
+
+    tag = "capture"
+    reads = (K.CAMERA_FRAME,)
+    writes = (K.BACKGROUND,)
+
+    def update(self) -> Status:
+        self.write(K.BACKGROUND, "bg")
+        return Status.SUCCESS
+
+
+class Detect(VfBehaviour):
+    """Find the object's colour model."""
+
+    tag = "detect"
+    params = (Param("attempts", int, 5, "1", (1, 100), "frames tried"),)
+    reads = (K.BACKGROUND,)
+    writes = (K.OBJECT_MODEL,)
+    uses = ("camera",)
+
+    def update(self) -> Status:
+        self.write(K.OBJECT_MODEL, "model")
+        return Status.SUCCESS
+
+
+class Grip(VfBehaviour):
+    """Squeeze until the grasp indices say stop."""
+
+    tag = "grip"
+    params = (
+        Param("speed", float, 0.25, "1/s", (0.01, 2.0), "closing speed"),
+        Param("force_n", float, 5.0, "N", (0.0, 20.0), "force limit"),
+        Param("wait_s", float, 1.0, "s", (0.0, 60.0), "settle time"),
+        Param("thresholds", Thresholds, Thresholds(), doc="grasp index thresholds"),
+        Param("mode", str, "soft", doc="grip style", choices=("soft", "firm")),
+    )
+    writes = (K.GRASP_DECISION,)
+    uses = ("hand",)
+
+    def update(self) -> Status:
+        return Status.SUCCESS
+
+
+class Watch(VfBehaviour):
+    """Watch the finger contact."""
+
+    tag = "watch"
+    reads = (K.CONTACT,)
+
+    def update(self) -> Status:
+        return Status.SUCCESS
+
+
+class Go(VfBehaviour):
+    """Move somewhere."""
+
+    tag = "go"
+    params = (Param("to", Pose, doc="target pose"),)
+    uses = ("arm",)
+
+    def update(self) -> Status:
+        return Status.SUCCESS
+
+
+class Decide(VfBehaviour):
+    """Use the grasp decision."""
+
+    tag = "decide"
+    reads = (K.GRASP_DECISION,)
+
+    def update(self) -> Status:
+        return Status.SUCCESS
+
+
+TEST_BEHAVIOURS = (Scripted, Capture, Detect, Grip, Watch, Go, Decide)
+
+
+def make_registry() -> Registry:
+    reg = Registry()
+    for cls in TEST_BEHAVIOURS:
+        reg.add(cls, "tests")
+    return reg
+
+
+@pytest.fixture
+def reg() -> Registry:
+    return make_registry()
+
+
+@pytest.fixture
+def write(tmp_path: Path):
+    """write('trees/x.yaml', text) -> the path, folders created."""
+    def _write(rel: str, text: str) -> Path:
+        p = tmp_path / rel
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.write_text(text, encoding="utf-8")
+        return p
+    return _write

@@ -1,0 +1,162 @@
+"""The loader's context: include/extends paths stay inside the recipe root, problems are
+collected (not raised), files are read once and hashed, and the node count is bounded."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+from vfgrasp_bt.app.recipe import context as context_module
+from vfgrasp_bt.app.recipe.context import BROKEN, UNSET, Context, has_sentinel
+from vfgrasp_bt.core.errors import Location
+
+LOC = Location("trees/main.yaml", 3, 12)
+
+
+@pytest.fixture
+def tree(tmp_path: Path, monkeypatch) -> Path:
+    """tmp/trees/{main.yaml, sub/part.yaml, common.yaml}, tmp/outside.yaml; cwd = tmp."""
+    monkeypatch.chdir(tmp_path)
+    root = tmp_path / "trees"
+    (root / "sub").mkdir(parents=True)
+    (root / "main.yaml").write_text("recipe: main\n")
+    (root / "sub" / "part.yaml").write_text("subtree: part\n")
+    (root / "common.yaml").write_text("subtree: common\n")
+    (tmp_path / "outside.yaml").write_text("subtree: outside\n")
+    return root
+
+
+def test_relative_to_the_including_file_first(reg, tree):
+    ctx = Context(reg, tree)
+    (tree / "sub" / "common.yaml").write_text("subtree: near\n")
+    got = ctx.resolve("common.yaml", tree / "sub" / "part.yaml", LOC, "include")
+    assert got == (tree / "sub" / "common.yaml").resolve()
+    assert ctx.problems == []
+
+
+def test_falls_back_to_the_root(reg, tree):
+    ctx = Context(reg, tree)
+    got = ctx.resolve("common.yaml", tree / "sub" / "part.yaml", LOC, "include")
+    assert got == (tree / "common.yaml").resolve()
+    assert ctx.resolve("sub/part.yaml", tree / "sub" / "part.yaml", LOC, "include") == \
+        (tree / "sub" / "part.yaml").resolve()
+
+
+def test_absolute_path_is_refused(reg, tree):
+    ctx = Context(reg, tree)
+    assert ctx.resolve(str(tree / "common.yaml"), tree / "main.yaml", LOC, "include", "tree/x", "include") is None
+    (p,) = ctx.problems
+    assert p.message == (f"include path '{tree / 'common.yaml'}' is absolute: give a path relative to the "
+                         "recipe (inside the recipe root trees/)")
+    assert (p.location, p.node_path, p.key) == (LOC, "tree/x", "include")
+
+
+def test_path_outside_the_root_is_refused(reg, tree):
+    ctx = Context(reg, tree)
+    assert ctx.resolve("../outside.yaml", tree / "main.yaml", LOC, "extends") is None
+    assert ctx.problems[0].message == ("extends path '../outside.yaml' is outside the recipe root trees/ "
+                                       "(includes and extends must stay inside it)")
+
+
+def test_symlink_escaping_the_root_is_refused(reg, tree):
+    os.symlink(tree.parent / "outside.yaml", tree / "link.yaml")
+    ctx = Context(reg, tree)
+    assert ctx.resolve("link.yaml", tree / "main.yaml", LOC, "include") is None
+    assert "is outside the recipe root trees/" in ctx.problems[0].message
+
+
+def test_symlink_inside_the_root_is_followed(reg, tree):
+    os.symlink(tree / "sub" / "part.yaml", tree / "alias.yaml")
+    ctx = Context(reg, tree)
+    assert ctx.resolve("alias.yaml", tree / "main.yaml", LOC, "include") == (tree / "sub" / "part.yaml").resolve()
+
+
+def test_not_found_names_both_folders_looked_in(reg, tree):
+    ctx = Context(reg, tree)
+    assert ctx.resolve("nope.yaml", tree / "sub" / "part.yaml", LOC, "include") is None
+    assert ctx.problems[0].message == "include file 'nope.yaml' not found (looked in trees/sub/ and trees/)"
+
+
+def test_not_found_from_the_root_names_it_once(reg, tree):
+    ctx = Context(reg, tree)
+    ctx.resolve("nope.yaml", tree / "main.yaml", LOC, "include")
+    assert ctx.problems[0].message == "include file 'nope.yaml' not found (looked in trees/)"
+
+
+def test_a_folder_is_not_a_file(reg, tree):
+    ctx = Context(reg, tree)
+    assert ctx.resolve("sub", tree / "main.yaml", LOC, "include") is None
+    assert "include file 'sub' not found" in ctx.problems[0].message
+
+
+@pytest.mark.parametrize("value", [None, "", "  ", 3, ["a.yaml"]])
+def test_path_must_be_text(reg, tree, value):
+    ctx = Context(reg, tree)
+    assert ctx.resolve(value, tree / "main.yaml", LOC, "include") is None
+    assert ctx.problems[0].message == f"'include' must be a file path (text), got {value!r}"
+
+
+def test_problems_are_collected_not_raised(reg, tree):
+    ctx = Context(reg, tree)
+    ctx.resolve("/etc/passwd", tree / "main.yaml", LOC, "include")
+    ctx.resolve("../outside.yaml", tree / "main.yaml", LOC, "include")
+    ctx.add(LOC, "something else", "tree/a", "k")
+    assert [p.message.split(" ")[0] for p in ctx.problems] == ["include", "include", "something"]
+    assert (ctx.problems[2].node_path, ctx.problems[2].key) == ("tree/a", "k")
+
+
+def test_load_reads_once_caches_and_hashes(reg, tree):
+    ctx = Context(reg, tree)
+    path = (tree / "main.yaml").resolve()
+    first = ctx.load(path)
+    assert first == {"recipe": "main"}
+    path.write_text("recipe: changed\n")
+    assert ctx.load(path) is first
+    assert list(ctx.files) == [path] and len(ctx.files[path]) == 64
+
+
+def test_load_collects_yaml_problems(reg, tree):
+    bad = tree / "bad.yaml"
+    bad.write_text("a: [1, 2\n")
+    ctx = Context(reg, tree)
+    assert ctx.load(bad) is None
+    assert ctx.problems and ctx.problems[0].location.file == "trees/bad.yaml"
+    assert bad not in ctx.files
+
+
+def test_sha256_depends_on_content_and_relative_names(reg, tree):
+    def digest() -> str:
+        ctx = Context(reg, tree)
+        ctx.load((tree / "main.yaml").resolve())
+        ctx.load((tree / "common.yaml").resolve())
+        return ctx.sha256()
+
+    a = digest()
+    assert digest() == a
+    (tree / "common.yaml").write_text("subtree: common2\n")
+    assert digest() != a
+
+
+def test_file_count_is_bounded(reg, tree, monkeypatch):
+    monkeypatch.setattr(context_module, "MAX_FILES", 1)
+    ctx = Context(reg, tree)
+    ctx.load((tree / "main.yaml").resolve())
+    assert ctx.load((tree / "common.yaml").resolve(), LOC) is None
+    assert ctx.problems[0].message == "more than 1 files pulled in: refused"
+    assert ctx.problems[0].location == LOC
+
+
+def test_node_count_is_bounded_and_reported_once(reg, tree, monkeypatch):
+    monkeypatch.setattr(context_module, "MAX_NODES", 2)
+    ctx = Context(reg, tree)
+    assert [ctx.count_node(LOC) for _ in range(4)] == [True, True, False, False]
+    assert [p.message for p in ctx.problems] == ["more than 2 tree nodes: refused"]
+
+
+def test_sentinels_are_found_anywhere_in_a_value():
+    assert has_sentinel(UNSET) and has_sentinel(BROKEN)
+    assert has_sentinel({"a": [1, {"b": BROKEN}]})
+    assert not has_sentinel({"a": [1, {"b": None}]})
+    assert repr(UNSET) == "UNSET" and repr(BROKEN) == "BROKEN"

@@ -1,0 +1,187 @@
+"""The loader: each failing fixture in bad/ holds one mistake and its expected message
+('# expect: line:column node: message'); good recipes load with values, units and provenance."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from vfgrasp_bt.app.recipe.loader import load_recipe, validate_file
+from vfgrasp_bt.core.errors import RecipeError
+from vfgrasp_bt.core.types import Pose
+
+HERE = Path(__file__).parent
+BAD = sorted((HERE / "bad").glob("*.yaml"))
+
+
+def problems(path: Path | str, reg) -> list[str]:
+    with pytest.raises(RecipeError) as e:
+        load_recipe(path, registry=reg)
+    return [f"{p.location.line}:{p.location.column} {p.node_path + ': ' if p.node_path else ''}{p.message}"
+            for p in e.value.problems]
+
+
+@pytest.mark.parametrize("path", BAD, ids=[p.stem for p in BAD])
+def test_each_bad_fixture_gives_exactly_its_message(path: Path, reg, monkeypatch):
+    monkeypatch.chdir(HERE)
+    expected = [line.removeprefix("# expect: ") for line in path.read_text().splitlines()
+                if line.startswith("# expect: ")]
+    assert expected, f"{path.name} has no '# expect:' line"
+    assert problems(path.relative_to(HERE), reg) == expected
+
+
+def test_problem_text_names_file_line_column_and_node(reg, monkeypatch):
+    monkeypatch.chdir(HERE)
+    with pytest.raises(RecipeError) as e:
+        load_recipe("bad/unknown_param.yaml", registry=reg)
+    assert str(e.value) == ("bad/unknown_param.yaml:3:10 tree/grip: unknown parameter 'sped' for 'grip' "
+                            "(did you mean 'speed'?)")
+    assert e.value.problems[0].key == "sped"
+
+
+def test_all_problems_are_reported_together(reg, write):
+    p = write("trees/many.yaml", """\
+recipe: many
+limits: {max_closure: 2}
+tree:
+  sequence:
+    memory: true
+    children:
+      - grip: {speed: 5, sped: 1}
+      - grpi: {}
+      - retry: {child: {scripted: {}}}
+""")
+    got = problems(p, reg)
+    assert [g.split(" ", 1)[0] for g in got] == ["2:23", "7:23", "7:26", "8:9", "9:9"]
+    assert "missing required parameter 'attempts' for 'retry'" in got[4]
+
+
+def test_a_good_recipe_loads_with_units_defaults_and_refs(reg, write):
+    write("trees/base/food.yaml",
+          "limits: {max_current_ma: 400}\nparams: {spot: {x_mm: 250, y_mm: 0, z_mm: '12 cm'}}\n")
+    p = write("trees/ok.yaml", """\
+recipe: ok
+extends: base/food.yaml
+description: A test.
+object: {sim: sausage}
+limits: {max_closure: 0.85}
+params: {speed: 0.5}
+tree:
+  sequence:
+    memory: true
+    children:
+      - go: {to: $spot}
+      - grip: {speed: $speed, wait_s: "500 ms", thresholds: {ifg1: 3}}
+      - scripted: {script: "$$literal"}
+""")
+    r = load_recipe(p, registry=reg)
+    assert r.name == "ok" and r.description == "A test." and r.object == {"sim": "sausage"}
+    assert (r.limits.max_current_ma, r.limits.max_closure, r.limits.min_closure) == (400.0, 0.85, 0.0)
+    go, grip, scripted = r.tree.children
+    assert go.params["to"] == Pose(250.0, 0.0, 120.0)
+    assert grip.params["speed"] == 0.5 and grip.params["wait_s"] == 0.5
+    assert grip.params["thresholds"].ifg1 == 3.0 and grip.params["thresholds"].ifg4 == 0.15
+    assert grip.params["force_n"] == 5.0 and grip.origins["force_n"].location is None
+    assert scripted.params["script"] == "$literal"
+    assert [n.path for n in r.nodes()] == ["tree/sequence", "tree/sequence[0]/go", "tree/sequence[1]/grip",
+                                           "tree/sequence[2]/scripted"]
+    assert len(r.files) == 2 and len(r.sha256) == 64
+    assert str(r.provenance["limits.max_current_ma"]).endswith("food.yaml:1:26")
+    assert str(r.provenance["tree/sequence[1]/grip.wait_s"]).endswith("ok.yaml:12:39")
+
+
+def test_sha256_changes_with_any_pulled_in_file(reg, write):
+    sub = write("trees/subtrees/s.yaml", "subtree: s\ntree: {scripted: {script: S}}\n")
+    p = write("trees/r.yaml", "recipe: r\ntree: {include: subtrees/s.yaml}\n")
+    first = load_recipe(p, registry=reg).sha256
+    sub.write_text("subtree: s\ntree: {scripted: {script: F}}\n")
+    assert load_recipe(p, registry=reg).sha256 != first
+
+
+def test_include_resolves_relative_to_the_file_then_the_root(reg, write):
+    write("trees/subtrees/inner.yaml", "subtree: inner\ntree: {scripted: {}}\n")
+    write("trees/subtrees/outer.yaml", "subtree: outer\ntree: {include: inner.yaml}\n")
+    p = write("trees/examples/01.yaml", "recipe: ex\ntree: {include: subtrees/outer.yaml}\n")
+    r = load_recipe(p, registry=reg)
+    assert r.tree.path == "tree/outer/inner/scripted"
+    assert r.root.name == "trees"
+
+
+def test_include_through_a_symlink_out_of_the_root_is_refused(reg, write, tmp_path):
+    outside = write("elsewhere/s.yaml", "subtree: s\ntree: {scripted: {}}\n")
+    (tmp_path / "trees").mkdir(exist_ok=True)
+    (tmp_path / "trees" / "link.yaml").symlink_to(outside)
+    p = write("trees/r.yaml", "recipe: r\ntree: {include: link.yaml}\n")
+    assert "is outside the recipe root" in problems(p, reg)[0]
+
+
+def test_explicit_root_allows_a_wider_tree(reg, write, tmp_path):
+    write("lib/s.yaml", "subtree: s\ntree: {scripted: {}}\n")
+    p = write("trees/r.yaml", "recipe: r\ntree: {include: ../lib/s.yaml}\n")
+    assert "outside the recipe root" in problems(p, reg)[0]
+    assert load_recipe(p, registry=reg, root=tmp_path).tree.tag == "scripted"
+
+
+def test_a_50_mb_file_is_refused_without_reading_it(reg, tmp_path):
+    big = tmp_path / "big.yaml"
+    with big.open("wb") as f:
+        f.write(b"recipe: big\n" + b"#" * (50 * 1024 * 1024))
+    assert problems(big, reg) == ["0:0 file is 52.4 MB, over the 1.0 MB limit for YAML files"]
+
+
+def test_a_subtree_file_validates_standalone_with_required_params_unset(reg, monkeypatch):
+    monkeypatch.chdir(HERE)
+    v = validate_file("bad/subtrees/approach.yaml", registry=reg)
+    assert v.kind == "subtree" and v.nodes == 3
+
+
+def test_a_base_file_without_tree_validates_as_base(reg, write):
+    v = validate_file(write("trees/base/b.yaml", "limits: {max_closure: 0.5}\n"), registry=reg)
+    assert v.kind == "base" and v.recipe is None
+
+
+def test_a_recipe_without_tree_is_an_error(reg, write):
+    p = write("trees/r.yaml", "recipe: r\n")
+    assert problems(p, reg) == ["1:1 the recipe has no 'tree:' (and extends none that has one)"]
+
+
+def test_tree_is_inherited_through_extends(reg, write):
+    write("trees/a.yaml", "recipe: a\nparams: {s: 0.5}\ntree: {grip: {speed: $s}}\n")
+    p = write("trees/b.yaml", "recipe: b\nextends: a.yaml\nparams: {s: 0.7}\n")
+    r = load_recipe(p, registry=reg)
+    assert r.name == "b" and r.tree.params["speed"] == 0.7
+
+
+def test_params_cannot_hold_references(reg, write):
+    p = write("trees/r.yaml", "recipe: r\nparams: {a: 1, b: $a}\ntree: {scripted: {}}\n")
+    assert problems(p, reg) == ["2:19 params.b: '$a': a params value cannot refer to another parameter "
+                                "(write '$$' for a literal '$')"]
+
+
+def test_dotted_reference_reaches_into_a_mapping(reg, write):
+    p = write("trees/r.yaml", "recipe: r\nparams: {grip: {speed: 0.4}}\ntree: {grip: {speed: $grip.speed}}\n")
+    assert load_recipe(p, registry=reg).tree.params["speed"] == 0.4
+    p.write_text("recipe: r\nparams: {grip: {speed: 0.4}}\ntree: {grip: {speed: $grip.sped}}\n")
+    assert problems(p, reg) == ["3:22 tree/grip: '$grip.sped': '$grip' has no field 'sped' "
+                                "(did you mean 'speed'?) (it has speed)"]
+
+
+def test_node_name_replaces_the_path_segment(reg, write):
+    p = write("trees/r.yaml", "recipe: r\ntree:\n  sequence: {name: pick, memory: true, children: "
+                              "[{grip: {name: squeeze_soft}}]}\n")
+    r = load_recipe(p, registry=reg)
+    assert [n.path for n in r.nodes()] == ["tree/pick", "tree/pick[0]/squeeze_soft"]
+
+
+def test_unknown_tag_mentions_a_plugin_that_failed(reg, write):
+    reg.problems.append("behaviour plugin mystage (pkg:Mystage) failed to load: boom")
+    p = write("trees/r.yaml", "recipe: r\ntree: {mystage: {}}\n")
+    assert problems(p, reg) == ["2:8 tree/mystage: unknown behaviour 'mystage'; behaviour plugin mystage "
+                                "(pkg:Mystage) failed to load: boom"]
+
+
+def test_too_many_nodes_are_refused(reg, write):
+    kids = ", ".join(["{scripted: {}}"] * 5001)
+    p = write("trees/r.yaml", f"recipe: r\ntree: {{sequence: {{memory: true, children: [{kids}]}}}}\n")
+    assert problems(p, reg)[0].endswith("more than 5000 tree nodes: refused")

@@ -1,0 +1,231 @@
+"""Parsing `tree:` into NodeSpecs: node paths, arity, parameters, includes, and the problems
+(with file:line:column, node path and key) for each kind of mistake."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from vfgrasp_bt.app.recipe.context import Context
+from vfgrasp_bt.app.recipe.nodes import locate, parse_node
+from vfgrasp_bt.app.recipe.refs import Scope
+from vfgrasp_bt.app.recipe.spec import NodeSpec, Origin
+from vfgrasp_bt.core.errors import Location
+from vfgrasp_bt.core.yamlsafe import load_text
+
+
+def parse(text: str, reg, root: Path | None = None, params: dict | None = None):
+    """Parse `tree:` of `text` (file r.yaml); returns (node, ['line:col path key: message'])."""
+    root = root or Path(".")
+    data = load_text(text, "r.yaml")
+    ctx = Context(reg, root)
+    values = params or {}
+    scope = Scope(values, {k: Origin(Location("r.yaml", 1, 1)) for k in values}, "recipe params")
+    node = parse_node(data["tree"], data.value_loc("tree"), "tree/", scope, ctx, root / "r.yaml")
+    got = [f"{p.location.line}:{p.location.column} {p.node_path} {p.key}: {p.message}" for p in ctx.problems]
+    return node, got
+
+
+def test_paths_name_each_node_with_child_indices_and_labels(reg):
+    node, got = parse("""\
+tree:
+  sequence:
+    memory: true
+    children:
+      - capture: {}
+      - retry:
+          attempts: 2
+          child: {grip: {name: soft-grip}}
+""", reg)
+    assert got == []
+    assert [n.path for n in node.walk()] == ["tree/sequence", "tree/sequence[0]/capture",
+                                             "tree/sequence[1]/retry", "tree/sequence[1]/retry/soft-grip"]
+    grip = list(node.walk())[-1]
+    assert isinstance(grip, NodeSpec) and grip.kind == "behaviour" and grip.label == "soft-grip"
+    assert grip.name == "sequence[1]/retry/soft-grip"
+    assert grip.location == Location("r.yaml", 8, 19)
+    assert grip.params["speed"] == 0.25 and grip.origins["speed"] == Origin(None, "default")
+    assert node.kind == "composite" and node.children[1].kind == "decorator"
+
+
+def test_given_values_are_coerced_and_remember_where_they_were_written(reg):
+    node, got = parse("tree:\n  grip: {speed: 1, mode: firm}\n", reg)
+    assert got == []
+    assert node.params["speed"] == 1.0 and isinstance(node.params["speed"], float)
+    assert node.origins["mode"].location == Location("r.yaml", 2, 26)
+
+
+def test_reference_values_note_the_reference(reg):
+    node, got = parse("tree:\n  grip: {speed: $s}\n", reg, params={"s": 0.5})
+    assert got == []
+    assert node.params["speed"] == 0.5
+    assert node.origins["speed"] == Origin(Location("r.yaml", 1, 1), "via $s at r.yaml:2:17")
+
+
+def test_unknown_behaviour_suggests_the_near_miss(reg):
+    _, got = parse("tree:\n  sequence:\n    memory: true\n    children:\n      - grpi: {}\n", reg)
+    assert got == ["5:9 tree/sequence[0]/grpi grpi: unknown behaviour 'grpi' (did you mean 'grip'?)"]
+
+
+def test_unknown_parameter_points_at_the_key(reg):
+    _, got = parse("tree:\n  grip:\n    sped: 1\n", reg)
+    assert got == ["3:5 tree/grip sped: unknown parameter 'sped' for 'grip' (did you mean 'speed'?)"]
+
+
+def test_out_of_range_points_at_the_value(reg):
+    _, got = parse("tree:\n  grip:\n    speed: 9\n", reg)
+    assert got == ["3:12 tree/grip speed: speed: 9 1/s is above the maximum 2 1/s"]
+
+
+def test_bad_nested_field_points_inside_the_mapping(reg):
+    _, got = parse("tree:\n  grip:\n    thresholds: {ifg1: 1, ifg5: 2}\n", reg)
+    assert got == ["3:27 tree/grip thresholds.ifg5: thresholds.ifg5: unknown field 'ifg5' (did you mean 'ifg4'?)"]
+
+
+def test_a_node_must_be_a_one_tag_mapping(reg):
+    _, got = parse("tree:\n  grip: {}\n  capture: {}\n", reg)
+    assert got == ["2:3 tree : a node must have exactly one tag, got 'grip', 'capture' "
+                   "(are the parameters indented under the tag?)"]
+    _, got = parse("tree: [grip]\n", reg)
+    assert got == ["1:7 tree : a node must be a mapping 'tag: {parameters}', got a list"]
+    _, got = parse("tree: grip\n", reg)
+    assert got == ["1:7 tree : a node must be a mapping 'tag: {parameters}', got 'grip'"]
+
+
+def test_parameters_must_be_a_mapping(reg):
+    _, got = parse("tree:\n  grip: fast\n", reg)
+    assert got == ["2:9 tree/grip grip: the parameters of 'grip' must be a mapping, got 'fast'"]
+
+
+def test_a_bare_tag_takes_the_defaults(reg):
+    node, got = parse("tree:\n  capture:\n", reg)
+    assert got == [] and node.tag == "capture" and node.params == {}
+
+
+def test_behaviours_have_no_children(reg):
+    _, got = parse("tree:\n  grip: {children: []}\n", reg)
+    assert got == ["2:10 tree/grip children: unknown parameter 'children' for 'grip' "
+                   "('grip' is a behaviour and has no children)"]
+
+
+def test_composites_need_memory_and_children(reg):
+    _, got = parse("tree:\n  sequence: {}\n", reg)
+    assert got == [
+        "2:3 tree/sequence memory: 'sequence' needs an explicit 'memory: true' (resume at the running child) "
+        "or 'memory: false' (re-tick from the first child every tick)",
+        "2:3 tree/sequence children: 'sequence' needs 'children:' (a list of at least one node)"]
+
+
+def test_empty_or_wrong_children(reg):
+    _, got = parse("tree:\n  selector: {memory: true, children: []}\n", reg)
+    assert got == ["2:38 tree/selector children: 'selector' needs at least one child"]
+    _, got = parse("tree:\n  selector: {memory: true, children: {grip: {}}}\n", reg)
+    assert got == ["2:38 tree/selector children: 'children' of 'selector' must be a list of nodes"]
+
+
+def test_composite_given_child_gets_a_hint(reg):
+    _, got = parse("tree:\n  parallel: {policy: success_on_all, child: {grip: {}}}\n", reg)
+    assert got == ["2:38 tree/parallel child: unknown parameter 'child' for 'parallel' "
+                   "('parallel' takes 'children:', a list of nodes)"]
+
+
+def test_parallel_policy_and_synchronise(reg):
+    _, got = parse("tree:\n  parallel: {children: [{grip: {}}]}\n", reg)
+    assert got == ["2:3 tree/parallel policy: 'parallel' needs 'policy: success_on_all' or "
+                   "'policy: success_on_one'"]
+    _, got = parse("tree:\n  parallel: {policy: success_on_one, synchronise: true, children: [{grip: {}}]}\n",
+                   reg)
+    assert got == ["2:38 tree/parallel synchronise: 'synchronise' only applies to policy success_on_all"]
+
+
+def test_decorators_take_exactly_one_child(reg):
+    _, got = parse("tree:\n  inverter: {}\n", reg)
+    assert got == ["2:3 tree/inverter child: 'inverter' needs 'child:' (exactly one node)"]
+    _, got = parse("tree:\n  inverter: {child: [{grip: {}}, {capture: {}}]}\n", reg)
+    assert got == ["2:21 tree/inverter child: 'child' of 'inverter' must be one node, got a list of 2"]
+    _, got = parse("tree:\n  inverter: {children: [{grip: {}}]}\n", reg)
+    assert got == ["2:14 tree/inverter children: unknown parameter 'children' for 'inverter' "
+                   "('inverter' decorates exactly one node: use 'child:')"]
+
+
+def test_missing_required_parameter_names_its_doc(reg):
+    _, got = parse("tree:\n  retry: {child: {grip: {}}}\n", reg)
+    assert got == ["2:3 tree/retry attempts: missing required parameter 'attempts' for 'retry' "
+                   "(runs in all, the first included)"]
+
+
+def test_node_names_must_be_words(reg):
+    node, got = parse("tree:\n  grip: {name: 'two words'}\n", reg)
+    assert got == ["2:16 tree/grip name: node name must be a word (letters, digits, _ . -), got 'two words'"]
+    assert node.path == "tree/grip" and node.label == ""
+
+
+def test_problems_deep_in_the_tree_carry_the_full_path(reg):
+    _, got = parse("""\
+tree:
+  sequence:
+    memory: true
+    children:
+      - capture: {}
+      - timeout:
+          duration_s: 1
+          child:
+            selector:
+              memory: false
+              children: [{detect: {attempts: 0}}]
+""", reg)
+    assert got == ["11:46 tree/sequence[1]/timeout/selector[0]/detect attempts: attempts: 0 is below the minimum 1"]
+
+
+def test_every_problem_is_reported_in_one_pass(reg):
+    _, got = parse("""\
+tree:
+  sequence:
+    memory: true
+    children:
+      - grip: {sped: 1}
+      - nope: {}
+      - inverter: {}
+""", reg)
+    assert [g.split(" ")[0] for g in got] == ["5:16", "6:9", "7:9"]
+
+
+def test_include_inlines_the_subtree_under_its_name(reg, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "sub.yaml").write_text("subtree: prep\nparams: {n: 2}\ntree:\n  detect: {attempts: $n}\n")
+    node, got = parse("tree:\n  sequence:\n    memory: true\n    children:\n      - include: sub.yaml\n"
+                      "        with: {n: 4}\n", reg, root=tmp_path)
+    assert got == []
+    (detect,) = node.children
+    assert detect.path == "tree/sequence[0]/prep/detect"
+    assert detect.include == "sub.yaml" and detect.params["attempts"] == 4
+
+
+def test_include_problems(reg, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "sub.yaml").write_text("subtree: prep\nparams: {n: null}\ntree:\n  detect: {attempts: $n}\n")
+    (tmp_path / "rec.yaml").write_text("recipe: x\ntree: {grip: {}}\n")
+    _, got = parse("tree:\n  include: sub.yaml\n  with: {m: 1}\n  extra: 2\n", reg, root=tmp_path)
+    assert got == [
+        "4:3 tree/include extra: unknown key 'extra' beside 'include' (an include takes 'include' and 'with')",
+        "3:10 tree/include with.m: subtree 'prep' has no parameter 'm' (its parameters: n)",
+        "3:9 tree/include with.n: subtree 'prep' needs parameter 'n' (give it under 'with:')"]
+    _, got = parse("tree:\n  include: rec.yaml\n", reg, root=tmp_path)
+    assert got == ["1:1 tree/include include: an included file must be a subtree (with 'subtree:' and "
+                   "'tree:'); this is a recipe"]
+
+
+def test_include_cycle_is_named(reg, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "a.yaml").write_text("subtree: a\ntree: {include: b.yaml}\n")
+    (tmp_path / "b.yaml").write_text("subtree: b\ntree: {include: a.yaml}\n")
+    _, got = parse("tree:\n  include: a.yaml\n", reg, root=tmp_path)
+    assert got == ["2:17 tree/a/b/include include: include cycle: a.yaml -> b.yaml -> a.yaml"]
+
+
+def test_locate_follows_keys_and_indices():
+    data = load_text("a:\n  b: [1, {c: 2}]\n", "f.yaml")
+    fallback = Location("f.yaml")
+    assert locate(data, ".a.b[1].c", fallback) == Location("f.yaml", 2, 14)
+    assert locate(data, ".a.b[1].c", fallback, unknown=True) == Location("f.yaml", 2, 11)
+    assert locate(data, ".a.zz", fallback) == data.value_loc("a")
+    assert locate(data, "", fallback) == fallback

@@ -1,0 +1,135 @@
+"""`vfgrasp bench adaptive [--json] [--seeds N] [--objects a,b]`: the generic recipe
+`trees/adaptive.yaml` on every catalogue object of the simulated cell, N seeds each.
+
+Success = the run succeeded, and by ground truth the item was lifted, placed, not dropped and not
+damaged. Per object: successes / runs, the estimated stiffness (N/mm) and modulus (Pa) with
+their spread across seeds (max/min - 1), the class, the hold target and the peak pad force
+against the item's limit. Progress goes to stderr, the table (or JSON) to stdout.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+from vfgrasp_bt.app.bench._args import add_catalogue_options, catalogue_names, seed_range, sim_bench_parser
+
+
+def run_one(recipe: Any, object_name: str, seed: int, run_dir: Path, timeout_s: float,
+            hand_calibration: Path | None = None, cell_name: str = "sim") -> dict[str, Any]:
+    import py_trees
+
+    from drivers.cell import load_cell_config
+    from drivers.sim.cell import make_sim_cell
+    from vfgrasp_bt.app.runner import RunOptions, run_recipe
+
+    py_trees.blackboard.Blackboard.clear()  # runs in one process must not see each other's keys
+    config = load_cell_config(cell_name)
+    if hand_calibration is not None:
+        config["force"] = {"hand_calibration": str(hand_calibration)}
+    cell = make_sim_cell(config, object=object_name, seed=seed)
+    t0 = time.perf_counter()
+    result = run_recipe(recipe, cell, RunOptions(timeout_s=timeout_s, run_dir=run_dir, frames_every=0,
+                                                 quiet=True, handle_signals=False))
+    s = result.summary
+    truth = s.get("ground_truth") or {}
+    stiff = next((e["values"] for e in reversed(s.get("decisions", [])) if e["kind"] == "stiffness"), {})
+    target = next((e["values"].get("target_n") for e in reversed(s.get("decisions", []))
+                   if e["kind"] == "force_target"), None)
+    settled = next((e["values"] for e in s.get("decisions", []) if e["kind"] == "force_settled"), {})
+    ok = (result.ok and bool(truth.get("lifted")) and bool(truth.get("placed")) and not truth.get("dropped")
+          and not truth.get("damaged"))
+    return {"object": object_name, "seed": seed, "success": ok, "outcome": result.outcome,
+            "reason": result.reason, "lifted": truth.get("lifted"), "placed": truth.get("placed"),
+            "dropped": truth.get("dropped"), "damaged": truth.get("damaged"), "damage": truth.get("damage"),
+            "peak_pad_force_n": truth.get("peak_pad_force_n"), "stiffness_n_per_mm": stiff.get("stiffness_n_per_mm"),
+            "measured_n_per_mm": stiff.get("measured_n_per_mm"), "modulus_pa": stiff.get("modulus_pa"),
+            "class": stiff.get("klass"), "target_n": target, "settle_time_s": settled.get("settle_time_s"),
+            "wall_s": round(time.perf_counter() - t0, 2)}
+
+
+def calibrate_hand(out: Path) -> Path:
+    """Measure the simulated hand first (`vfgrasp calibrate hand --cell sim`): the hand may change."""
+    from vfgrasp_bt.app.cli import main as cli_main
+
+    code = cli_main(["calibrate", "hand", "--cell", "sim", "--out", str(out)])
+    if code != 0:
+        raise SystemExit(f"error: hand calibration failed (exit {code})")
+    return out
+
+
+def spread(values: list[float]) -> float | None:
+    v = [x for x in values if x]
+    return (max(v) / min(v) - 1.0) if len(v) >= 2 else None
+
+
+def summarise(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    out = []
+    for name in dict.fromkeys(r["object"] for r in rows):
+        mine = [r for r in rows if r["object"] == name]
+        ks = [r["stiffness_n_per_mm"] for r in mine if r["stiffness_n_per_mm"]]
+        es = [r["modulus_pa"] for r in mine if r["modulus_pa"]]
+        settles = sorted(float(r["settle_time_s"]) for r in mine if r.get("settle_time_s") is not None)
+        out.append({"object": name, "runs": len(mine), "successes": sum(r["success"] for r in mine),
+                    "success_rate": sum(r["success"] for r in mine) / len(mine),
+                    "stiffness_n_per_mm": sorted(ks)[len(ks) // 2] if ks else None,
+                    "modulus_pa": sorted(es)[len(es) // 2] if es else None, "modulus_spread": spread(es),
+                    "classes": sorted({str(r["class"]) for r in mine}),
+                    "settle_median_s": settles[len(settles) // 2] if settles else None,
+                    "settle_max_s": settles[-1] if settles else None,
+                    "failures": sorted({r["reason"] or ("damaged" if r["damaged"] else "not placed")
+                                        for r in mine if not r["success"]})})
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    from vfgrasp_bt.app.recipe.loader import load_recipe
+    from vfgrasp_bt.app.recipe.paths import trees_root
+
+    p = sim_bench_parser("adaptive", __doc__, seeds=10, timeout_s=60.0)
+    add_catalogue_options(p, "sim", "; sim_848 for deformation: image", "adaptive.yaml")
+    p.add_argument("--no-calibrate", action="store_true",
+                   help="use the cell's stored hand calibration instead of measuring the hand first")
+    args = p.parse_args(argv)
+    names = catalogue_names(args)
+    recipe = load_recipe(args.recipe or trees_root() / "adaptive.yaml")
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        root = args.keep or Path(tmp)
+        hand_cal = None
+        if not args.no_calibrate:
+            hand_cal = calibrate_hand(Path(tmp) / "sim.hand.yaml")
+        for name in names:
+            for seed in seed_range(args):
+                row = run_one(recipe, name, seed, root / f"{name}-{seed}", args.timeout_s, hand_cal, args.cell)
+                rows.append(row)
+                print(f"{name} seed {seed}: {'ok' if row['success'] else 'FAIL'} ({row['outcome']}"
+                      f"{': ' + row['reason'] if row['reason'] else ''}) k={row['stiffness_n_per_mm']} "
+                      f"class={row['class']} {row['wall_s']} s", file=sys.stderr, flush=True)
+    table = summarise(rows)
+    if args.json:
+        json.dump({"objects": table, "runs": rows}, sys.stdout, indent=2, default=str)
+        print()
+    else:
+        print(f"{'object':18} {'success':>9} {'k N/mm':>9} {'E Pa':>10} {'spread':>7} {'settle s':>10}  class")
+        for t in table:
+            k = f"{t['stiffness_n_per_mm']:.3g}" if t["stiffness_n_per_mm"] else "-"
+            e = f"{t['modulus_pa']:.3g}" if t["modulus_pa"] else "-"
+            sp = f"{100 * t['modulus_spread']:.0f} %" if t["modulus_spread"] is not None else "-"
+            st = (f"{t['settle_median_s']:.2f}/{t['settle_max_s']:.2f}" if t["settle_median_s"] is not None
+                  else "-")
+            print(f"{t['object']:18} {t['successes']:>4}/{t['runs']:<4} {k:>9} {e:>10} {sp:>7} {st:>10}  "
+                  f"{','.join(t['classes'])}")
+    total = sum(t["successes"] for t in table)
+    runs = sum(t["runs"] for t in table)
+    if not args.json:
+        settles = [float(r["settle_time_s"]) for r in rows if r.get("settle_time_s") is not None]
+        within = sum(v <= 0.5 for v in settles)
+        print(f"total {total}/{runs} ({100 * total / max(runs, 1):.0f} %, the acceptance asks 95 %); "
+              f"servo settled within 10 % in {within}/{len(settles)} runs within 0.5 s "
+              f"(settle s: median/max)")
+    return 0 if runs and total / runs >= 0.95 else 2

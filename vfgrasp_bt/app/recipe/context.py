@@ -1,0 +1,120 @@
+"""The loader's working state: collected problems, files read (for the hash), the recipe root.
+
+Problems are collected, not raised, so that one `vfgrasp validate` lists every mistake at once.
+Files are only read from inside the root, and the number of files and nodes is bounded so a
+hostile recipe cannot make the loader work forever.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from behaviours.registry import Registry
+from vfgrasp_bt.app.recipe.paths import display
+from vfgrasp_bt.core import yamlsafe
+from vfgrasp_bt.core.errors import FileProblem, Location, Problem
+
+MAX_FILES = 200
+MAX_NODES = 5000
+
+
+class _Sentinel:
+    def __init__(self, name: str):
+        self.name = name
+
+    def __repr__(self) -> str:
+        return self.name
+
+
+# a subtree parameter that only the including recipe gives (standalone subtree validation)
+UNSET: Any = _Sentinel("UNSET")
+# a value whose `$` reference failed (already reported): checks on it are skipped
+BROKEN: Any = _Sentinel("BROKEN")
+
+
+def has_sentinel(value: Any) -> bool:
+    if value is UNSET or value is BROKEN:
+        return True
+    if isinstance(value, dict):
+        return any(has_sentinel(v) for v in value.values())
+    if isinstance(value, list):
+        return any(has_sentinel(v) for v in value)
+    return False
+
+
+@dataclass
+class Context:
+    registry: Registry
+    root: Path
+    problems: list[Problem] = field(default_factory=list)
+    files: dict[Path, str] = field(default_factory=dict)  # path -> sha256, in the order read
+    cache: dict[Path, Any] = field(default_factory=dict)
+    include_stack: list[Path] = field(default_factory=list)
+    nodes: int = 0
+    check_flow: bool = True
+
+    def add(self, loc: Location, message: str, node_path: str = "", key: str = "") -> None:
+        self.problems.append(Problem(loc, message, node_path, key))
+
+    def name(self, path: Path) -> str:
+        return display(path)
+
+    def resolve(self, text: Any, from_file: Path, loc: Location, what: str, node_path: str = "",
+                key: str = "") -> Path | None:
+        """Resolve an include/extends path: relative to the including file, else to the root;
+        refused when absolute or outside the root (symlinks followed)."""
+        if not isinstance(text, str) or not text.strip():
+            self.add(loc, f"'{what}' must be a file path (text), got {text!r}", node_path, key)
+            return None
+        given = Path(text)
+        root = self.root.resolve()
+        if given.is_absolute():
+            self.add(loc, f"{what} path '{text}' is absolute: give a path relative to the recipe "
+                          f"(inside the recipe root {display(root)}/)", node_path, key)
+            return None
+        candidates = [(from_file.parent / given).resolve(), (root / given).resolve()]
+        inside = [c for c in candidates if c.is_relative_to(root)]
+        if not inside:
+            self.add(loc, f"{what} path '{text}' is outside the recipe root {display(root)}/ "
+                          "(includes and extends must stay inside it)", node_path, key)
+            return None
+        for c in inside:
+            if c.is_file():
+                return c
+        dirs = dict.fromkeys(f"{display(d)}/" for d in (from_file.parent.resolve(), root))
+        self.add(loc, f"{what} file '{text}' not found (looked in {' and '.join(dirs)})", node_path, key)
+        return None
+
+    def load(self, path: Path, loc: Location | None = None) -> Any:
+        """Read a YAML file once (cached), recording its hash; problems are collected."""
+        if path in self.cache:
+            return self.cache[path]
+        if len(self.files) >= MAX_FILES:
+            self.add(loc or Location(self.name(path)),
+                     f"more than {MAX_FILES} files pulled in: refused")
+            return None
+        try:
+            data = yamlsafe.load_file(path, display=self.name(path))
+            self.files[path] = hashlib.sha256(path.read_bytes()).hexdigest()
+        except FileProblem as e:
+            self.problems.extend(e.problems)
+            data = None
+        self.cache[path] = data
+        return data
+
+    def count_node(self, loc: Location) -> bool:
+        self.nodes += 1
+        if self.nodes == MAX_NODES + 1:
+            self.add(loc, f"more than {MAX_NODES} tree nodes: refused")
+        return self.nodes <= MAX_NODES
+
+    def sha256(self) -> str:
+        h = hashlib.sha256()
+        root = self.root.resolve()
+        for path, digest in self.files.items():
+            rel = path.relative_to(root) if path.is_relative_to(root) else path
+            h.update(f"{rel}\0{digest}\n".encode())
+        return h.hexdigest()

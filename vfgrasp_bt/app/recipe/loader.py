@@ -1,0 +1,269 @@
+"""Load a recipe file into a validated `Recipe`, reporting ALL problems at once.
+
+Checks, in one pass: YAML syntax and safety (yamlsafe), top-level keys, `extends` chains (deep
+merge of limits / perception / params / object with provenance; cycles), limits and perception
+fields (types, units, ranges), the tree (tags, parameters, `$` references, arity, includes with
+`with:`, include cycles, paths outside the recipe root) and the data flow. Every problem names
+file:line:column, node path and key, with "did you mean" for near misses.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from behaviours.registry import Registry, default_registry
+from vfgrasp_bt.app.recipe import sections
+from vfgrasp_bt.app.recipe.context import Context
+from vfgrasp_bt.app.recipe.dataflow import check_data_flow
+from vfgrasp_bt.app.recipe.merge import History, deep_merge, leaves
+from vfgrasp_bt.app.recipe.nodes import SUBTREE_KEYS, check_subtree_keys, parse_node, subtree_scope
+from vfgrasp_bt.app.recipe.paths import default_root
+from vfgrasp_bt.app.recipe.refs import Scope
+from vfgrasp_bt.app.recipe.spec import NodeSpec, Origin, Recipe, Setting
+from vfgrasp_bt.core.errors import Location, RecipeError, did_you_mean
+from vfgrasp_bt.core.yamlsafe import LocDict
+
+TOP_LEVEL_KEYS = ("recipe", "version", "description", "extends", "object", "limits", "perception",
+                  "params", "tree")
+MERGED = ("object", "limits", "perception", "params")
+VERSIONS = (1,)
+
+
+@dataclass
+class _Layer:
+    """One file of an `extends` chain."""
+
+    path: Path
+    data: LocDict
+
+
+def _check_top(data: LocDict, ctx: Context) -> None:
+    for k in data:
+        if k not in TOP_LEVEL_KEYS:
+            hint = " (a subtree file; recipes include it with 'include:')" if k == "subtree" else \
+                did_you_mean(str(k), TOP_LEVEL_KEYS)
+            ctx.add(data.key_loc(k), f"unknown top-level key '{k}'{hint}", key=str(k))
+    _check_version(data, ctx)
+    for k in ("recipe", "description"):
+        if k in data and not isinstance(data[k], str):
+            ctx.add(data.value_loc(k), f"'{k}' must be text, got {data[k]!r}", key=k)
+
+
+def _check_version(data: LocDict, ctx: Context) -> None:
+    if "version" in data and (data["version"] not in VERSIONS or isinstance(data["version"], bool)):
+        ctx.add(data.value_loc("version"), f"unsupported recipe version {data['version']!r} "
+                                           f"(this vfgrasp-bt reads version {', '.join(map(str, VERSIONS))})",
+                key="version")
+
+
+def _chain(path: Path, ctx: Context) -> list[_Layer]:
+    """The extends chain from the base-most file to `path`."""
+    layers: list[_Layer] = []
+    seen: list[Path] = []
+    current: Path | None = path
+    loc: Location | None = None
+    while current is not None:
+        if current in seen:
+            chain = " -> ".join(ctx.name(p) for p in [*seen[seen.index(current):], current])
+            ctx.add(loc or Location(ctx.name(current)), f"extends cycle: {chain}", key="extends")
+            break
+        seen.append(current)
+        data = ctx.load(current, loc)
+        if data is None:
+            break
+        if not isinstance(data, LocDict):
+            ctx.add(Location(ctx.name(current), 1, 1), "a recipe must be a mapping of top-level keys "
+                                                       f"({', '.join(TOP_LEVEL_KEYS)})")
+            break
+        _check_top(data, ctx)
+        layers.append(_Layer(current, data))
+        if "extends" not in data:
+            break
+        loc = data.value_loc("extends")
+        current = ctx.resolve(data["extends"], current, loc, "extends", key="extends")
+    return layers[::-1]
+
+
+def _merged(section: str, layers: list[_Layer], history: History) -> tuple[Any, Location]:
+    merged: Any = None
+    loc = Location(layers[-1].data.loc.file) if layers else Location("<recipe>")
+    for layer in layers:
+        if section not in layer.data:
+            continue
+        value, loc = layer.data[section], layer.data.value_loc(section)
+        if isinstance(merged, LocDict) and isinstance(value, LocDict):
+            merged = deep_merge(merged, value, section, history)
+        else:
+            merged = value
+    return merged, loc
+
+
+def _settings(section: str, raw: Any, effective: dict[str, Any], units: dict[str, str],
+              history: History) -> list[Setting]:
+    out = []
+    given: dict[str, tuple[Any, Location]] = {}
+    if isinstance(raw, LocDict):
+        for k, v in raw.items():
+            given.update(leaves(v, f"{section}.{k}", raw.value_loc(k)))
+    given_top = {str(k) for k in raw} if isinstance(raw, LocDict) else set()
+    for name, value in effective.items():
+        key = f"{section}.{name}"
+        if name in given_top and key in given:
+            origin = Origin(given[key][1])
+        elif name in given_top:  # a mapping value (params.squeeze): one row per leaf below
+            for leaf, (v, loc) in given.items():
+                if leaf.startswith(key + "."):
+                    out.append(Setting(leaf, v, "", Origin(loc), tuple(history.get(leaf, ()))))
+            continue
+        else:
+            origin = Origin(None, "default")
+        out.append(Setting(key, value, units.get(name, ""), origin, tuple(history.get(key, ()))))
+    return out
+
+
+def _plain_section(value: Any) -> dict[str, Any]:
+    import dataclasses
+
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return {f.name: getattr(value, f.name) for f in dataclasses.fields(value)}
+    return dict(value or {})
+
+
+def _node_provenance(tree: NodeSpec | None) -> dict[str, Location]:
+    out: dict[str, Location] = {}
+    if tree is None:
+        return out
+    for node in tree.walk():
+        for k, o in node.origins.items():
+            if o.location is not None:
+                out[f"{node.path}.{k}"] = o.location
+    return out
+
+
+def _context(path: Path, registry: Registry | None, root: str | os.PathLike[str] | None) -> Context:
+    reg = registry if registry is not None else default_registry()
+    base = Path(root).resolve() if root is not None else default_root(path)
+    return Context(reg, base)
+
+
+def load_recipe(path: str | os.PathLike[str], registry: Registry | None = None,
+                root: str | os.PathLike[str] | None = None) -> Recipe:
+    """Load, merge and validate a recipe; raises RecipeError listing every problem found."""
+    p = Path(path).resolve() if Path(path).exists() else Path(path)
+    ctx = _context(p, registry, root)
+    recipe = _load(p, ctx, require_tree=True)
+    if ctx.problems or recipe is None:
+        raise RecipeError(ctx.problems or [])
+    return recipe
+
+
+def _load(path: Path, ctx: Context, require_tree: bool) -> Recipe | None:
+    if not Path(path).exists():
+        ctx.add(Location(str(path)), "recipe file not found")
+        return None
+    layers = _chain(path, ctx)
+    if not layers:
+        return None
+    top = layers[-1]
+    if "subtree" in top.data and "recipe" not in top.data:
+        return None  # reported by _check_top
+    history: History = {}
+    raw = {s: _merged(s, layers, history) for s in MERGED}
+    limits = sections.build_limits(*raw["limits"], ctx)
+    perception = sections.build_perception(*raw["perception"], ctx)
+    params = sections.build_free("params", *raw["params"], ctx)
+    obj = sections.build_free("object", *raw["object"], ctx)
+
+    tree_layer = next((layer for layer in reversed(layers) if "tree" in layer.data), None)
+    tree: NodeSpec | None = None
+    if tree_layer is None:
+        if require_tree:
+            ctx.add(top.data.loc, "the recipe has no 'tree:' (and extends none that has one)", key="tree")
+    else:
+        origins = {k: Origin(loc) for k, (v, loc) in
+                   ((str(k), (params[k], params.value_loc(k))) for k in params)}
+        scope = Scope(dict(params), origins, "recipe params")
+        ctx.include_stack.append(tree_layer.path)
+        tree = parse_node(tree_layer.data["tree"], tree_layer.data.value_loc("tree"), "tree/", scope, ctx,
+                          tree_layer.path)
+        ctx.include_stack.pop()
+        if tree is not None and ctx.check_flow:
+            ctx.problems.extend(check_data_flow(tree, ctx.registry))
+
+    name = top.data.get("recipe") if isinstance(top.data.get("recipe"), str) else path.stem
+    description = next((layer.data["description"] for layer in reversed(layers)
+                        if isinstance(layer.data.get("description"), str)), "")
+    units = {k: p.unit for k, p in sections.LIMIT_PARAMS.items()}
+    pcls = sections.perception_class()
+    if pcls is not None and not isinstance(perception, dict):
+        units.update({k: p.unit for k, p in sections.perception_params(pcls).items()})
+    settings = [
+        *_settings("limits", raw["limits"][0], _plain_section(limits), units, history),
+        *_settings("perception", raw["perception"][0], _plain_section(perception), units, history),
+        *_settings("params", params, dict(params), {}, history),
+        *_settings("object", obj, dict(obj), {}, history),
+    ]
+    provenance = {s.key: s.origin.location for s in settings if s.origin.location is not None}
+    provenance.update(_node_provenance(tree))
+    if tree is None:
+        return None
+    return Recipe(
+        name=str(name), path=path, sha256=ctx.sha256(), description=str(description).strip(),
+        object=dict(obj), limits=limits, perception=perception, params=dict(params), tree=tree,
+        provenance=provenance, settings=tuple(settings), files=tuple(ctx.files), root=ctx.root,
+        version=int(top.data.get("version", 1)) if top.data.get("version") in VERSIONS else 1,
+    )
+
+
+@dataclass(frozen=True)
+class Validation:
+    """What `validate_file` found: the file's kind and, for a recipe, the loaded Recipe."""
+
+    path: Path
+    kind: str  # "recipe", "subtree" or "base" (a recipe without a tree, meant for extends)
+    recipe: Recipe | None = None
+    nodes: int = 0
+
+
+def validate_file(path: str | os.PathLike[str], registry: Registry | None = None,
+                  root: str | os.PathLike[str] | None = None) -> Validation:
+    """Validate any file under trees/: a recipe, a base (no tree, for `extends`) or a subtree
+    (checked with its parameter defaults; the data flow is checked where it is included)."""
+    p = Path(path).resolve() if Path(path).exists() else Path(path)
+    ctx = _context(p, registry, root)
+    data = ctx.load(p) if p.exists() else None
+    if not p.exists():
+        ctx.add(Location(str(path)), "file not found")
+    if isinstance(data, LocDict) and "subtree" in data and "recipe" not in data:
+        node = _validate_subtree(p, data, ctx)
+        if ctx.problems:
+            raise RecipeError(ctx.problems)
+        return Validation(p, "subtree", None, sum(1 for _ in node.walk()) if node else 0)
+    if data is None and ctx.problems:
+        raise RecipeError(ctx.problems)
+    has_tree = isinstance(data, LocDict) and ("tree" in data or "extends" in data)
+    recipe = _load(p, ctx, require_tree=has_tree)
+    if ctx.problems:
+        raise RecipeError(ctx.problems)
+    if recipe is None:
+        return Validation(p, "base")
+    return Validation(p, "recipe", recipe, sum(1 for _ in recipe.nodes()))
+
+
+def _validate_subtree(path: Path, data: LocDict, ctx: Context) -> NodeSpec | None:
+    if not check_subtree_keys(data, "", ctx):
+        return None
+    _check_version(data, ctx)
+    name = str(data.get("subtree"))
+    empty = Scope({}, {}, "no parameters")
+    scope = subtree_scope(data, ctx.name(path), None, empty, ctx, f"{name}", standalone=True)
+    ctx.include_stack.append(path)
+    node = parse_node(data["tree"], data.value_loc("tree"), f"{name}/", scope, ctx, path)
+    ctx.include_stack.pop()
+    return node
+
+
+__all__ = ["SUBTREE_KEYS", "TOP_LEVEL_KEYS", "Validation", "load_recipe", "validate_file"]

@@ -183,11 +183,6 @@ class AsyncAction(VfBehaviour):
         """Stop what `start` began (default: nothing to undo)."""
 
 
-def reads_writes_doc(cls: type[VfBehaviour]) -> dict[str, list[str]]:
-    return {"reads": list(cls.reads), "optional_reads": list(cls.optional_reads),
-            "writes": list(cls.writes)}
-
-
 def check_declarations(cls: type[VfBehaviour]) -> list[str]:
     """Problems in a class's declarations (unknown keys, missing docs); used by the registry."""
     problems = []

@@ -18,7 +18,7 @@ log = logging.getLogger(__name__)
 
 ENTRY_POINT_GROUP = "vfgrasp_bt.behaviours"
 
-_NOT_STAGES = {"base", "params", "registry"}
+_NOT_STAGES = {"base", "registry"}
 
 
 class Registry:

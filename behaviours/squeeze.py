@@ -30,7 +30,7 @@ class Squeeze(AsyncAction):
 
     tag = "squeeze"
     params = (
-        Param("thresholds", IfGThresholds, IfGThresholds(),
+        Param("thresholds", IfGThresholds,
               doc="IfG1-4 thresholds {ifg1 px^2, ifg2 px, ifg3 mm, ifg4 share of object area}"),
         Param("speed", float, 0.04, "1/s", (0.001, 1.0), "closing speed after contact (closure per second)"),
         Param("max_travel", float, 0.35, "1", (0.0, 1.0),

@@ -13,7 +13,8 @@ from collections.abc import Mapping
 from typing import Any
 
 from drivers.protocols import Arm, Clock, Hand, Motion
-from vfgrasp_bt.core.types import ArmState, HandState, Limits, Pose
+from vfgrasp_bt.core.limits import Limits
+from vfgrasp_bt.core.types import ArmState, HandState, Pose
 
 
 class GuardedHand:

@@ -18,7 +18,7 @@ from drivers.mock import Fault, cell_from_rig, make_rig
 from vfgrasp_bt.app.record import read_mcap_topics
 from vfgrasp_bt.app.runner import Runner, RunOptions
 from vfgrasp_bt.core.errors import DeviceFault
-from vfgrasp_bt.core.types import Limits
+from vfgrasp_bt.core.limits import Limits
 
 
 class Boom(VfBehaviour):
@@ -171,13 +171,3 @@ def test_limits_clamp_commands_below_the_tree(tmp_path):
     assert max(speed for _, _, speed in rig.arm.moves) == 50.0
     assert result.summary["limit_clamps"]["arm"] == {"max_arm_speed_mm_s": 1}
 
-
-def test_a_success_that_ground_truth_contradicts_is_flagged():
-    from vfgrasp_bt.app.runner import truth_disagrees
-
-    assert truth_disagrees("success", {"dropped": True, "damaged": True, "placed": False}) == ["dropped", "damaged"]
-    assert truth_disagrees("success", {"lifted": False, "placed": False, "dropped": False}) == [], \
-        "a probe that never lifts is not judged on lifted / placed"
-    assert truth_disagrees("failure", {"dropped": True}) == []
-    assert truth_disagrees("success", None) == []
-    assert truth_disagrees("success", {"placed": False, "dropped": False}, placed=True) == ["not placed"]

@@ -230,7 +230,7 @@ def guarded(root, rig):
     import dataclasses
 
     from drivers.guard import GuardedHand
-    from vfgrasp_bt.core.types import Limits
+    from vfgrasp_bt.core.limits import Limits
 
     hold = root.children[-1]
     cell = dataclasses.replace(hold.cell, hand=GuardedHand(rig.hand, Limits(max_closure_speed_per_s=100.0), rig.clock))

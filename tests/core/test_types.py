@@ -15,7 +15,6 @@ from vfgrasp_bt.core.types import (
     Frame,
     HandState,
     Intrinsics,
-    Limits,
     Pose,
 )
 
@@ -98,9 +97,6 @@ def test_defaults():
     s = ArmState(Pose(0, 0, 0))
     assert s.mode is ArmMode.IDLE and s.error is None
     assert ArmMode("moving") is ArmMode.MOVING and ArmMode.ERROR == "error"
-    lim = Limits()
-    assert lim.min_closure < lim.max_closure
-    assert all(lo < hi for lo, hi in zip(lim.workspace_min_mm, lim.workspace_max_mm, strict=True))
 
 
 def test_per_finger_reads_like_an_immutable_mapping():

@@ -10,7 +10,8 @@ import pytest
 
 from drivers.guard import GuardedArm, GuardedHand
 from drivers.mock import ManualClock, MockArm, MockHand
-from vfgrasp_bt.core.types import HandState, Limits, Pose
+from vfgrasp_bt.core.limits import Limits
+from vfgrasp_bt.core.types import HandState, Pose
 
 LIMITS = Limits(max_closure=0.8, min_closure=0.1, max_current_ma=400.0, max_closure_speed_per_s=1.0,
                 max_arm_speed_mm_s=200.0, workspace_min_mm=(-100.0, -50.0, 10.0),

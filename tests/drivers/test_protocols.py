@@ -33,7 +33,8 @@ from drivers.replay import (
 from drivers.sim import devices as sim
 from vfgrasp_bt.core.calibration import CurrentCalibration
 from vfgrasp_bt.core.errors import DeviceError
-from vfgrasp_bt.core.types import Limits, Pose
+from vfgrasp_bt.core.limits import Limits
+from vfgrasp_bt.core.types import Pose
 
 PROTOCOLS = (P.Clock, P.Camera, P.Hand, P.Motion, P.Arm, P.ForceSensor, P.Feeder)
 

@@ -16,7 +16,7 @@ from drivers.replay import load_ticks
 from vfgrasp_bt.app.runner import Runner, RunOptions
 from vfgrasp_bt.core import keys as K
 from vfgrasp_bt.core.errors import CellConfigError, DeviceTimeout
-from vfgrasp_bt.core.types import Limits
+from vfgrasp_bt.core.limits import Limits
 
 
 @pytest.fixture

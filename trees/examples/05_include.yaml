@@ -7,6 +7,7 @@ description: The preparation as a subtree, then one grasp attempt.
 object: {sim: sausage}
 params:
   grasp_pose: {x_mm: 300, y_mm: 0, z_mm: 22}
+  squeeze: {ifg1: 2.0, ifg2: 6.0, ifg3: 0.8, ifg4: 0.15}
 tree:
   sequence:
     memory: true
@@ -14,5 +15,5 @@ tree:
       - include: subtrees/prepare.yaml
         with: {grasp_pose: $grasp_pose}
       - close_until_contact: {}
-      - squeeze: {}
+      - squeeze: {thresholds: $squeeze}
       - release: {}

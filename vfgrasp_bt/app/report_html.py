@@ -40,7 +40,7 @@ def _rows(pairs: list[tuple[str, Any]]) -> str:
 
 def render_html(summary: dict[str, Any]) -> str:
     """The page for one run summary (paths of pictures relative to the run folder)."""
-    from vfgrasp_bt.app.runner import readable_name
+    from vfgrasp_bt.app.run_summary import readable_name
 
     outcome = str(summary.get("outcome", "?"))
     cls = "ok" if outcome in _GOOD else "bad"

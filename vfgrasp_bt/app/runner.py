@@ -9,7 +9,6 @@ a run is deterministic and the run timeout does not depend on CPU speed.
 from __future__ import annotations
 
 import datetime as _dt
-import re
 import signal
 import sys
 import threading
@@ -27,9 +26,18 @@ from py_trees.common import Status
 from drivers.cell import Cell
 from drivers.guard import GuardedArm, GuardedHand
 from vfgrasp_bt.app.record import RunRecord
+from vfgrasp_bt.app.run_summary import (
+    StageRecord,
+    fmt,
+    is_short,
+    readable_name,
+    short_name,
+    summary_text,
+    truth_disagrees,
+)
 from vfgrasp_bt.core import keys as K
 from vfgrasp_bt.core.errors import DeviceError
-from vfgrasp_bt.core.types import Limits
+from vfgrasp_bt.core.limits import Limits
 
 
 @dataclass
@@ -42,17 +50,6 @@ class RunOptions:
     handle_signals: bool = True
     quiet: bool = False
     progress_period_s: float = 1.0
-
-
-@dataclass
-class StageRecord:
-    path: str
-    tag: str
-    first_running_s: float | None = None
-    ended_s: float | None = None
-    status: str = "not run"
-    runs: int = 0
-    message: str = ""
 
 
 @dataclass
@@ -82,16 +79,11 @@ def default_run_dir(root: Path, name: str) -> Path:
 
 
 def implicit_children(perception_settings: Any = None) -> list[py_trees.behaviour.Behaviour]:
-    """The first children of every tree: sense, and perceive when perception is available."""
+    """The first children of every tree: sense, then perceive."""
+    from behaviours.perceive import Perceive
     from behaviours.sense import Sense
 
-    children: list[py_trees.behaviour.Behaviour] = [Sense(name="sense")]
-    try:
-        from behaviours.perceive import Perceive
-    except ImportError:
-        return children
-    children.append(Perceive(name="perceive", settings=perception_settings))
-    return children
+    return [Sense(name="sense"), Perceive(name="perceive", settings=perception_settings)]
 
 
 class Runner:
@@ -154,27 +146,13 @@ class Runner:
         from behaviours.base import VfBehaviour
 
         for node in self.root.iterate():
-            if not isinstance(node, VfBehaviour) or node.tag in ("sense", "perceive"):
-                if isinstance(node, VfBehaviour):
-                    for ev in node.take_events():
-                        self._event(ev, record)
+            if not isinstance(node, VfBehaviour):
                 continue
-            st = self.stages.get(id(node))
-            if st is None:
-                st = self.stages[id(node)] = StageRecord(node.name, node.tag)
-            status = node.status
-            if status == Status.RUNNING and st.status != "running":
-                st.runs += 1
-                if st.first_running_s is None:
-                    st.first_running_s = now_s
-                st.status = "running"
-            elif status in (Status.SUCCESS, Status.FAILURE) and st.status in ("running", "not run"):
-                if st.status == "not run":
-                    st.runs += 1
-                    st.first_running_s = st.first_running_s if st.first_running_s is not None else now_s
-                st.status = status.value.lower()
-                st.ended_s = now_s
-                st.message = node.feedback_message
+            if node.tag not in ("sense", "perceive"):
+                st = self.stages.get(id(node))
+                if st is None:
+                    st = self.stages[id(node)] = StageRecord(node.name, node.tag)
+                st.observe(node.status, now_s, node.feedback_message)
             for ev in node.take_events():
                 self._event(ev, record)
 
@@ -185,7 +163,7 @@ class Runner:
             payload["image"] = self._snapshot(ev, record)
         self.events.append(payload)
         record.event(payload)
-        values = ", ".join(f"{k}={_fmt(v)}" for k, v in ev.values.items() if _short(v))
+        values = ", ".join(f"{k}={fmt(v)}" for k, v in ev.values.items() if is_short(v))
         self.say(f"[{ev.time_s:7.2f} s] {readable_name(ev.stage)}: {ev.kind} {ev.message}"
                  f"{f' ({values})' if values else ''}")
 
@@ -203,7 +181,7 @@ class Runner:
                 obs = None
             if obs is not None:
                 lines = [f"{short_name(ev.stage)}: {ev.kind}"]
-                lines += [f"{k} = {_fmt(v)}" for k, v in ev.values.items() if _short(v)][:6]
+                lines += [f"{k} = {fmt(v)}" for k, v in ev.values.items() if is_short(v)][:6]
                 image = draw_overlay(frame, obs, text=lines)
         except Exception:  # noqa: BLE001 - a report picture must never stop a run
             pass
@@ -327,7 +305,7 @@ class Runner:
                 except Exception as e:  # noqa: BLE001 - the record is complete without the page
                     self.say(f"warning: report.html not written: {e}")
                 self.cell.close()
-        self.say(self._summary_text(summary))
+        self.say(summary_text(summary, run_dir))
         return RunResult(outcome, reason, run_dir, summary)
 
     def _interrupt_tree(self) -> list[str]:
@@ -394,73 +372,6 @@ class Runner:
         if probe is not None:
             out.append(plot_stiffness(probe, record.dir / "images" / "stiffness.png"))
         return [str(Path(p).relative_to(record.dir)) for p in out]
-
-    def _summary_text(self, s: dict[str, Any]) -> str:
-        why = f" ({s['failure_reason']})" if s["failure_reason"] else ""
-        lines = [f"== {s.get('recipe', '?')} on {s['cell']}: {s['outcome'].upper()}{why}",
-                 f"   cell time {s['cell_time_s']:.2f} s, wall {s['wall_time_s']:.2f} s, {s['ticks']} ticks"]
-        for st in s["stages"]:
-            if st["status"] == "not run":
-                continue
-            dur = (st["ended_s"] or 0) - (st["first_running_s"] or 0) if st["ended_s"] else None
-            took = f"  {dur:.2f} s" if dur is not None else ""
-            runs = f"  x{st['runs']}" if st["runs"] > 1 else ""
-            lines.append(f"   {st['status']:>8}  {readable_name(st['path'])}{took}{runs}")
-        truth = s.get("ground_truth")
-        if truth:
-            keys = [k for k in ("lifted", "dropped", "placed", "damaged", "peak_pad_force_n") if k in truth]
-            if keys:
-                lines.append("   ground truth: " + ", ".join(f"{k}={_fmt(truth[k])}" for k in keys))
-        if s.get("ground_truth_disagrees"):
-            lines.append("   WARNING: the tree succeeded but ground truth says "
-                         + " and ".join(s["ground_truth_disagrees"]) + " (the behaviours cannot see ground truth)")
-        lines.append(f"   run folder: {self._run_dir_text()}")
-        return "\n".join(lines)
-
-    def _run_dir_text(self) -> str:
-        return str(self.run_dir)
-
-
-def truth_disagrees(outcome: str, truth: dict[str, Any] | None, placed: bool = False) -> list[str]:
-    """What a simulated cell's ground truth says against a successful run: the item dropped or
-    damaged, or not placed when the tree says it placed it (a probe that never lifts or places is
-    not judged on lifted / placed)."""
-    if outcome != "success" or not isinstance(truth, dict):
-        return []
-    out = [what for what in ("dropped", "damaged") if truth.get(what)]
-    if placed and truth.get("placed") is False:
-        out.append("not placed")
-    return out
-
-
-_ANONYMOUS = re.compile(r"^(sequence|selector|parallel)(\[\d+\])?$")
-_INDEX = re.compile(r"\[\d+\]$")
-
-
-def readable_name(node_path: str) -> str:
-    """A node path for people: anonymous composites and list indices dropped.
-    'sequence[1]/retry/sequence[0]/grasp/sequence[1]/close_until_contact' -> 'retry/grasp/close_until_contact'."""
-    segs = node_path.split("/")
-    keep = [_INDEX.sub("", s) for s in segs[:-1] if not _ANONYMOUS.match(s)]
-    return "/".join([*keep, _INDEX.sub("", segs[-1])])
-
-
-def short_name(node_path: str) -> str:
-    """The last segment of a node path without its index: 'a/sequence[1]/squeeze' -> 'squeeze'."""
-    return node_path.rsplit("/", 1)[-1].split("[", 1)[0]
-
-
-def _short(v: Any) -> bool:
-    return isinstance(v, (int, float, str, bool)) and len(str(v)) < 40
-
-
-def _fmt(v: Any) -> str:
-    if isinstance(v, float):
-        return f"{v:.3g}"
-    if isinstance(v, dict):
-        return "{" + ", ".join(f"{k}: {_fmt(x)}" for k, x in v.items()) + "}"
-    return str(v)
-
 
 def run_recipe(recipe: Any, cell: Cell, options: RunOptions | None = None, registry: Any = None) -> RunResult:
     """Build a loaded recipe's tree and run it on `cell`."""

@@ -1,13 +1,18 @@
-"""Declared behaviour parameters: type, default, unit, range, doc, and coercion of recipe values.
+"""The parameter schema: every declared value (a behaviour's parameter, a recipe limit, a
+perception setting) is a `Param` (type, default, unit, range, doc, choices), and recipe values are
+coerced to it by one set of rules.
 
-Supported types: float, int, bool, str (optionally with `choices`), `Pose`, `list[Pose]`,
-`list[float]`, and frozen dataclasses whose fields carry `unit` / `range` / `doc` in their
-`metadata` (for grouped parameters such as squeeze thresholds).
+Behaviours list `Param`s; dataclasses (`Limits`, `PerceptionSettings`, `IfGThresholds`) declare
+their fields with `param(...)` and `params_of` reads them back as `Param`s, so each default is
+stated once, on its field. Supported types: float, int, bool, str (optionally with `choices`),
+`Pose`, `list[...]` and `tuple[...]` of those (`tuple[float, float, float]` has a fixed length),
+and such dataclasses as grouped values (the squeeze thresholds).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import typing
 from collections.abc import Mapping
@@ -35,6 +40,11 @@ def type_name(tp: Any) -> str:
     origin = typing.get_origin(tp)
     if origin is list:
         return f"list of {type_name(typing.get_args(tp)[0])}"
+    if origin is tuple:
+        args = typing.get_args(tp)
+        if len(args) == 2 and args[1] is Ellipsis:
+            return f"list of {type_name(args[0])}"
+        return f"list of {len(args)} {type_name(args[0])}"
     if dataclasses.is_dataclass(tp):
         return tp.__name__
     return getattr(tp, "__name__", str(tp))
@@ -79,9 +89,14 @@ class Param:
         return f"<= {hi:g}{u}"
 
 
+def _in(unit: str) -> str:
+    """' in mm' for a message; nothing for a dimensionless value."""
+    return f" in {unit}" if unit and unit != "1" else ""
+
+
 def _number(value: Any, key: str, unit: str, integer: bool) -> float | int:
     if isinstance(value, bool):
-        raise ParameterError(key, f"expected a number{f' in {unit}' if unit else ''}, got {value!r}")
+        raise ParameterError(key, f"expected a number{_in(unit)}, got {value!r}")
     if isinstance(value, str):
         if integer:
             raise ParameterError(key, f"expected an integer, got '{value}'")
@@ -96,7 +111,7 @@ def _number(value: Any, key: str, unit: str, integer: bool) -> float | int:
             raise ParameterError(key, f"expected an integer, got {value!r}")
         return value
     if not isinstance(value, (int, float)):
-        raise ParameterError(key, f"expected a number{f' in {unit}' if unit else ''}, "
+        raise ParameterError(key, f"expected a number{_in(unit)}, "
                                   f"got {type(value).__name__} {value!r}")
     if math.isnan(value):
         raise ParameterError(key, "expected a number, got NaN")
@@ -146,29 +161,27 @@ def coerce(value: Any, tp: Any, key: str, unit: str = "", rng: Any = None,
         return Pose(**{k: float(_number(value[k], f"{key}.{k}", u, False))
                        for k, u in POSE_FIELDS.items() if k in value})
     origin = typing.get_origin(tp)
-    if origin is list:
-        (inner,) = typing.get_args(tp)
+    if origin is list or origin is tuple:
+        args = typing.get_args(tp)
+        variable = origin is list or (len(args) == 2 and args[1] is Ellipsis)
+        inner = args[0]
         if not isinstance(value, (list, tuple)):  # a tuple: an already coerced value
             raise ParameterError(key, f"expected a list of {type_name(inner)}")
+        if not variable and len(value) != len(args):
+            raise ParameterError(key, f"expected {len(args)} values{_in(unit)}, "
+                                      f"got {len(value)}")
         return tuple(coerce(v, inner, f"{key}[{i}]", unit, rng, choices) for i, v in enumerate(value))
     if dataclasses.is_dataclass(tp):
         if isinstance(value, tp):
             return value
         if not isinstance(value, Mapping):
             raise ParameterError(key, f"expected a mapping of {type_name(tp)} fields")
-        fields = {f.name: f for f in dataclasses.fields(tp)}
+        fields = params_of(tp)
         for k in value:
             if k not in fields:
                 raise ParameterError(f"{key}.{k}", f"unknown field '{k}'{did_you_mean(str(k), fields)}")
-        out = {}
-        for name, f in fields.items():
-            if name in value:
-                md = f.metadata
-                ftype = typing.get_type_hints(tp)[name]
-                out[name] = coerce(value[name], ftype, f"{key}.{name}", md.get("unit", ""),
-                                   md.get("range"), md.get("choices"))
-        missing = [n for n, f in fields.items() if n not in out and f.default is dataclasses.MISSING
-                   and f.default_factory is dataclasses.MISSING]
+        out = {name: p.coerce(value[name], f"{key}.{name}") for name, p in fields.items() if name in value}
+        missing = [n for n, p in fields.items() if n not in out and p.required]
         if missing:
             raise ParameterError(key, f"missing field{'s' if len(missing) > 1 else ''} "
                                       f"{', '.join(repr(m) for m in missing)} of {type_name(tp)}")
@@ -185,7 +198,46 @@ def coerce(value: Any, tp: Any, key: str, unit: str = "", rng: Any = None,
     raise TypeError(f"unsupported parameter type {tp!r} for {key}")
 
 
-def field_doc(unit: str = "", range: tuple[float | None, float | None] | None = None,  # noqa: A002
-              doc: str = "", choices: tuple[str, ...] | None = None) -> dict[str, Any]:
-    """Metadata for a dataclass field used as a grouped parameter."""
-    return {"unit": unit, "range": range, "doc": doc, "choices": choices}
+def param(default: Any, unit: str = "", range: tuple[float | None, float | None] | None = None,  # noqa: A002
+          doc: str = "", choices: tuple[str, ...] | None = None) -> Any:
+    """A dataclass field declared as a parameter (`REQUIRED` for a field without a default);
+    `params_of` reads it back as a `Param`."""
+    if unit and not units.known(unit):
+        raise ValueError(f"unknown unit {unit!r}")
+    metadata = {"unit": unit, "range": range, "doc": doc, "choices": choices}
+    if default is REQUIRED:
+        return dataclasses.field(metadata=metadata)
+    return dataclasses.field(default=default, metadata=metadata)
+
+
+@functools.cache
+def _declared(cls: type) -> tuple[Param, ...]:
+    hints = typing.get_type_hints(cls)
+    out = []
+    for f in dataclasses.fields(cls):
+        if f.default is not dataclasses.MISSING:
+            default = f.default
+        elif f.default_factory is not dataclasses.MISSING:
+            default = f.default_factory()
+        else:
+            default = REQUIRED
+        md = f.metadata
+        out.append(Param(f.name, hints[f.name], default, md.get("unit", ""), md.get("range"), md.get("doc", ""),
+                         md.get("choices")))
+    return tuple(out)
+
+
+def params_of(cls: type) -> dict[str, Param]:
+    """The fields of a dataclass as `Param`s, by name, in declaration order."""
+    return {p.name: p for p in _declared(cls)}
+
+
+def check_fields(obj: Any) -> None:
+    """Raise ParameterError naming the field when a value of the dataclass instance `obj` breaks
+    its declaration (type, range, choices), by the rules recipe values are coerced by. A number
+    field refuses text here: a constructed value is already a number, unit parsing is for recipes."""
+    for name, p in params_of(type(obj)).items():
+        value = getattr(obj, name)
+        if p.type in (int, float) and isinstance(value, str):
+            raise ParameterError(name, f"expected a number, got {value!r}")
+        p.coerce(value, name)

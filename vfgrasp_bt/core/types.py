@@ -148,20 +148,6 @@ class ArmState:
 
 
 @dataclass(frozen=True)
-class Limits:
-    """Hard per-recipe limits, enforced below the tree by the guard wrappers."""
-
-    max_closure: float = 1.0
-    min_closure: float = 0.0
-    max_current_ma: float = 1000.0
-    max_closure_speed_per_s: float = 2.0
-    max_arm_speed_mm_s: float = 300.0
-    max_arm_accel_mm_s2: float = 5000.0
-    workspace_min_mm: tuple[float, float, float] = (-500.0, -500.0, 0.0)
-    workspace_max_mm: tuple[float, float, float] = (500.0, 500.0, 400.0)
-
-
-@dataclass(frozen=True)
 class Outcome:
     """What a finished behaviour reports into the run summary."""
 

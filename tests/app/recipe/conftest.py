@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
@@ -11,7 +11,7 @@ from py_trees.common import Status
 from behaviours.base import Param, VfBehaviour
 from behaviours.registry import Registry
 from vfgrasp_bt.core import keys as K
-from vfgrasp_bt.core.params import field_doc
+from vfgrasp_bt.core.params import param
 from vfgrasp_bt.core.types import Pose
 
 HERE = Path(__file__).parent
@@ -19,10 +19,10 @@ HERE = Path(__file__).parent
 
 @dataclass(frozen=True)
 class Thresholds:
-    ifg1: float = field(default=2.0, metadata=field_doc("px", (0, 50), "centroid change"))
-    ifg2: float = field(default=6.0, metadata=field_doc("px", (0, 50), "area change"))
-    ifg3: float = field(default=0.8, metadata=field_doc("1", (0, 1), "flow agreement"))
-    ifg4: float = field(default=0.15, metadata=field_doc("1", (0, 1), "overlap share"))
+    ifg1: float = param(2.0, "px", (0, 50), "centroid change")
+    ifg2: float = param(6.0, "px", (0, 50), "area change")
+    ifg3: float = param(0.8, "1", (0, 1), "flow agreement")
+    ifg4: float = param(0.15, "1", (0, 1), "overlap share")
 
 
 class Scripted(VfBehaviour):

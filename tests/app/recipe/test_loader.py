@@ -87,8 +87,10 @@ tree:
     assert [n.path for n in r.nodes()] == ["tree/sequence", "tree/sequence[0]/go", "tree/sequence[1]/grip",
                                            "tree/sequence[2]/scripted"]
     assert len(r.files) == 2 and len(r.sha256) == 64
-    assert str(r.provenance["limits.max_current_ma"]).endswith("food.yaml:1:26")
-    assert str(r.provenance["tree/sequence[1]/grip.wait_s"]).endswith("ok.yaml:12:39")
+    settings = {s.key: s for s in r.settings}
+    assert str(settings["limits.max_current_ma"].origin).endswith("food.yaml:1:26")
+    assert settings["limits.max_current_ma"].unit == "mA"
+    assert str(grip.origins["wait_s"].location).endswith("ok.yaml:12:39")
 
 
 def test_sha256_changes_with_any_pulled_in_file(reg, write):

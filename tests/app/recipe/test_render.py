@@ -22,9 +22,3 @@ def test_dot_graph_has_data_flow_edges_and_implicit_writers(write, reg):
     assert ("/scene/background", "sequence[1]/detect") in edges  # reads
     assert (render.IMPLICIT_CLIENT, "/camera/frame") in edges
     assert "/outsider/key" in py_trees.blackboard.Blackboard.keys()  # restored
-
-
-def test_unicode_tree(write, reg):
-    r = load_recipe(write("trees/r.yaml", "recipe: r\ntree: {inverter: {child: {scripted: {}}}}\n"),
-                    registry=reg)
-    assert render.unicode_tree(r, reg).splitlines() == ["-^- inverter", "    --> inverter/scripted"]

@@ -1,23 +1,30 @@
-"""sections: the limits declarations cover exactly the fields of types.Limits, with their defaults."""
+"""sections: `limits:` and `perception:` are validated against the declarations on the fields of
+Limits and PerceptionSettings; what a recipe leaves out is the field's default."""
 
 from __future__ import annotations
 
-import dataclasses
-
-from vfgrasp_bt.app.recipe.sections import LIMIT_PARAMS, perception_class, perception_params
-from vfgrasp_bt.core.types import Limits
-
-
-def test_limit_declarations_match_the_limits_dataclass():
-    fields = {f.name: f.default for f in dataclasses.fields(Limits)}
-    assert set(LIMIT_PARAMS) == set(fields)
-    for name, default in fields.items():
-        assert LIMIT_PARAMS[name].coerce(default) == default
+from vfgrasp_bt.app.recipe.loader import load_recipe
+from vfgrasp_bt.core.limits import Limits
+from vfgrasp_bt.core.params import params_of
+from vfgrasp_bt.core.perception.settings import PerceptionSettings
 
 
-def test_perception_params_come_from_the_settings_metadata():
-    cls = perception_class()
-    assert cls is not None
-    params = perception_params(cls)
-    assert params["diff_threshold_depth_mm"].unit == "mm"
-    assert params["diff_threshold_depth_mm"].coerce("1 cm") == 10.0
+def test_sections_take_values_units_and_defaults_from_the_declarations(reg, write):
+    p = write("trees/r.yaml", "recipe: r\nlimits: {max_current_ma: '0.4 A', workspace_max_mm: [1, 2, '3 cm']}\n"
+                              "perception: {diff_threshold_depth_mm: '1 cm'}\ntree: {scripted: {}}\n")
+    r = load_recipe(p, registry=reg)
+    assert r.limits == Limits(max_current_ma=400.0, workspace_max_mm=(1.0, 2.0, 30.0))
+    assert r.perception == PerceptionSettings(diff_threshold_depth_mm=10.0)
+    settings = {s.key: s for s in r.settings}
+    for section, cls in (("limits", Limits), ("perception", PerceptionSettings)):
+        for name, decl in params_of(cls).items():
+            s = settings[f"{section}.{name}"]
+            assert s.unit == decl.unit, name
+            explicit = name in ("max_current_ma", "workspace_max_mm", "diff_threshold_depth_mm")
+            assert (s.origin.location is None) is not explicit, name
+            assert explicit or s.value == decl.default, name
+
+
+def test_a_recipe_without_sections_gets_the_defaults(reg, write):
+    r = load_recipe(write("trees/r.yaml", "recipe: r\ntree: {scripted: {}}\n"), registry=reg)
+    assert r.limits == Limits() and r.perception == PerceptionSettings()

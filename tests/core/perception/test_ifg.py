@@ -11,6 +11,9 @@ from vfgrasp_bt.core.perception.pipeline import Perceiver
 from vfgrasp_bt.core.perception.settings import PerceptionSettings
 from vfgrasp_bt.core.perception.synthetic import ObjectState
 
+# thresholds for the monitor tests: values of the right scale, not tuned for any food
+THRESHOLDS = IfGThresholds(ifg1=2.0, ifg2=6.0, ifg3=0.8, ifg4=0.15)
+
 
 class Squeeze:
     """Start the monitor on one rendered state, then feed further states."""
@@ -20,7 +23,7 @@ class Squeeze:
         self.settings = settings or PerceptionSettings()
         self.model = learn_model(scene, state, settings=self.settings)
         self.perceiver = Perceiver(self.settings)
-        self.monitor = GraspIndexMonitor(thresholds or IfGThresholds(), self.settings, signed_ifg2=signed)
+        self.monitor = GraspIndexMonitor(thresholds or THRESHOLDS, self.settings, signed_ifg2=signed)
         self.index = 100
         frame = scene.render(closure, state, index=self.index)
         self.first = self.perceiver.observe(frame, self.model)
@@ -113,7 +116,7 @@ def test_first_satisfied_index_fires_in_order(scene):
 
 
 def test_update_before_start_and_start_without_object_are_errors(scene, settings):
-    monitor = GraspIndexMonitor(IfGThresholds(), settings)
+    monitor = GraspIndexMonitor(THRESHOLDS, settings)
     frame = scene.render(0.2, None)
     obs = Perceiver(settings).observe(frame, None)
     with pytest.raises(RuntimeError, match="update before start"):

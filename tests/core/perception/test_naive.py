@@ -27,8 +27,9 @@ def test_roi_pipeline_equals_the_naive_reference(size):
     steps = squeeze_script(scene, 45, start, start_closure=0.5, speed_per_frame=0.006, press_closure=0.03,
                            drift_px_per_frame=0.4, turn_deg_per_frame=0.3)
     roi, naive = Perceiver(settings), NaivePerceiver(settings)
-    m_roi = GraspIndexMonitor(IfGThresholds(), settings)
-    m_naive = NaiveGraspIndexMonitor(IfGThresholds(), settings)
+    thresholds = IfGThresholds(ifg1=2.0, ifg2=6.0, ifg3=0.8, ifg4=0.15)  # both monitors alike: any values do
+    m_roi = GraspIndexMonitor(thresholds, settings)
+    m_naive = NaiveGraspIndexMonitor(thresholds, settings)
     contact_seen = False
     for i, s in enumerate(steps):
         frame = scene.render(s.closure, s.object_state, index=i)

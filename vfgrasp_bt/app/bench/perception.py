@@ -37,6 +37,9 @@ ROI_STAGES = ("hand", "object", "contact", "ifg", "guards", "total")
 NAIVE_STAGES = ("perceive", "ifg", "guards", "total")
 TARGETS = (("848x480", 300, "median", 3.0), ("848x480", 300, "p95", 5.0), ("424x240", 300, "median", 1.5))
 MIN_RATIO = 3.0
+# the timed monitor's thresholds: part of the bench's fixed workload (every index is computed on
+# each frame whatever they are), not tuned thresholds for any food
+BENCH_THRESHOLDS = IfGThresholds(ifg1=2.0, ifg2=6.0, ifg3=0.8, ifg4=0.15)
 
 
 @dataclass
@@ -73,7 +76,7 @@ def _stats(samples_s: list[float]) -> dict[str, float]:
 def run_roi(seq: Sequence, points: int) -> tuple[dict[str, dict[str, float]], list[Observation], list]:
     settings = PerceptionSettings(track_points=points)
     perceiver = Perceiver(settings)
-    monitor = GraspIndexMonitor(IfGThresholds(), settings)
+    monitor = GraspIndexMonitor(BENCH_THRESHOLDS, settings)
     drop, turn = DropGuard(15.0), RotationGuard(8.0)
     times: dict[str, list[float]] = {k: [] for k in ROI_STAGES}
     observations, values = [], []
@@ -107,7 +110,7 @@ def run_roi(seq: Sequence, points: int) -> tuple[dict[str, dict[str, float]], li
 def run_naive(seq: Sequence, points: int) -> tuple[dict[str, dict[str, float]], list[Observation], list]:
     settings = PerceptionSettings(track_points=points)
     perceiver = NaivePerceiver(settings)
-    monitor = NaiveGraspIndexMonitor(IfGThresholds(), settings)
+    monitor = NaiveGraspIndexMonitor(BENCH_THRESHOLDS, settings)
     drop, turn = DropGuard(15.0), RotationGuard(8.0)
     times: dict[str, list[float]] = {k: [] for k in NAIVE_STAGES}
     observations, values = [], []

@@ -24,6 +24,7 @@ from vfgrasp_bt.app.recipe.paths import default_root
 from vfgrasp_bt.app.recipe.refs import Scope
 from vfgrasp_bt.app.recipe.spec import NodeSpec, Origin, Recipe, Setting
 from vfgrasp_bt.core.errors import Location, RecipeError, did_you_mean
+from vfgrasp_bt.core.params import params_of
 from vfgrasp_bt.core.yamlsafe import LocDict
 
 TOP_LEVEL_KEYS = ("recipe", "version", "description", "extends", "object", "limits", "perception",
@@ -124,23 +125,10 @@ def _settings(section: str, raw: Any, effective: dict[str, Any], units: dict[str
     return out
 
 
-def _plain_section(value: Any) -> dict[str, Any]:
-    import dataclasses
-
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return {f.name: getattr(value, f.name) for f in dataclasses.fields(value)}
-    return dict(value or {})
-
-
-def _node_provenance(tree: NodeSpec | None) -> dict[str, Location]:
-    out: dict[str, Location] = {}
-    if tree is None:
-        return out
-    for node in tree.walk():
-        for k, o in node.origins.items():
-            if o.location is not None:
-                out[f"{node.path}.{k}"] = o.location
-    return out
+def _declared(section: Any) -> tuple[dict[str, Any], dict[str, str]]:
+    """A dataclass section's effective values and their units, from its field declarations."""
+    decl = params_of(type(section))
+    return {k: getattr(section, k) for k in decl}, {k: p.unit for k, p in decl.items()}
 
 
 def _context(path: Path, registry: Registry | None, root: str | os.PathLike[str] | None) -> Context:
@@ -196,24 +184,18 @@ def _load(path: Path, ctx: Context, require_tree: bool) -> Recipe | None:
     name = top.data.get("recipe") if isinstance(top.data.get("recipe"), str) else path.stem
     description = next((layer.data["description"] for layer in reversed(layers)
                         if isinstance(layer.data.get("description"), str)), "")
-    units = {k: p.unit for k, p in sections.LIMIT_PARAMS.items()}
-    pcls = sections.perception_class()
-    if pcls is not None and not isinstance(perception, dict):
-        units.update({k: p.unit for k, p in sections.perception_params(pcls).items()})
     settings = [
-        *_settings("limits", raw["limits"][0], _plain_section(limits), units, history),
-        *_settings("perception", raw["perception"][0], _plain_section(perception), units, history),
+        *_settings("limits", raw["limits"][0], *_declared(limits), history),
+        *_settings("perception", raw["perception"][0], *_declared(perception), history),
         *_settings("params", params, dict(params), {}, history),
         *_settings("object", obj, dict(obj), {}, history),
     ]
-    provenance = {s.key: s.origin.location for s in settings if s.origin.location is not None}
-    provenance.update(_node_provenance(tree))
     if tree is None:
         return None
     return Recipe(
         name=str(name), path=path, sha256=ctx.sha256(), description=str(description).strip(),
         object=dict(obj), limits=limits, perception=perception, params=dict(params), tree=tree,
-        provenance=provenance, settings=tuple(settings), files=tuple(ctx.files), root=ctx.root,
+        settings=tuple(settings), files=tuple(ctx.files), root=ctx.root,
         version=int(top.data.get("version", 1)) if top.data.get("version") in VERSIONS else 1,
     )
 

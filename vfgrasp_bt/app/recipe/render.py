@@ -47,13 +47,6 @@ def private_blackboard() -> Iterator[None]:
             target.update(old)  # type: ignore[attr-defined]
 
 
-def unicode_tree(recipe: Recipe, registry: Registry | None = None) -> str:
-    """py_trees' own unicode rendering of the built tree (node names are full node paths)."""
-    with private_blackboard():
-        root = build_tree(recipe, registry)
-        return py_trees.display.unicode_tree(root)
-
-
 SYMBOLS = {"sequence": "{-}", "selector": "[o]", "parallel": "/_/"}
 
 

@@ -15,7 +15,9 @@ from typing import Any
 import yaml
 
 from vfgrasp_bt.core.errors import Location
-from vfgrasp_bt.core.types import Limits, Pose
+from vfgrasp_bt.core.limits import Limits
+from vfgrasp_bt.core.perception.settings import PerceptionSettings
+from vfgrasp_bt.core.types import Pose
 
 
 @dataclass(frozen=True)
@@ -82,10 +84,9 @@ class Recipe:
     description: str
     object: Mapping[str, Any]
     limits: Limits
-    perception: Any  # PerceptionSettings, or the raw mapping when that module is unavailable
+    perception: PerceptionSettings
     params: Mapping[str, Any]
     tree: NodeSpec
-    provenance: Mapping[str, Location]
     settings: tuple[Setting, ...] = ()
     files: tuple[Path, ...] = ()
     root: Path = field(default=Path("."))
@@ -94,24 +95,16 @@ class Recipe:
     def nodes(self) -> Iterator[NodeSpec]:
         return self.tree.walk()
 
-    def node(self, path: str) -> NodeSpec:
-        for n in self.nodes():
-            if n.path == path or n.name == path:
-                return n
-        raise KeyError(path)
-
     def resolved(self) -> dict[str, Any]:
         """The fully resolved recipe as plain data: includes inlined, `$` references substituted,
         defaults filled; loading it again gives the same tree."""
-        perception = (plain(self.perception) if dataclasses.is_dataclass(self.perception)
-                      else plain(dict(self.perception)))
         return {
             "recipe": self.name,
             "version": self.version,
             "description": self.description,
             "object": plain(dict(self.object)),
             "limits": plain(self.limits),
-            "perception": perception,
+            "perception": plain(self.perception),
             "params": plain(dict(self.params)),
             "tree": node_to_plain(self.tree),
         }

@@ -16,8 +16,9 @@ import math
 from collections import deque
 from dataclasses import dataclass
 
+from vfgrasp_bt.core.params import REQUIRED, check_fields, param
 from vfgrasp_bt.core.perception.pipeline import Observation
-from vfgrasp_bt.core.perception.settings import PerceptionSettings, check_fields, tunable
+from vfgrasp_bt.core.perception.settings import PerceptionSettings
 from vfgrasp_bt.core.perception.tracking import PointTracker, TrackStep
 from vfgrasp_bt.core.types import FINGERS, Frame
 
@@ -26,13 +27,14 @@ INDEX_NAMES: tuple[str, str, str, str] = ("ifg1", "ifg2", "ifg3", "ifg4")
 
 @dataclass(frozen=True)
 class IfGThresholds:
-    """Thresholds of the grasp indices (recipe `squeeze: {thresholds: ...}`)."""
+    """Thresholds of the grasp indices (recipe `squeeze: {thresholds: ...}`). No field has a default:
+    a recipe states them (the base recipe's `params:` holds the shared values)."""
 
-    ifg1: float = tunable(2.0, "px^2", (0, None),
-                          "hand centroid shift per frame below which the hand has stopped")
-    ifg2: float = tunable(6.0, "px", (0, None), "object centroid shift since the squeeze began")
-    ifg3: float = tunable(0.8, "mm", (0, None), "mean 3D displacement of object points per frame")
-    ifg4: float = tunable(0.15, "1", (0, None), "hand area hidden by the object, share of object area")
+    ifg1: float = param(REQUIRED, "px^2", (0, None),
+                        "hand centroid shift per frame below which the hand has stopped")
+    ifg2: float = param(REQUIRED, "px", (0, None), "object centroid shift since the squeeze began")
+    ifg3: float = param(REQUIRED, "mm", (0, None), "mean 3D displacement of object points per frame")
+    ifg4: float = param(REQUIRED, "1", (0, None), "hand area hidden by the object, share of object area")
 
     def __post_init__(self) -> None:
         check_fields(self)
@@ -80,9 +82,9 @@ def ifg4_value(hand_area0_px: float, hand_area_px: float, obj_area0_px: float) -
 class GraspIndexMonitor:
     """IfG1-IfG4 from the first squeeze frame on: `start(frame, obs)`, then `update(frame, obs)`."""
 
-    def __init__(self, thresholds: IfGThresholds | None = None, settings: PerceptionSettings | None = None,
+    def __init__(self, thresholds: IfGThresholds, settings: PerceptionSettings | None = None,
                  signed_ifg2: bool = False, tracker: PointTracker | None = None):
-        self.thresholds = thresholds or IfGThresholds()
+        self.thresholds = thresholds
         self.settings = settings or PerceptionSettings()
         self.signed_ifg2 = signed_ifg2
         self.tracker = tracker or PointTracker(self.settings)

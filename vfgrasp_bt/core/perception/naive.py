@@ -158,9 +158,9 @@ class NaivePointTracker:
 class NaiveGraspIndexMonitor:
     """IfG1-IfG4 written out directly, with the full-frame tracker."""
 
-    def __init__(self, thresholds: IfGThresholds | None = None, settings: PerceptionSettings | None = None,
+    def __init__(self, thresholds: IfGThresholds, settings: PerceptionSettings | None = None,
                  signed_ifg2: bool = False):
-        self.thresholds = thresholds or IfGThresholds()
+        self.thresholds = thresholds
         self.settings = settings or PerceptionSettings()
         self.signed_ifg2 = signed_ifg2
         self.tracker = NaivePointTracker(self.settings)

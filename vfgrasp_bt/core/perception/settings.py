@@ -1,114 +1,82 @@
 """Every tunable of the perception pipeline, with unit, range and doc for recipe validation.
 
-Recipes set these in their `perception:` section; the loader validates values from each field's
-`metadata` (`unit` from `vfgrasp_bt.core.units`, `range` as (lo, hi) with None for open ends, `doc`).
+Recipes set these in their `perception:` section; each field is declared with `params.param`
+(default, unit, range, doc), which the loader validates recipe values against.
 """
 
 from __future__ import annotations
 
-import dataclasses
-import typing
-from dataclasses import dataclass, field
-from typing import Any
+from dataclasses import dataclass
 
 from vfgrasp_bt.core.errors import ParameterError
-
-
-def tunable(default: Any, unit: str, range: tuple[float | None, float | None] | None,  # noqa: A002
-            doc: str, choices: tuple[str, ...] | None = None) -> Any:
-    """A dataclass field carrying the metadata the recipe loader validates against."""
-    return field(default=default, metadata={"unit": unit, "range": range, "doc": doc, "choices": choices})
-
-
-def check_fields(obj: Any) -> None:
-    """Raise ParameterError naming the field when a value is outside its declared range or type."""
-    hints = typing.get_type_hints(type(obj))
-    for f in dataclasses.fields(obj):
-        value = getattr(obj, f.name)
-        tp = hints[f.name]
-        if tp in (int, float) and (isinstance(value, bool) or not isinstance(value, (int, float))):
-            raise ParameterError(f.name, f"expected a number, got {value!r}")
-        if tp is int and not float(value).is_integer():
-            raise ParameterError(f.name, f"expected an integer, got {value!r}")
-        choices = f.metadata.get("choices")
-        if choices and value not in choices:
-            raise ParameterError(f.name, f"'{value}' is not one of {', '.join(choices)}")
-        rng = f.metadata.get("range")
-        if rng and tp in (int, float):
-            lo, hi = rng
-            unit = f.metadata.get("unit", "")
-            u = f" {unit}" if unit and unit != "1" else ""
-            if lo is not None and value < lo:
-                raise ParameterError(f.name, f"{value:g}{u} is below the minimum {lo:g}{u}")
-            if hi is not None and value > hi:
-                raise ParameterError(f.name, f"{value:g}{u} is above the maximum {hi:g}{u}")
+from vfgrasp_bt.core.params import check_fields, param
 
 
 @dataclass(frozen=True)
 class PerceptionSettings:
     """Tunables of segmentation, contact, tracking and the grasp indices (defaults suit a D405)."""
 
-    background_frames: int = tunable(
+    background_frames: int = param(
         5, "1", (1, 200), "frames averaged into the background model (more beats sensor noise)")
-    diff_threshold_grey: float = tunable(
+    diff_threshold_grey: float = param(
         18.0, "1", (1, 255), "grey-level difference from the background that counts as changed")
-    noise_sigma_factor: float = tunable(
+    noise_sigma_factor: float = param(
         5.0, "1", (0, 50), "the grey threshold is at least this many background noise sigmas")
-    diff_threshold_depth_mm: float = tunable(
+    diff_threshold_depth_mm: float = param(
         4.0, "mm", (0.1, None), "depth change towards the camera that counts as changed")
-    min_object_area_px: float = tunable(
+    min_object_area_px: float = param(
         150.0, "px^2", (1, None), "smallest region accepted as the object")
-    morph_kernel_px: int = tunable(
+    morph_kernel_px: int = param(
         5, "px", (1, 31), "size of the elliptic opening / closing kernel applied to masks")
-    hand_exclusion_px: int = tunable(
+    hand_exclusion_px: int = param(
         3, "px", (0, 50), "hand pixels (now and in the background) grown by this are ignored in the difference")
-    colour_min_saturation: int = tunable(
+    colour_min_saturation: int = param(
         40, "1", (0, 255), "pixels below this HSV saturation are achromatic for the hue clustering")
-    colour_min_value: int = tunable(
+    colour_min_value: int = param(
         35, "1", (0, 255), "pixels below this HSV value are too dark for the hue clustering")
-    hue_bin_min_fraction: float = tunable(
+    hue_bin_min_fraction: float = param(
         0.004, "1", (0, 1), "hue bins holding at least this share of the object's pixels form clusters")
-    min_cluster_fraction: float = tunable(
+    min_cluster_fraction: float = param(
         0.04, "1", (0, 1), "a colour cluster needs at least this share of the object's pixels")
-    colour_percentile: float = tunable(
+    colour_percentile: float = param(
         1.0, "1", (0, 25), "S and V ranges span these percentiles (low, 100 - low) of a cluster")
-    hue_margin: int = tunable(3, "1", (0, 30), "hue bins added on each side of a cluster")
-    sv_margin: int = tunable(25, "1", (0, 128), "added on each side of a cluster's S and V ranges")
-    max_background_match: float = tunable(
+    hue_margin: int = param(3, "1", (0, 30), "hue bins added on each side of a cluster")
+    sv_margin: int = param(25, "1", (0, 128), "added on each side of a cluster's S and V ranges")
+    max_background_match: float = param(
         0.03, "1", (0, 1), "a colour cluster matching more of the empty scene than this share is dropped")
-    depth_model_min_share: float = tunable(
+    depth_model_min_share: float = param(
         0.6, "1", (0, 1), "when no colour tells the object from the empty scene, it is segmented by depth "
         "(nearer than the background by diff_threshold_depth_mm) if at least this share of it stands out (0: never)")
-    finger_split_x: float = tunable(
+    finger_split_x: float = param(
         0.5, "1", (0.05, 0.95), "image column (share of the width) between the left and right finger")
-    min_finger_area_px: float = tunable(30.0, "px^2", (0, None), "smaller finger regions count as unseen")
-    roi_margin_px: int = tunable(
+    min_finger_area_px: float = param(30.0, "px^2", (0, None), "smaller finger regions count as unseen")
+    roi_margin_px: int = param(
         24, "px", (2, 400), "margin around last frame's hand / object boxes searched in this frame")
-    contact_tolerance_px: int = tunable(
+    contact_tolerance_px: int = param(
         2, "px", (0, 30), "band around the hand within which object pixels count as overlap")
-    contact_threshold_px: float = tunable(
+    contact_threshold_px: float = param(
         12.0, "px", (0, None), "overlap (pixels) above which a finger is in contact")
-    lk_window_px: int = tunable(
+    lk_window_px: int = param(
         11, "px", (5, 61), "Lucas-Kanade window side (11: p95 error < 0.4 px, 45 % cheaper than 15)")
-    lk_levels: int = tunable(1, "1", (0, 6), "Lucas-Kanade pyramid levels above the base image")
-    lk_iterations: int = tunable(10, "1", (1, 100), "Lucas-Kanade iterations per level")
-    lk_epsilon_px: float = tunable(0.03, "px", (0.0001, 1), "Lucas-Kanade convergence step")
-    lk_max_error: float = tunable(
+    lk_levels: int = param(1, "1", (0, 6), "Lucas-Kanade pyramid levels above the base image")
+    lk_iterations: int = param(10, "1", (1, 100), "Lucas-Kanade iterations per level")
+    lk_epsilon_px: float = param(0.03, "px", (0.0001, 1), "Lucas-Kanade convergence step")
+    lk_max_error: float = param(
         25.0, "1", (0, None), "tracked points with a larger Lucas-Kanade error are dropped")
-    track_points: int = tunable(300, "1", (4, 10000), "points tracked on the object for IfG3")
-    contour_point_share: float = tunable(
+    track_points: int = param(300, "1", (4, 10000), "points tracked on the object for IfG3")
+    contour_point_share: float = param(
         0.3, "1", (0, 1), "share of the tracked points placed on the object contour; the rest inside")
-    track_mask_tolerance_px: int = tunable(
+    track_mask_tolerance_px: int = param(
         2, "px", (0, 50), "tracked points farther than this outside the object's mask are dropped")
-    max_point_step_mm: float = tunable(
+    max_point_step_mm: float = param(
         30.0, "mm", (0, None), "a tracked point moving farther than this in one frame has bad depth")
-    reseed_share: float = tunable(
+    reseed_share: float = param(
         0.5, "1", (0, 1), "re-seed the tracked points when fewer than this share of them remain")
-    depth_min_mm: float = tunable(70.0, "mm", (0, None), "nearer depth readings are invalid")
-    depth_max_mm: float = tunable(1000.0, "mm", (0, None), "farther depth readings are invalid")
-    ifg1_warmup_frames: int = tunable(
+    depth_min_mm: float = param(70.0, "mm", (0, None), "nearer depth readings are invalid")
+    depth_max_mm: float = param(1000.0, "mm", (0, None), "farther depth readings are invalid")
+    ifg1_warmup_frames: int = param(
         3, "1", (0, 1000), "IfG1 is never satisfied in this many frames after the squeeze starts")
-    ifg1_window_frames: int = tunable(
+    ifg1_window_frames: int = param(
         3, "1", (1, 1000), "IfG1 must stay below its threshold this many frames in a row")
 
     def __post_init__(self) -> None:

@@ -4,7 +4,9 @@ Setup pings each servo and checks its model, then (torque off) writes Return Del
 operating mode (current-based position by default), the Current Limit and an indirect-address map
 so that ONE sync read of 9 bytes per servo returns hardware error status, moving, present current,
 present position and temperature; torque goes on last. Each control cycle is then one sync read
-(`state`) and one sync write of both goal positions (`flush`). Facts: hardware.md §1, §2, §5.
+(`state`) and one sync write of both goal positions (`flush`). The protocol layer (control table,
+error codes, servo models, the SDK's packet handler) is `drivers.dynamixel_protocol`. Facts:
+docs/hardware.md §1, §2, §5.
 
 Timeouts and corrupt status packets are retried a bounded number of times and counted
 (`retry_count`); a hardware error alert becomes a `DeviceFault` naming the servo and the bit.
@@ -17,8 +19,37 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from drivers.dynamixel_protocol import (
+    ADDR_CURRENT_LIMIT,
+    ADDR_FIRMWARE,
+    ADDR_GOAL_CURRENT,
+    ADDR_GOAL_POSITION,
+    ADDR_HARDWARE_ERROR,
+    ADDR_INDIRECT_ADDRESS,
+    ADDR_INDIRECT_DATA,
+    ADDR_MODEL_NUMBER,
+    ADDR_OPERATING_MODE,
+    ADDR_PRESENT_TEMPERATURE,
+    ADDR_PRESENT_VOLTAGE,
+    ADDR_PROFILE_VELOCITY,
+    ADDR_RETURN_DELAY,
+    ADDR_TORQUE_ENABLE,
+    ERRBIT_ALERT,
+    KNOWN_OTHER_MODELS,
+    MODE_NAMES,
+    MODEL_BY_NUMBER,
+    MODELS,
+    OPERATING_MODES,
+    STATE_BYTES,
+    STATE_LAYOUT,
+    STATUS_ERRORS,
+    decode_hardware_error,
+    import_sdk,
+    make_packet_handler,
+    signed,
+)
 from drivers.protocols import Clock
-from vfgrasp_bt.core.errors import ConnectionLost, DependencyNotInstalled, DeviceError, DeviceFault, DeviceTimeout
+from vfgrasp_bt.core.errors import ConnectionLost, DeviceError, DeviceFault, DeviceTimeout
 from vfgrasp_bt.core.types import FINGERS, FingerState, HandState
 
 log = logging.getLogger(__name__)
@@ -26,61 +57,12 @@ log = logging.getLogger(__name__)
 DRAIN_MS = 50.0
 """After a retried transaction, bytes arriving this long are a timed-out try's late reply: dropped."""
 
-# Control table (X-series and MX(2.0) share these addresses; hardware.md §2)
-ADDR_MODEL_NUMBER, ADDR_FIRMWARE, ADDR_RETURN_DELAY, ADDR_OPERATING_MODE = 0, 6, 9, 11
-ADDR_CURRENT_LIMIT, ADDR_TORQUE_ENABLE, ADDR_HARDWARE_ERROR = 38, 64, 70
-ADDR_GOAL_CURRENT, ADDR_PROFILE_VELOCITY, ADDR_GOAL_POSITION = 102, 112, 116
-ADDR_MOVING, ADDR_PRESENT_CURRENT, ADDR_PRESENT_POSITION = 122, 126, 132
-ADDR_PRESENT_VOLTAGE, ADDR_PRESENT_TEMPERATURE = 144, 146
-ADDR_INDIRECT_ADDRESS, ADDR_INDIRECT_DATA = 168, 224
-
-# What one sync read returns, through the indirect map: (name, source address, size)
-STATE_LAYOUT: tuple[tuple[str, int, int], ...] = (
-    ("hardware_error", ADDR_HARDWARE_ERROR, 1),
-    ("moving", ADDR_MOVING, 1),
-    ("current", ADDR_PRESENT_CURRENT, 2),
-    ("position", ADDR_PRESENT_POSITION, 4),
-    ("temperature", ADDR_PRESENT_TEMPERATURE, 1),
-)
-STATE_BYTES = sum(size for _, _, size in STATE_LAYOUT)
-
-OPERATING_MODES = {"current": 0, "velocity": 1, "position": 3, "extended_position": 4,
-                   "current_based_position": 5, "pwm": 16}
-MODE_NAMES = {v: k for k, v in OPERATING_MODES.items()}
-
-HARDWARE_ERROR_BITS = {0: "input voltage", 2: "overheating", 3: "motor encoder",
-                       4: "electrical shock", 5: "overload"}
-STATUS_ERRORS = {1: "result fail", 2: "instruction error", 3: "CRC error", 4: "data range error",
-                 5: "data length error", 6: "data limit error", 7: "access error"}
-ERRBIT_ALERT = 0x80
-
-
-@dataclass(frozen=True)
-class ServoModel:
-    name: str
-    number: int
-    current_ma_per_lsb: float
-    max_current_lsb: int
-
-
-# Model numbers and current units from the ROBOTIS e-manual (XM430 in hardware.md §2; the others
-# [unverified] against hardware).
-MODELS: dict[str, ServoModel] = {m.name: m for m in (
-    ServoModel("XM430-W350", 1020, 2.69, 1193),
-    ServoModel("XM430-W210", 1030, 2.69, 1193),
-    ServoModel("XM540-W270", 1120, 2.69, 2047),
-    ServoModel("MX-64", 311, 3.36, 1941),
-    ServoModel("MX-106", 321, 3.36, 2047),
-)}
-MODEL_BY_NUMBER = {m.number: m for m in MODELS.values()}
-KNOWN_OTHER_MODELS = {30: "MX-28 (no current sensing: not supported)", 12: "AX-12 (Protocol 1 only)"}
-
 
 @dataclass(frozen=True)
 class FingerCalibration:
     """Closure <-> encoder counts for one finger: closure 0 at `open_counts`, 1 at `closed_counts`.
 
-    Defaults are Yale's T-42 constants 0.05 and 0.75 of a turn (hardware.md §1); a mirrored finger
+    Defaults are Yale's T-42 constants 0.05 and 0.75 of a turn (docs/hardware.md §1); a mirrored finger
     simply has `closed_counts < open_counts`.
     """
 
@@ -141,55 +123,6 @@ class _Reading:
     temperature: int = 0
 
 
-def decode_hardware_error(bits: int) -> str:
-    names = [f"{name} (bit {b})" for b, name in HARDWARE_ERROR_BITS.items() if bits & (1 << b)]
-    unknown = bits & ~sum(1 << b for b in HARDWARE_ERROR_BITS)
-    if unknown:
-        names.append(f"unknown bits 0x{unknown:02x}")
-    return ", ".join(names)
-
-
-def _signed(value: int, size: int) -> int:
-    bits = 8 * size
-    return value - (1 << bits) if value & (1 << (bits - 1)) else value
-
-
-def _import_sdk() -> Any:
-    try:
-        import dynamixel_sdk
-    except ImportError as e:
-        raise DependencyNotInstalled(
-            f"the Dynamixel hand needs dynamixel-sdk: pip install 'dynamixel-sdk>=4.0' ({e})") from None
-    return dynamixel_sdk
-
-
-def make_packet_handler(sdk: Any) -> Any:
-    """Protocol 2.0 handler with the SDK's byte-stuffing removal fixed (hardware.md §5).
-
-    dynamixel-sdk 4.1.0 compares against bytes it has already shifted, so a reply holding one
-    stuffed FF FF FD followed later by FF FD FD comes back corrupted (with a valid CRC).
-    """
-
-    class FixedProtocol2PacketHandler(sdk.Protocol2PacketHandler):
-        def removeStuffing(self, packet: list[int]) -> list[int]:
-            length_in = packet[5] | (packet[6] << 8)
-            body, crc = packet[7:7 + length_in - 2], packet[7 + length_in - 2:7 + length_in]
-            out: list[int] = []
-            i = 0
-            while i < len(body):
-                out.append(body[i])
-                if (body[i] == 0xFD and len(out) >= 3 and out[-3] == 0xFF and out[-2] == 0xFF
-                        and i + 1 < len(body) and body[i + 1] == 0xFD):
-                    i += 1
-                i += 1
-            packet[7:] = out + list(crc)
-            length_out = len(out) + 2
-            packet[5], packet[6] = length_out & 0xFF, length_out >> 8
-            return packet
-
-    return FixedProtocol2PacketHandler()
-
-
 class DynamixelHand:
     """Two-finger T-42 hand; one sync read per `state()`, one sync write per `flush()`."""
 
@@ -218,7 +151,7 @@ class DynamixelHand:
     def _open_port(self) -> None:
         if self._port is not None:
             return
-        sdk = self._sdk = _import_sdk()
+        sdk = self._sdk = import_sdk()
         port = sdk.PortHandler(self.settings.port)
         try:
             port.openPort()
@@ -260,7 +193,7 @@ class DynamixelHand:
             if result == sdk.COMM_SUCCESS:
                 if attempt > 0:
                     # the timed-out try's reply may still come: the next transaction would take it
-                    # for its own (a write's status read as a 1-byte register gave garbage alarm bits)
+                    # for its own (a write's status packet read back as a register value)
                     self._drain_late_replies()
                 if error & 0x7F:
                     raise DeviceFault(self._device(finger), f"{what}: status error: "
@@ -321,7 +254,7 @@ class DynamixelHand:
         return int(self._txrx(finger, what, lambda: fn(self._port, sid, addr), alert_ok=True))
 
     def _ping(self, finger: str) -> tuple[int, int]:
-        """(model number, firmware); ping() raises IndexError on a data-less error status (§5)."""
+        """(model number, firmware); ping() raises IndexError on a data-less error status (docs/hardware.md §5)."""
         sid = self.settings.fingers[finger].servo_id
 
         def call() -> tuple[Any, ...]:
@@ -393,7 +326,7 @@ class DynamixelHand:
             sid = self.settings.fingers[finger].servo_id
             r, offset = _Reading(), 0
             for name, _, size in STATE_LAYOUT:
-                setattr(r, name, _signed(gsr.getData(sid, ADDR_INDIRECT_DATA + offset, size), size)
+                setattr(r, name, signed(gsr.getData(sid, ADDR_INDIRECT_DATA + offset, size), size)
                         if name in ("current", "position") else gsr.getData(sid, ADDR_INDIRECT_DATA + offset, size))
                 offset += size
             readings[finger] = r
@@ -432,7 +365,7 @@ class DynamixelHand:
             cal = self.settings.fingers[finger]
             target = cal.to_counts(c)
             if finger in self._hot and finger in self._last:
-                # temperature guard: never tighten a hot finger (hardware.md §1, community logic)
+                # temperature guard: never tighten a hot finger (docs/hardware.md §1, community logic)
                 present = self._last[finger].position
                 if cal.direction * (target - present) > 0:
                     target = present
@@ -508,5 +441,4 @@ class DynamixelHand:
         return {"cycles": self.cycles, "retries": self.retry_count}
 
 
-__all__ = ["MODELS", "OPERATING_MODES", "DynamixelHand", "DynamixelHandSettings", "FingerCalibration",
-           "ServoInfo", "decode_hardware_error"]
+__all__ = ["DynamixelHand", "DynamixelHandSettings", "FingerCalibration", "ServoInfo"]

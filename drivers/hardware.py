@@ -15,7 +15,8 @@ from pathlib import Path
 from typing import Any
 
 from drivers.cell import Cell, SafeState, parse_safe_state
-from drivers.dynamixel_hand import MODELS, DynamixelHand, DynamixelHandSettings, FingerCalibration
+from drivers.dynamixel_hand import DynamixelHand, DynamixelHandSettings, FingerCalibration
+from drivers.dynamixel_protocol import MODELS
 from drivers.force import make_force_source
 from drivers.mg400 import MG400Arm, MG400Settings
 from drivers.realsense import ALIGN_MODES, FILTERS, PlaybackCamera, PlaybackSettings, RealSenseCamera, RealSenseSettings

@@ -1,4 +1,4 @@
-"""DOBOT MG400 over its TCP/IP protocol with plain sockets (hardware.md §3, controller V1.5/V1.6).
+"""DOBOT MG400 over its TCP/IP protocol with plain sockets (docs/hardware.md §3, controller V1.5/V1.6).
 
 Three clients: dashboard (29999: enable, disable, clear error, speed factor, queries, stop),
 motion (30003: queued MovL / MovJ) and feedback (30004: one 1440-byte packet every 8 ms, read by
@@ -10,49 +10,41 @@ Reconnect policy: a dropped connection is always reported (the next call raises
 `ConnectionLost` once), and the link is re-established on demand, up to `reconnect_attempts`
 times, so the safe state's `stop()` still reaches the robot. A motion command whose reply was lost
 is never re-sent (it may have been queued); dashboard requests are idempotent and are.
+
+The protocol (replies, ErrorIDs, robot modes, the feedback packet) and the dashboard / motion
+client (`CommandLink`) are `drivers.mg400_protocol`.
 """
 
 from __future__ import annotations
 
 import logging
 import math
-import re
 import socket
-import struct
 import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from drivers.mg400_protocol import (
+    ARM_MODES,
+    PACKET_BYTES,
+    ROBOT_MODES,
+    CommandLink,
+    Feedback,
+    format_number,
+    parse_feedback,
+)
 from drivers.protocols import Clock
 from vfgrasp_bt.core.errors import ConnectionLost, DeviceError, DeviceFault, DeviceTimeout
 from vfgrasp_bt.core.types import ArmMode, ArmState, Pose
 
 log = logging.getLogger(__name__)
 
-PACKET_BYTES = 1440
-TEST_VALUE = 0x0123456789ABCDEF
-ROBOT_MODES = {1: "init", 2: "brake open", 3: "power status", 4: "disabled", 5: "enabled (idle)",
-               6: "backdrive", 7: "running", 8: "recording", 9: "error", 10: "pause", 11: "jog"}
-ARM_MODES = {4: ArmMode.DISABLED, 1: ArmMode.DISABLED, 2: ArmMode.DISABLED, 3: ArmMode.DISABLED,
-             5: ArmMode.IDLE, 6: ArmMode.IDLE, 8: ArmMode.IDLE, 10: ArmMode.IDLE,
-             7: ArmMode.MOVING, 11: ArmMode.MOVING, 9: ArmMode.ERROR}
-ERROR_IDS = {0: "ok", -1: "failed", -10000: "unknown command", -20000: "wrong parameter count"}
-_REPLY = re.compile(r"^\s*(-?\d+),\{(.*)\},([A-Za-z]\w*)\((.*)\);?\s*$", re.S)
-
-
-def describe_error_id(error_id: int) -> str:
-    if error_id in ERROR_IDS:
-        return ERROR_IDS[error_id]
-    if -30010 < error_id <= -30001:
-        return f"parameter {-error_id - 30000} has the wrong type"
-    if -40010 < error_id <= -40001:
-        return f"parameter {-error_id - 40000} is out of range"
-    return "unknown error"
-
 
 @dataclass(frozen=True)
 class MG400Settings:
+    """Where the controller is, the driver's timeouts and limits, and its reconnect policy."""
+
     host: str = "192.168.1.6"
     dashboard_port: int = 29999
     motion_port: int = 30003
@@ -73,138 +65,14 @@ class MG400Settings:
 
 
 @dataclass(frozen=True)
-class Reply:
-    error_id: int
-    values: str
-    name: str
-
-    def numbers(self) -> list[float]:
-        return [float(v) for v in re.findall(r"-?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?", self.values)]
-
-
-@dataclass(frozen=True)
-class Feedback:
-    """The fields of one real-time packet the driver uses."""
-
-    robot_mode: int
-    timestamp_ms: int
-    speed_scaling: float
-    joints_deg: tuple[float, float, float, float]
-    pose: Pose
-    enabled: bool
-    error_status: bool
-    robot_type: int
-    digital_inputs: int
-    digital_outputs: int
-
-
-@dataclass(frozen=True)
 class ArmProbe:
+    """What a read-only probe found (for `vfgrasp doctor`)."""
+
     robot_mode: int
     mode_name: str
     errors: str
     pose: Pose
     feedback: Feedback | str  # the parsed packet, or what went wrong reading it
-
-
-def parse_feedback(data: bytes) -> Feedback:
-    """Parse a 1440-byte packet; raises ValueError when its size or TestValue is wrong."""
-    if len(data) != PACKET_BYTES:
-        raise ValueError(f"feedback packet is {len(data)} bytes, expected {PACKET_BYTES}")
-    (size,) = struct.unpack_from("<H", data, 0)
-    (test_value,) = struct.unpack_from("<Q", data, 48)
-    if test_value != TEST_VALUE:
-        raise ValueError(f"feedback TestValue 0x{test_value:016X} != 0x{TEST_VALUE:016X}")
-    if size != PACKET_BYTES:
-        raise ValueError(f"feedback MessageSize {size} != {PACKET_BYTES}")
-    di, do, mode, ts = struct.unpack_from("<QQQQ", data, 8)
-    (speed,) = struct.unpack_from("<d", data, 64)
-    q = struct.unpack_from("<6d", data, 432)
-    tool = struct.unpack_from("<6d", data, 624)
-    return Feedback(robot_mode=mode, timestamp_ms=ts, speed_scaling=speed, joints_deg=q[:4],
-                    pose=Pose(*tool[:4]), enabled=bool(data[1026]), error_status=bool(data[1029]),
-                    robot_type=data[1031], digital_inputs=di, digital_outputs=do)
-
-
-def _num(v: float) -> str:
-    return f"{v:.6f}"  # the vendor's client formats numbers with six decimals (hardware.md §5)
-
-
-class _Link:
-    """One request/reply TCP client (dashboard or motion) that reconnects on demand."""
-
-    def __init__(self, arm: MG400Arm, role: str, port: int):
-        self.arm, self.role, self.port = arm, role, port
-        self.sock: socket.socket | None = None
-        self.lock = threading.Lock()
-        self.buf = b""
-
-    def open(self) -> None:
-        self.close()
-        s = self.arm.settings
-        try:
-            sock = socket.create_connection((s.host, self.port), timeout=s.connect_timeout_s)
-        except OSError as e:
-            raise ConnectionLost(self.arm.device, f"cannot connect to the {self.role} port {self.port}: "
-                                 f"{e.strerror or e}") from None
-        sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
-        sock.settimeout(s.reply_timeout_s)
-        self.sock, self.buf = sock, b""
-
-    def close(self) -> None:
-        if self.sock is not None:
-            try:
-                self.sock.close()
-            except OSError:
-                pass
-        self.sock = None
-
-    def _exchange(self, request: str) -> str:
-        if self.sock is None:
-            raise OSError("not connected")
-        self.sock.sendall(request.encode("ascii"))
-        while b";" not in self.buf:
-            chunk = self.sock.recv(1024)
-            if not chunk:
-                raise OSError("connection closed by the robot")
-            self.buf += chunk
-        reply, _, self.buf = self.buf.partition(b";")
-        return reply.decode("ascii", "replace") + ";"
-
-    def request(self, request: str, resend: bool) -> Reply:
-        with self.lock:
-            attempts = self.arm.settings.reconnect_attempts
-            for attempt in range(attempts + 1):
-                try:
-                    text = self._exchange(request)
-                    break
-                except TimeoutError:
-                    raise DeviceTimeout(self.arm.device, f"{request}: no reply on the {self.role} port "
-                                        f"within {self.arm.settings.reply_timeout_s:g} s") from None
-                except OSError as e:
-                    dropped = self.sock is not None
-                    self.arm.reconnects += 1
-                    if attempt == attempts:
-                        raise ConnectionLost(self.arm.device, f"{request}: {self.role} connection lost "
-                                             f"({e}); {attempts} reconnects failed") from None
-                    if attempt:
-                        self.arm.sleep(self.arm.settings.reconnect_delay_s)
-                    try:
-                        self.open()
-                    except ConnectionLost:
-                        continue
-                    if dropped and not resend:
-                        raise ConnectionLost(self.arm.device, f"{request}: {self.role} connection dropped "
-                                             "before the reply; reconnected, the command was not re-sent") \
-                            from None
-        m = _REPLY.match(text)
-        if not m:
-            raise DeviceFault(self.arm.device, f"{request}: unreadable reply {text!r}")
-        reply = Reply(int(m.group(1)), m.group(2), m.group(3))
-        if reply.error_id != 0:
-            raise DeviceFault(self.arm.device, f"{request} refused: ErrorID {reply.error_id} "
-                              f"({describe_error_id(reply.error_id)})")
-        return reply
 
 
 class MG400Motion:
@@ -260,9 +128,9 @@ class MG400Arm:
         self.clock = clock
         self.sleep = sleep
         self.device = f"{settings.name} (MG400 {settings.host})"
-        self.dashboard = _Link(self, "dashboard", settings.dashboard_port)
-        self.motion = _Link(self, "motion", settings.motion_port)
-        self.reconnects = 0
+        self.dashboard = CommandLink(self.device, "dashboard", settings.dashboard_port, settings, sleep)
+        self.motion = CommandLink(self.device, "motion", settings.motion_port, settings, sleep)
+        self.feedback_reconnects = 0
         self.bad_packets = 0
         self.packets = 0
         self._cv = threading.Condition()
@@ -276,6 +144,11 @@ class MG400Arm:
         self._thread: threading.Thread | None = None
         self._feedback_sock: socket.socket | None = None
         self._closing = threading.Event()
+
+    @property
+    def reconnects(self) -> int:
+        """Reconnect attempts of all three connections."""
+        return self.dashboard.reconnects + self.motion.reconnects + self.feedback_reconnects
 
     def connect(self) -> None:
         self._closing.clear()
@@ -349,7 +222,7 @@ class MG400Arm:
                 self.sleep(self.settings.reconnect_delay_s if failures > 1 else 0.0)
                 try:
                     self._open_feedback()
-                    self.reconnects += 1
+                    self.feedback_reconnects += 1
                     failures = 0
                 except ConnectionLost:
                     self._feedback_sock = None
@@ -457,7 +330,7 @@ class MG400Arm:
         if speed_mm_s <= 0:
             raise ValueError(f"speed {speed_mm_s} mm/s must be positive")
         name, sk, ak = ("MovJ", "SpeedJ", "AccJ") if joint else ("MovL", "SpeedL", "AccL")
-        args = [_num(v) for v in pose.as_tuple()]
+        args = [format_number(v) for v in pose.as_tuple()]
         args.append(f"{sk}={self._percent(speed_mm_s, self.settings.max_linear_speed_mm_s, 'speed mm/s')}")
         if accel_mm_s2 is not None:
             args.append(f"{ak}={self._percent(accel_mm_s2, self.settings.max_linear_accel_mm_s2, 'accel')}")

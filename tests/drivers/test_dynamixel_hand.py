@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-import sys
-
 import pytest
 
-from drivers.dynamixel_hand import DynamixelHand, FingerCalibration, _import_sdk
+from drivers.dynamixel_hand import DynamixelHand, FingerCalibration
+from drivers.dynamixel_protocol import import_sdk
 from drivers.testing import conformance
 from drivers.testing.dynamixel_emulator import (
     CURRENT_LIMIT,
@@ -27,7 +26,7 @@ from drivers.testing.dynamixel_emulator import (
     unstuff,
 )
 from drivers.testing.settings import hand_settings
-from vfgrasp_bt.core.errors import ConnectionLost, DependencyNotInstalled, DeviceFault, DeviceTimeout
+from vfgrasp_bt.core.errors import ConnectionLost, DeviceFault, DeviceTimeout
 
 pytest_plugins = ["tests.emulators.fixtures"]
 
@@ -35,7 +34,7 @@ SAFE_LSB = round(150 / 2.69)  # the cell's safe-state current limit in Goal Curr
 
 
 def test_emulator_crc_and_stuffing_match_the_protocol():
-    assert packet(1, bytes([0x01]))[-2:] == bytes([0x19, 0x4E])  # PING id 1 (hardware.md §2)
+    assert packet(1, bytes([0x01]))[-2:] == bytes([0x19, 0x4E])  # PING id 1 (docs/hardware.md §2)
     read = bytes([0x02, 132, 0, 4, 0])
     assert packet(1, read)[-2:] == bytes([0x1D, 0x15])
     raw = bytes([0xFF, 0xFF, 0xFD, 0x00, 0xFF, 0xFD, 0xFD, 0x00])
@@ -117,7 +116,7 @@ def test_contact_shows_as_positive_current_and_stops_the_finger(bus, hand):
 
 
 def test_a_missed_reply_is_retried_and_counted(bus, hand):
-    before = hand.retry_count  # a machine stall can add a retry of its own (hardware.md §5)
+    before = hand.retry_count  # a machine stall can add a retry of its own (docs/hardware.md §5)
     bus.drop(1, 1)
     hand.state()
     bus.corrupt(2, 1)
@@ -172,7 +171,7 @@ def test_overload_alert_names_servo_and_bit_then_safe_state_and_reboot(bus, robo
 
 
 def test_the_sdk_stuffing_bug_is_fixed_in_our_packet_handler(bus, hand):
-    # Data FF FF | FD FF FD FD: one stuffed FF FF FD followed by FF FD FD (hardware.md §5)
+    # Data FF FF | FD FF FD FD: one stuffed FF FF FD followed by FF FD FD (docs/hardware.md §5)
     s = bus.servos[1]
     s.put(PRESENT_CURRENT, 2, 0xFFFF)
     s.table[PRESENT_POSITION:PRESENT_POSITION + 4] = bytes([0xFD, 0xFF, 0xFD, 0xFD])
@@ -180,7 +179,7 @@ def test_the_sdk_stuffing_bug_is_fixed_in_our_packet_handler(bus, hand):
     st = hand.state()
     assert st.fingers["left"].current_ma == pytest.approx(-2.69)
     assert st.fingers["left"].temperature_c == 41.0
-    sdk = _import_sdk()  # the unmodified SDK handler gets these bytes wrong
+    sdk = import_sdk()  # the unmodified SDK handler gets these bytes wrong
     gsr = sdk.GroupSyncRead(hand._port, sdk.PacketHandler(2.0), 224, 9)
     gsr.addParam(1)
     assert gsr.txRxPacket() == sdk.COMM_SUCCESS
@@ -238,12 +237,6 @@ def test_unknown_port_and_missing_sdk():
     with pytest.raises(ConnectionLost) as e:
         DynamixelHand(hand_settings("/dev/does-not-exist")).connect()
     assert str(e.value).startswith("hand (Dynamixel bus /dev/does-not-exist): cannot open the serial port")
-
-
-def test_missing_sdk_names_the_package(monkeypatch):
-    monkeypatch.setitem(sys.modules, "dynamixel_sdk", None)
-    with pytest.raises(DependencyNotInstalled, match=r"pip install 'dynamixel-sdk>=4.0'"):
-        _import_sdk()
 
 
 class _LatePort:

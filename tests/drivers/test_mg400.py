@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from drivers.mg400 import MG400Arm, parse_feedback
+from drivers.mg400 import MG400Arm
 from drivers.testing import conformance
-from drivers.testing.mg400_emulator import TEST_VALUE, MG400Emulator
+from drivers.testing.mg400_emulator import MG400Emulator
 from drivers.testing.settings import arm_settings
 from vfgrasp_bt.core.errors import ConnectionLost, DeviceFault
 from vfgrasp_bt.core.types import ArmMode, Pose
@@ -51,15 +51,6 @@ def test_every_reply_error_id_is_checked(robot, arm):
                             "refused: ErrorID -40001 (parameter 1 is out of range)")
     with pytest.raises(DeviceFault, match=r"SpeedFactor\(0\) refused: ErrorID -40001"):
         arm.set_speed_factor(0)
-
-
-def test_feedback_parse_checks_the_test_value(robot):
-    fb = parse_feedback(robot.packet())
-    assert fb.robot_type == 1 and fb.pose == Pose(300, 0, 100, 0)
-    bad = bytearray(robot.packet())
-    bad[48:56] = (TEST_VALUE ^ 1).to_bytes(8, "little")
-    with pytest.raises(ValueError, match="TestValue"):
-        parse_feedback(bytes(bad))
 
 
 def test_a_corrupt_feedback_packet_is_counted_and_skipped(robot, arm):

@@ -11,7 +11,8 @@ from typing import Any
 
 from drivers.dynamixel_hand import DynamixelHand
 from drivers.hardware import HardwareConfig, make_camera, parse_hardware_config
-from drivers.mg400 import Feedback, MG400Arm
+from drivers.mg400 import MG400Arm
+from drivers.mg400_protocol import Feedback
 from drivers.realsense import PlaybackSettings, list_devices
 from vfgrasp_bt.core.errors import CellConfigError, DependencyNotInstalled, DeviceError
 

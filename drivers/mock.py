@@ -57,7 +57,7 @@ class Fault:
 
 
 def d405_intrinsics(width: int = 424, height: int = 240) -> Intrinsics:
-    """D405-like pinhole intrinsics (HFOV ~ 87 deg) scaled to the resolution (hardware.md §4)."""
+    """D405-like pinhole intrinsics (HFOV ~ 90 deg) scaled to the resolution (docs/hardware.md §4)."""
     fx = 426.6 * width / 848.0
     return Intrinsics(width, height, fx, fx, (width - 1) / 2.0, (height - 1) / 2.0)
 

@@ -1,5 +1,5 @@
 """Intel RealSense D405 through pyrealsense2: a live camera by serial number, playback of
-recordings, and recording any sequence of `Frame`s to `.db3` (facts: hardware.md §4).
+recordings, and recording any sequence of `Frame`s to `.db3` (facts: docs/hardware.md §4).
 
 The depth scale is always read from the device (the D405 uses 1e-4 m, other models 1e-3 m);
 intrinsics come from the colour stream profile; depth is aligned to colour when the two streams'

@@ -1,6 +1,6 @@
 # The lab's real cell: copy to lab.yaml, set serial, port and host, then check it with
 #   vfgrasp doctor --cell lab.yaml
-# before the first run (vfgrasp run RECIPE --cell lab.yaml). Facts: shared/reference/hardware.md.
+# before the first run (vfgrasp run RECIPE --cell lab.yaml). Facts: docs/hardware.md.
 kind: hardware                 # real devices; each section below names its driver
 cell: lab                      # the name used in run records
 description: D405 over a T-42 hand (two XM430-W350) on a DOBOT MG400.

@@ -17,10 +17,10 @@ from vfgrasp_bt.core.errors import DeviceError
 from vfgrasp_bt.core.types import FINGERS, ArmMode, ArmState, FingerState, Frame, HandState, Intrinsics, Pose
 
 DEPTH_SCALE_M = 1e-4
-"""D405 default depth units (hardware.md §4)."""
+"""D405 default depth units (docs/hardware.md §4)."""
 
 D405_MIN_Z_M = {(424, 240): 0.040, (640, 480): 0.055, (848, 480): 0.070}
-"""Minimum range per resolution (hardware.md §4; 640x480 taken from the 640x360 figure)."""
+"""Minimum range per resolution (docs/hardware.md §4; 640x480 taken from the 640x360 figure)."""
 
 
 class SimClock:

@@ -8,8 +8,8 @@ In the hand frame the fingers close along x (`left` finger at -x), hang down fro
 +z, and the camera sits in front (-y) looking at the TCP with its image x along hand x, so the
 left finger is on the image's left.
 
-Facts behind the numbers: shared/reference/sim.md (solver options, finger ratios, flex settings)
-and hardware.md sections 1 and 4 (T-42, D405).
+Facts behind the numbers: docs/simulation.md §3-§7 (camera, finger ratios, solver options, flex
+settings, contact) and docs/hardware.md §1, §4 (T-42, D405).
 """
 
 from __future__ import annotations
@@ -49,7 +49,7 @@ class HandGeometry:
     # (a limited fixed tendon) keeps q1 + q2 >= min_pad_convergence_rad. Without it a pad pressed
     # near its tip tilts out (the pad force's lever beats the tendon's r2 = 5 mm), the two pads
     # form a wedge widening downward, and a low slippery item (a fatty patty, mu 0.2 < tan of the
-    # wedge angle) was squeezed out downward whatever the force. Pads converging slightly carry
+    # wedge angle) is squeezed out downward whatever the force. Pads converging slightly carry
     # the item from below instead. None: no stop (the free 0.6 rad outward tilt).
     min_pad_convergence_rad: float | None = 0.05
     tendon_kp_n_m: float = 4000.0
@@ -87,10 +87,9 @@ class CameraMount:
 
 
 DEFAULT_FLEX_MIN_VERTICES = 4
-"""Fewest collision vertices per axis of a soft item. The default cell keeps 4 (the product recipes
-are tuned on it); the sim_848 measurement cell uses 6: over 3 seeds the small soft items' probed
-stiffness then repeats (strawberry spread 131 % -> 8 %, sausage 202 % -> 20 %), because a 30 mm
-strawberry touched a pad through 4x4 vertices whose layout changed with its yaw."""
+"""Fewest collision vertices per axis of a soft item; the product recipes are tuned on 4. Through 4x4
+vertices a small item (a 30 mm strawberry) touches a pad differently with its yaw, so a cell that
+measures stiffness uses more (sim_848: 6; docs/simulation.md §7)."""
 FLEX_MIN_VERTICES_RANGE = (4, 8)
 
 
@@ -191,43 +190,20 @@ def _axis_size(obj: ObjectSpec) -> tuple[float, float, float]:
     return {"z": (x, y, z), "x": (z, y, x), "y": (x, z, y)}[obj.axis]
 
 
-# Contact softness (measured, session 3): MuJoCo's constraints act on accelerations, so with the
+# Contact softness (docs/simulation.md §7): MuJoCo's constraints act on accelerations, so with the
 # items' solref and the default solimp (0.9 0.95) the contact's force stiffness scales with the item's
-# mass: a stand-alone 2 g sphere sinks 0.72 mm under 1.5 N, 17 g 0.17 mm, 110 g 0.04 mm. Light items
-# read softer than they are in a stiffness probe (the 2 g chip ~0.7 N/mm) and creep in a grip.
-# solimp "0.99 0.999 0.001" on every item cut the chip's sinking to 0.12 mm but gave pad force spikes
-# (3-70 N) that broke the product recipes.
+# mass. A light item sinks further into a pad under the same force: it reads softer than it is in a
+# stiffness probe and creeps in a grip.
 #
-# Mass-scaled impedance (opt-in per cell: `contact_floor_mass_g`, 0 = the default contact above):
-# in a static contact the penetration is r = (1 - d) / d * F / (m k), so scaling the impedance ratio
-# (1 - d) / d by s = m / floor gives an item lighter than the floor the static force stiffness of a
-# floor-mass item while the acceleration-level transient stays stable at the 2 ms step; heavier
-# items keep the default. The damping b ~ 1 / timeconst is divided by s^CONTACT_DAMPING_EXPONENT
-# (timeconst / s^p, dampratio * s^p: the same k) so a finger's impact does not throw the light item.
-# Measured (a helper's experiment, 5 seeds): with a 10 g floor the chip recipe 5/5 (peaks 1.4-2.7 N,
-# limit 3 N), the other recipes unchanged, but the off-centre chip 1/15 carried over 15 placements
-# (4/15 on the default contact) and three chip regrasp tests fail, so the default cell keeps the
-# default contact; the sim_848 measurement cell (`vfgrasp bench stiffness`) uses the 10 g floor
-# (the chip reads ~2.6e5 Pa instead of 8e4). A 50 g floor broke the chip recipe (0/5, impacts to
-# 47 N); p 1 made the chip bounce out, p 0.5 left a stand-alone 2 g sphere in a limit cycle.
-# Effective mass: the body's for a rigid item; half the flex mass for a trilinear flex (measured: a
-# flex on its face sinks like a rigid body of half its mass).
-#
-# Stiff item contacts on sim_848 (a helper's experiment, not adopted; `vfgrasp bench stiffness --seeds 5`
-# on strawberry, sausage, toy cake, chip, cream puff; before: 37, 91 (4/5 fits), 53, 42, 17 %, ranking 9/9).
-# solimp "0.9 0.9999 0.0001" on every item (with the 10 g floor) cut the strawberry's penetration per pad
-# over 0.5-1.5 N from 0.16 mm to 0.015 mm, stably (no d.warning, peak pad forces <= 4.3 N), but the probe
-# got worse: strawberry 1/5 fits (R^2 < 0.85: its own 0.13-0.29 mm is under a pixel), sausage 2/5 fits,
-# 246 % (the stiffer grip passes 1.5 N within 1-3 steps), toy cake 38 % (its reading is the pads' tilt),
-# chip hard, ranking 6/9. By ground truth the strawberry's own pad-felt stiffness then varies 3.7-8.0 N/mm
-# over the 5 seeds (117 %; 38 % with the default contact, whose compliance spreads the load over more flex
-# vertices; flex_min_vertices 8 did not cure it: the probe 55 %, sausage 383 %). "0.99 0.9999 0.0005":
-# strawberry 25 % (3/5 fits), sausage 3 % (2/5), toy cake 41 %, chip 8 % (hard, 3/5), cream puff 15 %; over
-# the catalogue also egg 75 % (16 % before), ranking 28/30 (sausage above strawberry and toy cake). A flat
-# 0.97: strawberry 89 %, sausage 477 %; a flat 0.999: 20 N impact peaks. The direct solref "-1e6 -2000"
-# (d 0.9) also cuts sinking ~8x (a stand-alone 8.5 g sphere 0.28 -> 0.02 mm at 1.5 N, no ripple at the 2 ms
-# step) but on the probe: sausage 0/3 fits, toy cake 56 %. Items stiffer than ~1.5e5 Pa then all read the
-# pads' tilt (~1.8-2e5 Pa), so the default contact's mass-dependent sinking is what ranks them today.
+# Mass-scaled impedance (opt-in per cell: `contact_floor_mass_g`, 0 = MuJoCo's default contact, which
+# the product recipes are tuned on): in a static contact the penetration is r = (1 - d) / d * F / (m k),
+# so scaling the impedance ratio (1 - d) / d by s = m / floor gives an item lighter than the floor the
+# static force stiffness of a floor-mass item while the acceleration-level transient stays stable at
+# the 2 ms step; heavier items keep the default. The damping b ~ 1 / timeconst is divided by
+# s^CONTACT_DAMPING_EXPONENT (timeconst / s^p, dampratio * s^p: the same k) so a finger's impact does
+# not throw the light item; a larger exponent leaves a light item bouncing or oscillating at the 2 ms
+# step. Effective mass: the body's for a rigid item; half the flex mass for a trilinear flex (a flex
+# resting on its face sinks like a rigid body of half its mass).
 CONTACT_TIMECONST_S = 0.004
 CONTACT_SOLIMP = (0.9, 0.95, 0.001)    # MuJoCo's default (dmin, dmax, width)
 CONTACT_DAMPING_EXPONENT = 0.25
@@ -236,7 +212,7 @@ CONTACT_FLOOR_RANGE_G = (0.0, 1000.0)
 
 
 def contact_effective_mass_g(obj: ObjectSpec) -> float:
-    """The mass the item's contacts see (g): rigid body mass, or the measured flex fraction."""
+    """The mass the item's contacts see (g): the rigid body's mass, or FLEX_CONTACT_MASS_FRACTION of a flex's."""
     return obj.mass_g * (FLEX_CONTACT_MASS_FRACTION if obj.soft else 1.0)
 
 
@@ -264,7 +240,7 @@ def contact_solimp(effective_mass_g: float, floor_g: float = 0.0) -> str:
 def _contact_params(obj: ObjectSpec, floor_g: float) -> str:
     m = contact_effective_mass_g(obj)
     if _mass_scale(m, floor_g) >= 1.0:
-        return f'solref="{CONTACT_TIMECONST_S:g} 1"'  # MuJoCo's default impedance: the model as before
+        return f'solref="{CONTACT_TIMECONST_S:g} 1"'  # MuJoCo's default impedance
     return f'solref="{contact_solref(m, floor_g)}" solimp="{contact_solimp(m, floor_g)}"'
 
 
@@ -331,7 +307,7 @@ def build_mjcf(scene: SceneParams, obj: ObjectSpec | None) -> str:
     cam = scene.camera
     half_w, half_h = scene.width / 2 - 0.5, scene.height / 2 - 0.5
     # MuJoCo's principal offset is measured from the image centre, sign opposite to OpenCV's
-    # (sim.md; checked by tests/drivers/sim/test_sim_render.py)
+    # (docs/simulation.md §3; checked by tests/drivers/sim/test_sim_render.py)
     principal = _f(half_w - scene.ppx, half_h - scene.ppy)
     offw, offh = max(scene.width, 64), max(scene.height, 64)
     fingers = "".join(_finger(n, s, h) for n, s in zip(FINGERS, (-1, 1), strict=True))

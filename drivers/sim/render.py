@@ -1,7 +1,7 @@
 """Offscreen RGB-D rendering of the cell camera: colour and metric depth in one pass (EGL, CPU).
 
 One `mjr_render` + `mjr_readPixels(rgb, depth)` per frame; the depth buffer is reverse-Z and is
-converted to metric z along the optical axis (the RealSense convention), see shared/reference/sim.md.
+converted to metric z along the optical axis (the RealSense convention), docs/simulation.md §2.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ def _mujoco():
 
 @dataclass(frozen=True)
 class DepthMap:
-    """Reverse-Z buffer -> metres: z = d / (buf + c) (sim.md)."""
+    """Reverse-Z buffer -> metres: z = d / (buf + c) (docs/simulation.md §2)."""
 
     c: float
     d: float

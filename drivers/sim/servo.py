@@ -1,8 +1,9 @@
 """The simulated finger servo: motor current <-> tendon force, and its speed.
 
-Model (XM430-W350-like, hardware.md §1-2): stall torque 4.1 N m at 2.3 A gives a torque constant
-of ~1.78 N m/A; part of the current only overcomes friction (no-load ~40 mA); the tendon winds on a
-12 mm spool and loses part of the torque to gearbox and tendon-sheath friction (efficiency 0.35).
+Model (XM430-W350-like, docs/hardware.md §2, docs/simulation.md §4): stall torque 4.1 N m at 2.3 A
+gives a torque constant of ~1.78 N m/A; part of the current only overcomes friction (no-load
+~40 mA); the tendon winds on a 12 mm spool and loses part of the torque to gearbox and
+tendon-sheath friction (efficiency 0.35).
 
     tendon_force_n = max(0, current_ma - 40) / 1000 * 1.78 * 0.35 / 0.012
     current_ma     = 40 + tendon_force_n * 0.012 / (1.78 * 0.35) * 1000

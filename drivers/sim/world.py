@@ -44,7 +44,7 @@ MAX_PHYSICS_STEP_S = 0.002
 
 
 def d405_intrinsics(width: int, height: int) -> Intrinsics:
-    """D405-like intrinsics: one unit at 848x480 has fx = fy ~ 426.6, ppx ~ 434.6 (hardware.md §4).
+    """D405-like intrinsics: one unit at 848x480 has fx = fy ~ 426.6, ppx ~ 434.6 (docs/hardware.md §4).
 
     Other profiles are scaled from the sensor's 1280x720 mode (x 1/3 for 424x240, x 2/3 and cropped
     for 640x480), so the principal point keeps its offset from the centre in sensor pixels.

@@ -2,7 +2,7 @@
 
 The unmodified dynamixel-sdk opens the pty's slave side as its serial port; a thread on the master
 side parses instruction packets (header, length, byte stuffing, CRC-16/0x8005), answers from a
-per-servo XM430-like control table (hardware.md §2) and applies PING, READ, WRITE, REBOOT, SYNC
+per-servo XM430-like control table (docs/hardware.md §2) and applies PING, READ, WRITE, REBOOT, SYNC
 READ and SYNC WRITE, including indirect addressing. Replies are event-driven: each is written the
 moment its instruction is parsed. Servo physics move only on `step()` (one control cycle), or once
 per SYNC READ when `auto_step` is on, so tests never depend on wall-clock time.
@@ -30,7 +30,7 @@ INST_STATUS, INST_SYNC_READ, INST_SYNC_WRITE = 0x55, 0x82, 0x83
 ERR_INSTRUCTION, ERR_CRC, ERR_DATA_RANGE, ERR_DATA_LENGTH, ERR_ACCESS = 2, 3, 4, 5, 7
 ERRBIT_ALERT = 0x80
 
-# XM430 control table addresses (hardware.md §2)
+# XM430 control table addresses (docs/hardware.md §2)
 MODEL_NUMBER, FIRMWARE_VERSION, ID, BAUD_RATE, RETURN_DELAY = 0, 6, 7, 8, 9
 OPERATING_MODE, CURRENT_LIMIT, MAX_POSITION, MIN_POSITION = 11, 38, 48, 52
 TORQUE_ENABLE, LED, HARDWARE_ERROR = 64, 65, 70

@@ -1,4 +1,4 @@
-"""A DOBOT MG400 TCP/IP emulator on loopback (test infrastructure; facts: hardware.md §3).
+"""A DOBOT MG400 TCP/IP emulator on loopback (test infrastructure; facts: docs/hardware.md §3).
 
 Three listening ports like the controller's: dashboard (immediate commands and queries), motion
 (queued MovL / MovJ / JointMovJ, Sync) and real-time feedback (one 1440-byte packet every 8 ms).
@@ -296,7 +296,7 @@ class MG400Emulator:
     def _sync(self, args: list[float], kw: dict) -> tuple[int, str]:
         with self._lock:
             self._idle.wait_for(lambda: not self.queue or self._stop.is_set(), timeout=30.0)
-        return 0, ""  # like the controller: 0 even when an alarm aborted the queue (hardware.md §5)
+        return 0, ""  # like the controller: 0 even when an alarm aborted the queue (docs/hardware.md §5)
 
     @staticmethod
     def reachable(target: tuple[float, float, float, float]) -> bool:
@@ -329,7 +329,7 @@ class MG400Emulator:
                 self.pose = [p + di * step / dist for p, di in zip(self.pose, d, strict=True)]
 
     def packet(self) -> bytes:
-        """The current 1440-byte real-time feedback packet (little-endian, hardware.md §3)."""
+        """The current 1440-byte real-time feedback packet (little-endian, docs/hardware.md §3)."""
         buf = bytearray(PACKET_BYTES)
         with self._lock:
             struct.pack_into("<H", buf, 0, PACKET_BYTES)

@@ -13,7 +13,7 @@ from drivers.testing.mg400_emulator import MG400Emulator
 def hand_settings(port: str, **kw) -> DynamixelHandSettings:
     fingers = {"left": FingerCalibration(1, 205, 3071), "right": FingerCalibration(2, 205, 3071)}
     # a loaded 2-core machine can starve the emulator thread past the SDK's ~34 ms reply deadline
-    # several times in a row (hardware.md §5): more retries here, still counted by the tests
+    # several times in a row (docs/hardware.md §5): more retries here, still counted by the tests
     kw.setdefault("retries", 5)
     return DynamixelHandSettings(port=port, fingers=fingers, **kw)
 

@@ -16,4 +16,4 @@ damage: {max_pad_force_n: 4, max_strain: 0.3}
 placement: {x_mm: [-4, 4], y_mm: [-4, 4], yaw_deg: [-20, 20]}
 sources:
   - "Porous bakery products: compression moduli of a few kPa (bread crumb ~2-10 kPa); choux assumed similar"
-  - "Paper A (shared/reference/method.md): cream puff grasped 5/5, no visible damage"
+  - "The visual-feedback paper (docs/method.md §8): cream puff grasped 5/5, no visible damage"

@@ -11,9 +11,9 @@ young_pa: 60000       # cooked ground-beef patties: apparent moduli ~30-100 kPa 
 poisson: 0.35
 damping: 0.003
 yield_strain: 0.3
-friction: 0.2         # fatty surface (sim.md: mu 0.1-0.2 drops an 80 g patty on a fast lift with a weak grip)
+friction: 0.2         # fatty surface (docs/simulation.md §7: mu 0.1-0.2 drops an 80 g patty on a fast lift with a weak grip)
 damage: {max_pad_force_n: 20, max_strain: 0.4}
 placement: {x_mm: [-3, 3], y_mm: [-5, 5], yaw_deg: [-30, 30]}
 sources:
   - "Cooked beef patty compression moduli ~30-100 kPa: meat texture literature (order of magnitude)"
-  - "Paper A (shared/reference/method.md): a fatty hamburger steak slipped out during the lift"
+  - "The visual-feedback paper (docs/method.md §8): a fatty hamburger steak slipped out during the lift"

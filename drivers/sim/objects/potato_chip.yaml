@@ -12,4 +12,4 @@ damage: {max_pad_force_n: 3}   # potato chips fracture at ~1-5 N (snap / punctur
 placement: {x_mm: [-3, 3], y_mm: [-4, 4], yaw_deg: [-20, 20]}
 sources:
   - "Crisp fracture forces of ~1-5 N in bending and puncture tests (crispness literature)"
-  - "Paper A (shared/reference/method.md): chip changed posture during the squeeze in 1 of 5 trials"
+  - "The visual-feedback paper (docs/method.md §8): chip changed posture during the squeeze in 1 of 5 trials"

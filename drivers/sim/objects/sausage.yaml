@@ -17,4 +17,4 @@ damage: {max_pad_force_n: 25, max_strain: 0.3}
 placement: {x_mm: [-4, 4], y_mm: [-8, 8], yaw_deg: [-8, 8]}
 sources:
   - "Emulsion sausage compression moduli 0.1-0.3 MPa: texture-profile-analysis literature on frankfurters (order of magnitude)"
-  - "Paper A (shared/reference/method.md): sausage grasped 5/5, no damage"
+  - "The visual-feedback paper (docs/method.md §8): sausage grasped 5/5, no damage"

@@ -11,4 +11,4 @@ friction: 0.5          # smooth plastic on rubber
 damage: {max_pad_force_n: 80}
 placement: {x_mm: [-4, 4], y_mm: [-4, 4], yaw_deg: [-10, 10]}
 sources:
-  - "Paper A (shared/reference/method.md): toy cake grasped 5/5; multi-coloured objects need a multi-hue range"
+  - "The visual-feedback paper (docs/method.md §8): toy cake grasped 5/5; multi-coloured objects need a multi-hue range"

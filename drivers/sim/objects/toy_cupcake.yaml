@@ -11,4 +11,4 @@ friction: 0.45
 damage: {max_pad_force_n: 80}
 placement: {x_mm: [-4, 4], y_mm: [-4, 4], yaw_deg: [-10, 10]}
 sources:
-  - "Paper A (shared/reference/method.md): toy cupcake held without the fingers conforming; one trial nearly dropped"
+  - "The visual-feedback paper (docs/method.md §8): toy cupcake held without the fingers conforming; one trial nearly dropped"

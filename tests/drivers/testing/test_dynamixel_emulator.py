@@ -1,5 +1,5 @@
 """The Dynamixel Protocol 2.0 emulator itself, driven with raw bytes over its pty: CRC check
-values from hardware.md §2, byte stuffing, status errors, sync read/write and scripted faults."""
+values from docs/hardware.md §2, byte stuffing, status errors, sync read/write and scripted faults."""
 
 from __future__ import annotations
 

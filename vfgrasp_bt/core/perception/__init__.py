@@ -1,4 +1,4 @@
-"""The visual feedback method (method.md section A) as pure numpy/OpenCV functions and small
+"""The visual feedback method (docs/method.md §1-§8) as pure numpy/OpenCV functions and small
 trackers: arrays and dataclasses in, frozen dataclasses out; no py_trees, no I/O.
 
 Modules: settings (tunables), segmentation (background, object detection and colour model, hand

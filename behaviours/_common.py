@@ -10,6 +10,7 @@ from typing import Any
 from behaviours.base import VfBehaviour
 from vfgrasp_bt.core import keys as K
 from vfgrasp_bt.core.perception.settings import PerceptionSettings
+from vfgrasp_bt.core.preshape import Preshape
 from vfgrasp_bt.core.types import HandState
 
 DEFAULT_SETTINGS = PerceptionSettings()
@@ -38,11 +39,11 @@ def closures(state: HandState | None, fingers: tuple[str, ...]) -> dict[str, flo
     return {f: float(state.closure(f)) for f in fingers}
 
 
-def preshape_closure(choice: Mapping[str, Any] | None) -> float:
+def preshape_closure(choice: Preshape | None) -> float:
     """The closure an approach's choice (`/grasp/preshape`, see `approach`) asks the hand to open no
     further than: a hand pre-shaped for a low item skims the table, opening wider would push the
     fingertips into it (0: no such choice)."""
-    return float((choice or {}).get("closure") or 0.0)
+    return choice.closure if choice is not None else 0.0
 
 
 def fmt_closures(values: Mapping[str, float]) -> str:

@@ -1,12 +1,9 @@
 """`approach`: choose how the fingers meet the detected item, from its size in depth.
 
-Where the pads meet an item matters as much as how hard they press: a low convex item (a curved
-chip) that the pads meet above its equator is wedged out downward (the contact normal points
-below the horizontal by more than the friction angle) and creeps out of the grip in the carry.
-The fingers of an underactuated hand curl up as they close, so at the generic grasp height the
-pads of a hand closed to a 45 mm width sit higher than they do open. For such an item the hand
-pre-shapes its fingers (the fingertips lift clear of the table and the pads tilt inward) and
-descends, so the converging pads meet the item under its equator and carry it from below.
+Where the pads meet an item matters as much as how hard they press: a low, flat convex item (a
+curved chip) met above its equator is wedged out of the grip; pre-shaped fingers and a lower hand
+meet it under its equator and carry it from below (`vfgrasp_bt.core.preshape` says why and which
+items qualify).
 
 The item is measured once, here, against the empty scene (the background was captured at this
 pose): its width along the closing axis and its height above the table in the hand frame, through
@@ -14,16 +11,10 @@ the cell's `camera_in_hand` mount. That size is kept on the blackboard (`/object
 stages (the stiffness probe's contact geometry and mass estimate), since the background no longer
 matches the view once the hand has moved. The choice (`/grasp/preshape`) tells `regrasp`, `place`
 and `release` to open no further than the pre-shape (wider, the fingertips would push into the
-table) and `place` to set the item down at the height it was picked from.
-
-Only flat items are taken low (height under `flat_below` times the width): the slope of a convex
-item's surface normal a given height above its equator grows with (width / height)^2, so a flat
-item is wedged out where a round one of the same height holds (measured in the simulated cell: a
-25 mm high, 30 mm wide sausage is carried from the generic height 10/10, and taken low it was
-carried 6/10). An item taller than `low_below_mm`, not flat, or too wide for the pre-shaped
-fingers (its width plus `clearance_mm` per side over `preshape_gap_mm`), is taken at the grasp
-pose as it is. Without a
-mount or the background's depth the item is not measured and the hand stays where it is (said so).
+table) and `place` to set the item down at the height it was picked from. An item taller than
+`low_below_mm`, not flat, or too wide for the pre-shaped fingers is taken at the grasp pose as it
+is. Without a mount or the background's depth the item is not measured and the hand stays where it
+is (said so).
 """
 
 from __future__ import annotations
@@ -38,6 +29,7 @@ from vfgrasp_bt.core import keys as K
 from vfgrasp_bt.core.camera_mount import camera_in_hand_of
 from vfgrasp_bt.core.perception.item_size import ItemSize, item_size
 from vfgrasp_bt.core.perception.pipeline import Perceiver
+from vfgrasp_bt.core.preshape import Preshape, why_not_low
 
 if typing.TYPE_CHECKING:
     from drivers.protocols import Motion
@@ -86,26 +78,29 @@ class Approach(AsyncAction):
 
     def _choose(self) -> Status:
         size, why_not = self._measure()
-        choice: dict[str, typing.Any] = {"low": False, "closure": 0.0, "dz_mm": 0.0, "set_down_speed_per_s": 0.0}
+        values: dict[str, typing.Any] = {}
         if size is not None:
             self.write(K.ITEM_SIZE, size)
-            choice.update(width_mm=round(size.width_mm, 1), height_mm=round(size.height_mm, 1))
-            why_not = self._why_not_low(size)
+            values = {"width_mm": round(size.width_mm, 1), "height_mm": round(size.height_mm, 1)}
+            p = self.p
+            why_not = why_not_low(size, p.low_below_mm, p.flat_below, p.preshape_gap_mm, p.clearance_mm)
         if why_not:
-            self.write(K.GRASP_PRESHAPE, choice)
-            self.emit("approach", f"at the grasp pose: {why_not}", **choice)
+            self._choice(Preshape(), values, f"at the grasp pose: {why_not}")
             return Status.SUCCESS
-        choice.update(low=True, closure=self.p.preshape_closure, dz_mm=self.p.dz_mm,
-                      set_down_speed_per_s=self.p.set_down_speed_per_s)
-        self.write(K.GRASP_PRESHAPE, choice)
         assert size is not None
-        self.emit("approach", f"low: the item is {size.height_mm:.0f} mm high (under {self.p.low_below_mm:g} mm) and "
-                  f"{size.width_mm:.0f} mm wide; fingers pre-shaped to {self.p.preshape_closure:g}, "
-                  f"{-self.p.dz_mm:g} mm lower", **choice)
+        self._choice(Preshape(True, self.p.preshape_closure, self.p.dz_mm, self.p.set_down_speed_per_s), values,
+                     f"low: the item is {size.height_mm:.0f} mm high (under {self.p.low_below_mm:g} mm) and "
+                     f"{size.width_mm:.0f} mm wide; fingers pre-shaped to {self.p.preshape_closure:g}, "
+                     f"{-self.p.dz_mm:g} mm lower")
         self.require_cell().hand.command(dict.fromkeys(self.fingers, self.p.preshape_closure))
         self.phase = "preshape"
         self.feedback_message = "pre-shaping the fingers"
         return Status.RUNNING
+
+    def _choice(self, choice: Preshape, size: dict[str, float], message: str) -> None:
+        self.write(K.GRASP_PRESHAPE, choice)
+        self.emit("approach", message, low=choice.low, closure=choice.closure, dz_mm=choice.dz_mm,
+                  set_down_speed_per_s=choice.set_down_speed_per_s, **size)
 
     def _measure(self) -> tuple[ItemSize | None, str]:
         frame, obs, background = self.read(K.CAMERA_FRAME), self.read(K.OBJECT_OBS), self.read(K.BACKGROUND)
@@ -123,21 +118,6 @@ class Approach(AsyncAction):
         if size is None or size.height_mm <= 1.0:
             return None, "the item is not measured (too few of its pixels have depth)"
         return size, ""
-
-    def _why_not_low(self, size: ItemSize) -> str:
-        p = self.p
-        if p.low_below_mm <= 0:
-            return "low approaches are off (low_below_mm 0)"
-        if size.height_mm >= p.low_below_mm:
-            return f"the item is {size.height_mm:.0f} mm high (low ones are under {p.low_below_mm:g} mm)"
-        if size.height_mm >= p.flat_below * size.width_mm:
-            return (f"the item is not flat ({size.height_mm:.0f} mm high, {size.width_mm:.0f} mm wide: low ones "
-                    f"flatter than {p.flat_below:g} are taken low)")
-        room = p.preshape_gap_mm - 2 * p.clearance_mm
-        if size.width_mm > room:
-            return (f"the item is {size.width_mm:.0f} mm wide: too wide for the pre-shaped fingers "
-                    f"({p.preshape_gap_mm:g} mm less {p.clearance_mm:g} mm per side)")
-        return ""
 
     def poll(self) -> Status:
         cell = self.require_cell()

@@ -1,9 +1,8 @@
 """`grip_force_reached`: a condition that succeeds once the measured grip force reaches a level.
 
 Beside a closing stage in a `parallel` (success_on_one) it caps that stage's force, e.g. a visual
-squeeze at the refused stiffness probe's force limit. Not used by trees/adaptive.yaml: capping its
-fallback squeeze that way kept the chip in the hand through the lift from a low pre-shaped approach,
-but dropped a heavy wet tofu held at ~1 N.
+squeeze at the refused stiffness probe's force limit. A cap that low can leave a heavy, slippery item
+held too lightly to carry, so a recipe caps a squeeze this way only for items light enough.
 """
 
 from __future__ import annotations

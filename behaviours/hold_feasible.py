@@ -1,15 +1,16 @@
 """`hold_feasible`: a condition on the stiffness estimate: does a grip force both carry the item and
 spare it?
 
-`force_hold` chooses F* with 2 mu F* >= s m (g + a) and F*/k <= the allowed deformation. When no
-force fits (a light porous item whose size-based mass is several times its real one: a cream
-puff), holding at the deformation limit extrapolates the probe's straight line far past the force
-it pressed with. The hand's limit and the force at which the probe saw a hard item move are not
-checked here: a squeeze, which closes on until its indices stop it, would only press harder.
-After `estimate_stiffness` in a sequence, this condition fails then, so that a selector falls back
-to the visual squeeze (method A watches the deformation itself), and `force_hold {infeasible:
-present}` holds what that squeeze reached (capped at the deformation limit only when no squeeze
-ended on its grasp index: the limit is F / k extrapolated from the probe's k).
+`force_hold` chooses F* with 2 mu F* >= s m (g + a) and F*/k <= the allowed deformation
+(`vfgrasp_bt.core.hold`). When no force fits (e.g. a light porous item whose size-based mass is
+several times its real one), holding at the deformation limit extrapolates the probe's straight
+line far past the force it pressed with. The hand's limit and the force at which the probe saw a
+hard item move are not checked here: a squeeze, which closes on until its indices stop it, would
+only press harder. After `estimate_stiffness` in a sequence, this condition fails then, so that a
+selector falls back to the visual squeeze (method A watches the deformation itself), and
+`force_hold {infeasible: present}` holds what that squeeze reached (capped at the deformation
+limit only when no squeeze ended on its grasp index: the limit is F / k extrapolated from the
+probe's k).
 """
 
 from __future__ import annotations
@@ -17,9 +18,9 @@ from __future__ import annotations
 from py_trees.common import Status
 
 from behaviours.base import VfBehaviour
-from behaviours.force_hold import CARRY_SPARE_PARAMS, hold_plan
 from vfgrasp_bt.core import keys as K
-from vfgrasp_bt.core import stiffness as S
+from vfgrasp_bt.core.hold import CARRY_SPARE_PARAMS, HoldRules, hold_plan
+from vfgrasp_bt.core.stiffness import NoFeasibleForce
 
 
 class HoldFeasible(VfBehaviour):
@@ -33,13 +34,14 @@ class HoldFeasible(VfBehaviour):
     reads = (K.STIFFNESS,)
 
     def update(self) -> Status:
-        stiffness = self.read(K.STIFFNESS) or {}
-        if stiffness.get("refused") or not stiffness.get("stiffness_n_per_mm"):
-            why = stiffness.get("refused") or "no stiffness estimate on the blackboard"
+        estimate = self.read(K.STIFFNESS)
+        if estimate is None or estimate.refused or not estimate.stiffness_n_per_mm:
+            why = (estimate.refused if estimate is not None else "") or "no stiffness estimate on the blackboard"
             return self.fail(f"no hold force to check: {why}")
+        rules = HoldRules.from_params(self.p.as_dict())  # no force limit: a squeeze would press harder
         try:
-            hold = hold_plan(stiffness, self.p, limited=False).choose(self.p)
-        except (S.NoFeasibleForce, ValueError) as e:
+            hold = hold_plan(estimate, rules).choose(rules)
+        except (NoFeasibleForce, ValueError) as e:
             return self.fail(str(e))
         self.feedback_message = (f"{hold.force_n:.2f} N per finger carries it; the deformation allows "
                                  f"{hold.deform_max_n:.2f} N")

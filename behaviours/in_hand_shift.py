@@ -6,40 +6,28 @@ the pads and the squeeze is unchanged. The motion is written as closure offsets 
 command: the force servo keeps the common mode (grip force) while this behaviour sets the
 differential mode (object position).
 
-The shift is measured in a closed loop, by default from the image: the object's centroid relative
-to the fingers' mean centroid along image x (the closing axis), pixels -> mm at the object's
-median depth, compared with the same offset when the move started. Without an image (no
-`/object/obs`, `/hand/obs` or depth) it falls back to the fingers' closures times the hand's
-fingertip travel per unit closure (`vfgrasp calibrate hand`; the default constant otherwise),
-which is also the feed-forward gain from millimetres to closure either way.
+The shift is measured in a closed loop (`vfgrasp_bt.core.in_hand`), by default from the image:
+the object's centroid along image x (the closing axis) from the principal point of the camera on
+the hand, pixels -> mm at the object's median depth, compared with the same when the move
+started. Without an image (no `/object/obs` or depth) it falls back to the fingers' closures
+times the hand's fingertip travel per unit closure (`vfgrasp calibrate hand`; the default
+constant otherwise), which is also the feed-forward gain from millimetres to closure either way.
 """
 
 from __future__ import annotations
 
 import math
-from typing import Any
 
-import numpy as np
 from py_trees.common import Status
 
 from behaviours._common import closures
 from behaviours.base import AsyncAction, Param
 from vfgrasp_bt.core import keys as K
 from vfgrasp_bt.core.calibration import travel_mm_per_closure_for
-from vfgrasp_bt.core.perception.geometry import object_depth_pixels
+from vfgrasp_bt.core.in_hand import closure_shift_mm, object_x_mm, shift_offsets, shift_rate_mm_s
+from vfgrasp_bt.core.types import PerFinger
 
 MEASURES = ("auto", "vision", "closure")
-
-
-def object_x_mm(frame: Any, obj: Any) -> float | None:
-    """The object's centroid along image x (the closing axis) in mm from the principal point, at
-    the object's median depth; None when the object or a valid depth under it is missing."""
-    if frame is None or obj is None:
-        return None
-    _, z = object_depth_pixels(frame, obj)
-    if not z.size:
-        return None
-    return float((obj.centroid_px[0] - frame.intrinsics.ppx) * float(np.median(z)) / frame.intrinsics.fx * 1000.0)
 
 
 class InHandShift(AsyncAction):
@@ -78,7 +66,7 @@ class InHandShift(AsyncAction):
         if len(self.fingers) != 2:
             return self.fail(f"in-hand shift needs two fingers, the hand has {len(self.fingers)}")
         self.travel_mm, self.travel_from = travel_mm_per_closure_for(cell.config, self.p.travel_mm_per_closure)
-        self.offset0 = {f: float(v) for f, v in (self.read(K.HAND_SHIFT) or dict.fromkeys(self.fingers, 0.0)).items()}
+        self.offset0 = self.read(K.HAND_SHIFT) or PerFinger(dict.fromkeys(self.fingers, 0.0))
         self.on_target = 0
         self._restart()
         self.feedback_message = f"shifting {self.p.distance_mm:+.1f} mm"
@@ -96,11 +84,8 @@ class InHandShift(AsyncAction):
 
     def closure_mm(self) -> float:
         """Object displacement towards the right finger from the closures: half the fingers' differential travel."""
-        left, right = self.fingers
         now = closures(self.read(K.HAND_STATE), self.fingers)
-        d_left = now[left] - self.start_closure[left]
-        d_right = now[right] - self.start_closure[right]
-        return 0.5 * (d_left - d_right) * self.travel_mm
+        return closure_shift_mm(self.start_closure, now, self.fingers, self.travel_mm)
 
     def measured_mm(self) -> tuple[float | None, str]:
         """The measured shift so far and what measured it (None: the image lost the object)."""
@@ -110,16 +95,14 @@ class InHandShift(AsyncAction):
         return self.closure_mm(), "closure"
 
     def _write_command(self) -> None:
-        dc = self.cmd_mm / self.travel_mm
-        left, right = self.fingers
-        self.write(K.HAND_SHIFT, {left: self.offset0.get(left, 0.0) + dc, right: self.offset0.get(right, 0.0) - dc})
+        self.write(K.HAND_SHIFT, shift_offsets(self.offset0, self.cmd_mm, self.fingers, self.travel_mm))
 
     def poll(self) -> Status:
         now = self.now()
         servo = self.read(K.FORCE_SERVO)
-        if servo is None or now - float(servo.get("time_s", -math.inf)) > self.p.servo_stale_s:
+        if servo is None or now - servo.time_s > self.p.servo_stale_s:
             return self.fail("no force servo is running: run in_hand_shift beside force_hold in a parallel")
-        if not servo.get("settled", False):
+        if not servo.settled:
             # start moving only once the grip force is on target
             self._restart()
             self.feedback_message = "waiting for the grip force to settle"
@@ -141,8 +124,7 @@ class InHandShift(AsyncAction):
                 self.on_target += 1
             else:
                 self.on_target = 0
-                rate = max(-self.p.speed_mm_s, min(self.p.speed_mm_s, self.p.gain_per_s * error))
-                self.cmd_mm += rate * dt
+                self.cmd_mm += shift_rate_mm_s(error, self.p.gain_per_s, self.p.speed_mm_s) * dt
         if abs(self.cmd_mm) > self.p.max_travel_mm:
             self.cmd_mm = math.copysign(self.p.max_travel_mm, self.cmd_mm)
             self._write_command()

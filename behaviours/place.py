@@ -9,6 +9,7 @@ from behaviours._guard import GUARD_PARAMS, HELD_GRIP, ITEM_DROPPED, GripWatch, 
 from behaviours.base import AsyncAction, Param
 from vfgrasp_bt.core import keys as K
 from vfgrasp_bt.core.lift_paths import Waypoint
+from vfgrasp_bt.core.preshape import Preshape
 from vfgrasp_bt.core.types import Pose
 
 
@@ -49,10 +50,10 @@ class Place(AsyncAction):
     uses = ("arm", "hand", "camera")
 
     def start(self) -> Status | None:
-        choice = self.read(K.GRASP_PRESHAPE) or {}
-        self.to = to = self.p.to.offset(dz_mm=float(choice.get("dz_mm") or 0.0))
+        choice = self.read(K.GRASP_PRESHAPE) or Preshape()
+        self.to = to = self.p.to.offset(dz_mm=choice.dz_mm)
         self.set_down_closure = max(self.p.set_down_closure, preshape_closure(choice))
-        self.set_down_speed = self.p.set_down_speed_per_s or float(choice.get("set_down_speed_per_s") or 0.0)
+        self.set_down_speed = self.p.set_down_speed_per_s or choice.set_down_speed_per_s
         self.legs = [Waypoint(to.offset(dz_mm=self.p.above_mm), self.p.speed_mm_s, self.p.accel_mm_s2),
                      Waypoint(to, self.p.lower_speed_mm_s, self.p.accel_mm_s2)]
         if self.p.above_mm <= 0:

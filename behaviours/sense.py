@@ -6,6 +6,7 @@ from py_trees.common import Status
 
 from behaviours.base import Param, VfBehaviour
 from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core.types import PerFinger
 
 
 class Sense(VfBehaviour):
@@ -24,6 +25,6 @@ class Sense(VfBehaviour):
         self.write(K.CAMERA_FRAME, frame)
         self.write(K.HAND_STATE, cell.hand.state())
         self.write(K.ARM_STATE, cell.arm.state())
-        self.write(K.FORCE_N, cell.force.read() if cell.force is not None else None)
+        self.write(K.FORCE_N, PerFinger(cell.force.read()) if cell.force is not None else None)
         self.write(K.CLOCK_S, cell.clock.now())
         return Status.SUCCESS

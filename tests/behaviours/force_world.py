@@ -1,6 +1,7 @@
 """A one-dimensional squeeze world for force behaviours on the mock hand: a free elastic object
 between two pads. Pad positions follow the fingers' closures; both pads feel k times the
-compression; the object centres itself between the pads while held (no friction with the table)."""
+compression; the object centres itself between the pads while held (no friction with the table).
+Also the stiffness estimates force stages read, accepted and refused."""
 
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from drivers.mock import MockRig, cell_from_rig, make_rig
+from vfgrasp_bt.core.stiffness_probe import StiffnessEstimate
 
 
 @dataclass
@@ -63,3 +65,14 @@ def squeeze_cell(**world):
     w = SqueezeWorld(rig, **world)
     rig.force = w  # type: ignore[assignment]
     return cell_from_rig(rig), rig, w
+
+
+def accepted_estimate(k: float, width_mm: float = 50.0, mass_g: float = 20.0, **fields) -> StiffnessEstimate:
+    """An accepted stiffness estimate as `estimate_stiffness` writes it (50 x 50 x 40 mm, soft)."""
+    return StiffnessEstimate(width_mm=width_mm, depth_mm=50.0, height_mm=40.0, mass_g=mass_g,
+                             **{"stiffness_n_per_mm": k, "klass": "soft", **fields})
+
+
+def refused_estimate(reason: str, mass_g: float = 20.0, **fields) -> StiffnessEstimate:
+    """A refused stiffness probe's record (50 x 50 x 40 mm)."""
+    return StiffnessEstimate(width_mm=50.0, depth_mm=50.0, height_mm=40.0, mass_g=mass_g, refused=reason, **fields)

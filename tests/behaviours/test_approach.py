@@ -13,6 +13,7 @@ from behaviours.wait_for_object import WaitForObject
 from tests.behaviours.conftest import make_bench
 from vfgrasp_bt.core import keys as K
 from vfgrasp_bt.core.errors import ParameterError
+from vfgrasp_bt.core.preshape import Preshape
 
 # a camera looking straight down the hand's -z, like the synthetic scene's eye-in-hand view
 DOWN_MOUNT = {"camera_in_hand": {"position_mm": [0.0, 0.0, 130.0], "look_at_mm": [0.0, 0.0, 0.0]}}
@@ -32,8 +33,7 @@ def test_a_tall_item_is_taken_at_the_grasp_pose_and_its_size_kept():
     assert bench.run(200) == Status.SUCCESS
     size = bench.get(K.ITEM_SIZE)
     assert size.width_mm == pytest.approx(40, abs=5) and size.height_mm == pytest.approx(70, abs=3)
-    choice = bench.get(K.GRASP_PRESHAPE)
-    assert choice["low"] is False and choice["closure"] == 0.0 and choice["dz_mm"] == 0.0
+    assert bench.get(K.GRASP_PRESHAPE) == Preshape(low=False, closure=0.0, dz_mm=0.0, set_down_speed_per_s=0.0)
     (event,) = bench.events("approach")
     assert event.message == "at the grasp pose: the item is 70 mm high (low ones are under 30 mm)"
     assert bench.rig.arm.pose() == start and bench.rig.hand.closure == {"left": 0.0, "right": 0.0}
@@ -44,9 +44,7 @@ def test_a_low_flat_item_that_fits_is_approached_low_with_pre_shaped_fingers():
     bench = _bench(approach)
     start = bench.rig.arm.pose()
     assert bench.run(400) == Status.SUCCESS
-    choice = bench.get(K.GRASP_PRESHAPE)
-    assert (choice["low"], choice["closure"], choice["dz_mm"], choice["set_down_speed_per_s"]) == (
-        True, 0.15, -5.0, 0.05)
+    assert bench.get(K.GRASP_PRESHAPE) == Preshape(low=True, closure=0.15, dz_mm=-5.0, set_down_speed_per_s=0.05)
     (event,) = bench.events("approach")
     assert event.message.startswith("low: the item is 70 mm high (under 80 mm) and ")
     assert event.message.endswith("fingers pre-shaped to 0.15, 5 mm lower")
@@ -69,7 +67,7 @@ def test_an_item_that_does_not_qualify_stays_at_the_grasp_pose_and_says_why(para
     assert bench.run(200) == Status.SUCCESS
     (event,) = bench.events("approach")
     assert why in event.message
-    assert bench.get(K.GRASP_PRESHAPE)["low"] is False
+    assert bench.get(K.GRASP_PRESHAPE).low is False
     assert bench.rig.arm.pose() == start
 
 
@@ -80,7 +78,7 @@ def test_without_a_camera_mount_the_item_is_not_measured_and_the_hand_stays():
     (event,) = bench.events("approach")
     assert event.message == ("at the grasp pose: the item is not measured (the cell config has no "
                              "camera_in_hand mount)")
-    assert bench.get(K.ITEM_SIZE) is None and bench.get(K.GRASP_PRESHAPE)["closure"] == 0.0
+    assert bench.get(K.ITEM_SIZE) is None and bench.get(K.GRASP_PRESHAPE).closure == 0.0
 
 
 def test_parameters():

@@ -8,14 +8,12 @@ from py_trees.common import Status
 
 from behaviours.force_hold import ForceHold
 from behaviours.sense import Sense
-from tests.behaviours.force_world import squeeze_cell
+from tests.behaviours.force_world import accepted_estimate, refused_estimate, squeeze_cell
 from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core.force_servo import ServoState
+from vfgrasp_bt.core.types import PerFinger
 
 BB = py_trees.blackboard.Blackboard
-
-
-def stiffness(k, width_mm=50.0, mass_g=20.0):
-    return {"stiffness_n_per_mm": k, "width_mm": width_mm, "mass_g": mass_g, "refused": "", "class": "soft"}
 
 
 def make(k=0.5, stiffness_value=None, **params):
@@ -26,13 +24,20 @@ def make(k=0.5, stiffness_value=None, **params):
     BB.set(K.CONTACT_CLOSURE, dict.fromkeys(rig.hand.fingers, c0))
     if stiffness_value is not None:
         BB.set(K.STIFFNESS, stiffness_value)
-    params.setdefault("hand_n_per_closure", 1e4)  # the mock hand itself is rigid
+    params.setdefault("servo_n_per_closure", 1e4)  # the mock hand itself is rigid
     hold = ForceHold(name="hold", **params)
     root = py_trees.composites.Sequence("root", memory=False, children=[Sense(name="sense"), hold])
     for node in root.iterate():
         node.setup(cell=cell)
     rig.camera.start()
     return root, hold, rig, world
+
+
+def servo_state(time_s, target_n, closure):
+    """A force servo's state as `force_hold` leaves it, holding `target_n` at `closure` per finger."""
+    fingers = ("left", "right")
+    return ServoState(time_s, True, True, target_n, PerFinger(dict.fromkeys(fingers, 0.0)),
+                      PerFinger(dict.fromkeys(fingers, closure)), 25.0)
 
 
 def tick(root, cell_rig, n):
@@ -48,7 +53,7 @@ def tick(root, cell_rig, n):
 
 @pytest.mark.parametrize(("k", "allowed_strain"), [(0.1, 0.2), (0.5, 0.06), (5.0, 0.06)])
 def test_target_from_stiffness_settles_within_half_a_second_and_holds(k, allowed_strain):
-    root, hold, rig, _world = make(k, stiffness(k), allowed_strain=allowed_strain)
+    root, hold, rig, _world = make(k, accepted_estimate(k), allowed_strain=allowed_strain)
     trace = tick(root, rig, 60)
     assert hold.status == Status.RUNNING
     target = BB.get(K.FORCE_TARGET)
@@ -60,11 +65,11 @@ def test_target_from_stiffness_settles_within_half_a_second_and_holds(k, allowed
     after = [f for t, f in trace if t >= t_settled]
     assert all(abs(f[s] - 0.8905) <= 0.1 * 0.8905 for f in after for s in f), "holds within 10 %"
     servo = BB.get(K.FORCE_SERVO)
-    assert servo["settled"] is True and servo["time_s"] == pytest.approx(rig.clock.now())
+    assert servo.settled is True and servo.time_s == pytest.approx(rig.clock.now())
 
 
 def test_holds_through_a_disturbance():
-    root, _hold, rig, world = make(0.5, stiffness(0.5))
+    root, _hold, rig, world = make(0.5, accepted_estimate(0.5))
     tick(root, rig, 20)
     world.width_mm += 1.0  # the object shifts/swells: the force jumps by 0.5 N
     trace = tick(root, rig, 15)
@@ -72,7 +77,7 @@ def test_holds_through_a_disturbance():
 
 
 def test_explicit_target_and_duration():
-    root, hold, rig, _world = make(0.5, None, target_n=1.0, duration_s=0.6, hand_n_per_closure=60.0)
+    root, hold, rig, _world = make(0.5, None, target_n=1.0, duration_s=0.6, servo_n_per_closure=60.0)
     tick(root, rig, 30)
     assert hold.status == Status.SUCCESS
     assert BB.get(K.FORCE_N)["left"] == pytest.approx(1.0, rel=0.1)
@@ -87,7 +92,7 @@ def test_no_target_fails_clearly():
 
 
 def test_refused_stiffness_gives_no_target():
-    root, hold, rig, _world = make(0.5, {"class": None, "refused": "poor Hooke's-law fit: R^2 0.40 is below 0.85"})
+    root, hold, rig, _world = make(0.5, refused_estimate("poor Hooke's-law fit: R^2 0.40 is below 0.85"))
     tick(root, rig, 1)
     assert hold.status == Status.FAILURE
     assert hold.feedback_message.endswith("(poor Hooke's-law fit: R^2 0.40 is below 0.85)")
@@ -95,7 +100,7 @@ def test_refused_stiffness_gives_no_target():
 
 def test_infeasible_force_names_the_numbers():
     # 2 kg on a very soft object: carrying needs far more than 6 % deformation allows
-    root, hold, rig, _world = make(0.05, stiffness(0.05, mass_g=2000.0))
+    root, hold, rig, _world = make(0.05, accepted_estimate(0.05, mass_g=2000.0))
     tick(root, rig, 1)
     assert hold.status == Status.FAILURE
     assert hold.feedback_message == (
@@ -104,7 +109,7 @@ def test_infeasible_force_names_the_numbers():
 
 
 def test_stays_within_the_closure_limit_and_fails_when_the_object_is_lost():
-    root, hold, rig, world = make(0.5, stiffness(0.5), max_closure=0.6)
+    root, hold, rig, world = make(0.5, accepted_estimate(0.5), max_closure=0.6)
     tick(root, rig, 20)
     world.present = False
     trace = tick(root, rig, 90)
@@ -115,7 +120,7 @@ def test_stays_within_the_closure_limit_and_fails_when_the_object_is_lost():
 
 
 def test_drop_guard_detection_raises_the_target():
-    root, hold, rig, _world = make(0.5, stiffness(0.5))
+    root, hold, rig, _world = make(0.5, accepted_estimate(0.5))
     tick(root, rig, 10)
     BB.set(K.GUARD_EVENTS, [{"kind": "drop", "value": 9.0}])
     tick(root, rig, 1)
@@ -124,10 +129,10 @@ def test_drop_guard_detection_raises_the_target():
 
 
 def test_fallback_holds_the_present_force_without_an_estimate():
-    root, hold, rig, world = make(0.5, {"class": None, "refused": "poor fit"}, fallback="present")
+    root, hold, rig, world = make(0.5, refused_estimate("poor fit"), fallback="present")
     for f in rig.hand.fingers:
         rig.hand.closure[f] = rig.hand.target[f] = world.contact_closure() + 0.02  # 2.4 mm: 1.2 N
-    BB.set(K.FORCE_N, world.read())
+    BB.set(K.FORCE_N, PerFinger(world.read()))
     tick(root, rig, 20)
     assert hold.status == Status.RUNNING
     assert BB.get(K.FORCE_TARGET)["left"] == pytest.approx(1.2, abs=0.01)
@@ -136,13 +141,12 @@ def test_fallback_holds_the_present_force_without_an_estimate():
 def test_fallback_present_continues_the_target_of_a_servo_that_just_ran():
     # the pre-lift hold held 0.7 N; the measured force now reads 1.2 N (it fluctuates under load):
     # the servo beside the lift keeps 0.7 N instead of re-reading the force
-    root, hold, rig, world = make(0.5, {"class": None, "refused": "poor fit"}, fallback="present")
+    root, hold, rig, world = make(0.5, refused_estimate("poor fit"), fallback="present")
     closure = world.contact_closure() + 0.02
     for f in rig.hand.fingers:
         rig.hand.closure[f] = rig.hand.target[f] = closure
-    BB.set(K.FORCE_N, world.read())
-    BB.set(K.FORCE_SERVO, {"time_s": rig.clock.now(), "target_n": 0.7,
-                           "closure": dict.fromkeys(rig.hand.fingers, closure)})
+    BB.set(K.FORCE_N, PerFinger(world.read()))
+    BB.set(K.FORCE_SERVO, servo_state(rig.clock.now(), 0.7, closure))
     tick(root, rig, 20)
     assert hold.status == Status.RUNNING
     assert BB.get(K.FORCE_TARGET)["left"] == pytest.approx(0.7)
@@ -151,14 +155,13 @@ def test_fallback_present_continues_the_target_of_a_servo_that_just_ran():
 
 
 def test_fallback_present_rereads_the_force_when_the_last_servo_is_stale():
-    root, _hold, rig, world = make(0.5, {"class": None, "refused": "poor fit"}, fallback="present",
+    root, _hold, rig, world = make(0.5, refused_estimate("poor fit"), fallback="present",
                                   handoff_s=0.2)
     closure = world.contact_closure() + 0.02
     for f in rig.hand.fingers:
         rig.hand.closure[f] = rig.hand.target[f] = closure
-    BB.set(K.FORCE_N, world.read())
-    BB.set(K.FORCE_SERVO, {"time_s": rig.clock.now() - 5.0, "target_n": 0.7,
-                           "closure": dict.fromkeys(rig.hand.fingers, closure)})
+    BB.set(K.FORCE_N, PerFinger(world.read()))
+    BB.set(K.FORCE_SERVO, servo_state(rig.clock.now() - 5.0, 0.7, closure))
     tick(root, rig, 20)
     assert BB.get(K.FORCE_TARGET)["left"] == pytest.approx(1.2, abs=0.01)
 
@@ -170,7 +173,7 @@ def _left_reads_nothing(world):
 
 
 def test_grip_force_each_lets_a_blind_finger_run_on():
-    root, _hold, rig, world = make(0.5, stiffness(0.5), allowed_strain=0.06)
+    root, _hold, rig, world = make(0.5, accepted_estimate(0.5), allowed_strain=0.06)
     _left_reads_nothing(world)
     tick(root, rig, 60)
     # the left finger closes on, pushing the item; the right one backs off to keep its force
@@ -178,7 +181,7 @@ def test_grip_force_each_lets_a_blind_finger_run_on():
 
 
 def test_grip_force_max_holds_with_one_blind_finger():
-    root, hold, rig, world = make(0.5, stiffness(0.5), allowed_strain=0.06, grip_force="max")
+    root, hold, rig, world = make(0.5, accepted_estimate(0.5), allowed_strain=0.06, grip_force="max")
     _left_reads_nothing(world)
     tick(root, rig, 60)
     assert hold.status == Status.RUNNING
@@ -189,8 +192,8 @@ def test_grip_force_max_holds_with_one_blind_finger():
 
 def _refused_with_curve(peak_n, mass_g=98.0):
     # a refused probe that pressed the item up to peak_n (rows: deformation mm, force N, fitted)
-    return {"class": None, "refused": "poor fit", "mass_g": mass_g,
-            "curve": [[0.0, 0.05, 1], [0.5, 0.5 * peak_n, 1], [1.0, peak_n, 1], [1.2, 0.9 * peak_n, 1]]}
+    return refused_estimate("poor fit", mass_g=mass_g,
+                            curve=((0.0, 0.05, 1), (0.5, 0.5 * peak_n, 1), (1.0, peak_n, 1), (1.2, 0.9 * peak_n, 1)))
 
 
 def test_fallback_carry_never_exceeds_what_a_refused_probe_pressed():
@@ -209,19 +212,6 @@ def test_fallback_carry_below_the_probed_force_is_kept():
     root, _hold, rig, _world = make(0.5, _refused_with_curve(5.0, mass_g=20.0), fallback="carry")
     tick(root, rig, 1)
     assert BB.get(K.FORCE_TARGET)["left"] == pytest.approx(0.8905, abs=0.01)
-
-
-def test_probe_peak_of_a_record_without_a_curve_is_unknown():
-    from behaviours.force_hold import probe_peak_n
-
-    assert probe_peak_n({"refused": "no force"}) is None
-    assert probe_peak_n({"curve": [[0.0, 0.2, 0], [0.1, 0.7, 1]]}) == pytest.approx(0.7)
-    # a servo on the larger pad reading compares the probe's largest single-pad reading (one finger
-    # touching the item off its sensing pad halves the mean)
-    probe = {"curve": [[0.0, 0.2, 0], [0.1, 0.4, 1]], "peak_pad_n": 0.8}
-    assert probe_peak_n(probe, "max") == pytest.approx(0.8)
-    assert probe_peak_n(probe, "each") == pytest.approx(0.4)
-    assert probe_peak_n({"curve": [[0.1, 0.4, 1]]}, "max") == pytest.approx(0.4)  # not recorded: the mean
 
 
 def guarded(root, rig):
@@ -250,7 +240,7 @@ def test_takes_over_from_the_last_command_not_the_lagging_closure():
         rig.hand.closure[f] = c0 + 0.02
     root.tick_once()
     servo = BB.get(K.FORCE_SERVO)
-    assert servo["closure"] == pytest.approx(dict.fromkeys(rig.hand.fingers, c0 + 0.05), abs=1e-3)
+    assert servo.closure == pytest.approx(dict.fromkeys(rig.hand.fingers, c0 + 0.05), abs=1e-3)
 
 
 def test_without_a_remembered_command_it_starts_from_the_present_closure():
@@ -259,11 +249,11 @@ def test_without_a_remembered_command_it_starts_from_the_present_closure():
     for f in rig.hand.fingers:
         rig.hand.closure[f] = rig.hand.target[f] = c0 + 0.02
     root.tick_once()
-    assert BB.get(K.FORCE_SERVO)["closure"] == pytest.approx(dict.fromkeys(rig.hand.fingers, c0 + 0.02), abs=1e-3)
+    assert BB.get(K.FORCE_SERVO).closure == pytest.approx(dict.fromkeys(rig.hand.fingers, c0 + 0.02), abs=1e-3)
 
 
 def test_a_hard_item_is_left_to_the_closure_with_hard_closure():
-    hard = {**stiffness(20.0), "class": "hard", "bound": True}
+    hard = accepted_estimate(20.0, klass="hard", bound=True)
     root, hold, rig, world = make(20.0, hard, hard="closure")
     cell = guarded(root, rig)
     c0 = world.contact_closure()
@@ -278,7 +268,7 @@ def test_a_hard_item_is_left_to_the_closure_with_hard_closure():
 
 
 def test_hard_closure_still_servos_a_soft_item():
-    root, hold, rig, _world = make(0.5, stiffness(0.5), hard="closure")
+    root, hold, rig, _world = make(0.5, accepted_estimate(0.5), hard="closure")
     tick(root, rig, 30)
     assert not [e for e in hold.events if e.kind == "force_passive"]
     assert BB.get(K.FORCE_N)["left"] == pytest.approx(0.8905, rel=0.1)
@@ -287,7 +277,7 @@ def test_hard_closure_still_servos_a_soft_item():
 def _grip_at(rig, world, compression_closure):
     for f in rig.hand.fingers:
         rig.hand.closure[f] = rig.hand.target[f] = world.contact_closure() + compression_closure
-    BB.set(K.FORCE_N, world.read())
+    BB.set(K.FORCE_N, PerFinger(world.read()))
 
 
 def test_fallback_present_raises_a_weak_grip_towards_the_carry_force_up_to_the_probed_force():
@@ -310,7 +300,7 @@ def test_fallback_present_keeps_a_grip_that_already_carries():
 
 def test_an_item_seen_moving_in_the_probe_is_held_below_that_force():
     # the carry force (0.89 N for 20 g) is more than the 0.5 N at which the probe saw the item move
-    value = {**stiffness(5.0), "yield_force_n": 0.5}
+    value = accepted_estimate(5.0, yield_force_n=0.5)
     root, hold, rig, _world = make(5.0, value, infeasible="spare")
     tick(root, rig, 40)
     assert hold.status == Status.RUNNING
@@ -322,7 +312,7 @@ def test_an_item_seen_moving_in_the_probe_is_held_below_that_force():
 
 
 def test_an_item_seen_moving_fails_the_hold_when_the_product_may_not_be_spared():
-    value = {**stiffness(5.0), "yield_force_n": 0.5}
+    value = accepted_estimate(5.0, yield_force_n=0.5)
     root, hold, rig, _world = make(5.0, value)
     tick(root, rig, 1)
     assert hold.status == Status.FAILURE
@@ -331,24 +321,19 @@ def test_an_item_seen_moving_fails_the_hold_when_the_product_may_not_be_spared()
 
 
 def test_a_refused_probes_slope_sets_the_servo_gain_not_the_target():
-    from behaviours.force_hold import refused_slope_n_per_mm
-
-    curve = [[0.0, 0.3, 0], [0.0, 0.1, 1], [1.0, 0.6, 1], [2.0, 1.1, 1], [3.0, 1.6, 1]]   # 0.5 N/mm
-    refused = {"class": None, "refused": "poor Hooke's-law fit", "curve": curve, "mass_g": 20.0}
-    assert refused_slope_n_per_mm(refused) == pytest.approx(0.5)
-    assert refused_slope_n_per_mm({**refused, "curve": curve[:3]}) is None, "too few fitted samples"
-    assert refused_slope_n_per_mm({**refused, "refused": ""}) is None, "an accepted fit gives k itself"
-    root, hold, rig, _world = make(0.5, refused, fallback="carry", hand_n_per_closure=100.0,
+    curve = ((0.0, 0.3, 0), (0.0, 0.1, 1), (1.0, 0.6, 1), (2.0, 1.1, 1), (3.0, 1.6, 1))   # 0.5 N/mm
+    refused = refused_estimate("poor Hooke's-law fit", curve=curve)
+    root, hold, rig, _world = make(0.5, refused, fallback="carry", servo_n_per_closure=100.0,
                                    travel_mm_per_closure=60.0)
     tick(root, rig, 1)
     # the item (2 * 0.5 N/mm * 60 mm per closure = 60 N per closure) in series with the hand (100)
-    assert hold.plant_n_per_closure == pytest.approx(1.0 / (1.0 / 60.0 + 1.0 / 100.0))
+    assert hold.servo.plant_n_per_closure == pytest.approx(1.0 / (1.0 / 60.0 + 1.0 / 100.0))
 
 
 def test_infeasible_present_holds_what_the_squeeze_reached():
     # 200 g on a soft item: carrying asks 8.9 N, 6 % of 50 mm at 0.5 N/mm allows 1.5 N. A visual squeeze
     # (after hold_feasible failed) left 1.2 N: the servo keeps it, not the 1.5 N deformation limit
-    root, hold, rig, world = make(0.5, stiffness(0.5, mass_g=200.0), infeasible="present")
+    root, hold, rig, world = make(0.5, accepted_estimate(0.5, mass_g=200.0), infeasible="present")
     _grip_at(rig, world, 0.02)  # 2.4 mm: 1.2 N
     tick(root, rig, 1)
     assert BB.get(K.FORCE_TARGET)["left"] == pytest.approx(1.2, abs=0.01)
@@ -359,7 +344,7 @@ def test_infeasible_present_holds_what_the_squeeze_reached():
 
 
 def test_infeasible_present_never_holds_past_the_deformation_limit():
-    root, _hold, rig, world = make(0.5, stiffness(0.5, mass_g=200.0), infeasible="present")
+    root, _hold, rig, world = make(0.5, accepted_estimate(0.5, mass_g=200.0), infeasible="present")
     _grip_at(rig, world, 0.04)  # 4.8 mm: 2.4 N, more than the 1.5 N the deformation allows
     tick(root, rig, 1)
     assert BB.get(K.FORCE_TARGET)["left"] == pytest.approx(1.5)
@@ -370,7 +355,7 @@ def test_infeasible_present_keeps_a_grip_a_squeeze_decided_past_the_predicted_li
     # deformation: its grip stands (a stale, undecided squeeze record does not count)
     for decision, expected in (({"index": "ifg4", "value": 0.151, "closure": {}}, 2.4), (None, 1.5)):
         py_trees.blackboard.Blackboard.clear()
-        root, hold, rig, world = make(0.5, stiffness(0.5, mass_g=200.0), infeasible="present")
+        root, hold, rig, world = make(0.5, accepted_estimate(0.5, mass_g=200.0), infeasible="present")
         BB.set(K.GRASP_DECISION, decision)
         _grip_at(rig, world, 0.04)  # 2.4 N
         tick(root, rig, 1)
@@ -379,7 +364,7 @@ def test_infeasible_present_keeps_a_grip_a_squeeze_decided_past_the_predicted_li
 
 
 def test_infeasible_present_without_a_grip_holds_at_the_deformation_limit():
-    root, hold, rig, _world = make(0.5, stiffness(0.5, mass_g=200.0), infeasible="present")
+    root, hold, rig, _world = make(0.5, accepted_estimate(0.5, mass_g=200.0), infeasible="present")
     tick(root, rig, 1)  # contact only: no force yet
     assert BB.get(K.FORCE_TARGET)["left"] == pytest.approx(1.5)
     (event,) = [e for e in hold.events if e.kind == "force_infeasible"]
@@ -392,22 +377,23 @@ def _settled(hold):
 
 
 def test_feedforward_steps_the_first_command_by_its_share_of_the_error_over_the_plant_gain():
-    root, hold, rig, _world = make(0.5, stiffness(0.5), feedforward=0.8, kp=0.3, ki=8.0)
+    root, hold, rig, _world = make(0.5, accepted_estimate(0.5), feedforward=0.8, kp=0.3, ki=8.0)
     tick(root, rig, 1)
-    g = hold.plant_n_per_closure
+    servo = hold.servo
+    g = servo.plant_n_per_closure
     e = hold.target_n            # nothing is pressed at the contact closure; the first tick integrates no time
     for f in rig.hand.fingers:
-        assert hold.command[f] - hold.base[f] == pytest.approx((0.3 * e + 0.8 * e) / g, rel=1e-6)
+        assert servo.command[f] - servo.base[f] == pytest.approx((0.3 * e + 0.8 * e) / g, rel=1e-6)
     tick(root, rig, 59)
     # the pre-load is taken once: afterwards it is an ordinary PI (the integral carries the step)
-    assert hold.preload is False
+    assert servo.preload is False
 
 
 def test_feedforward_settles_a_large_step_sooner_than_the_pi_alone():
     times = {}
     for ff in (0.0, 0.8):
         py_trees.blackboard.Blackboard.clear()
-        root, hold, rig, _world = make(0.1, stiffness(0.1), allowed_strain=0.2, feedforward=ff)
+        root, hold, rig, _world = make(0.1, accepted_estimate(0.1), allowed_strain=0.2, feedforward=ff)
         trace = tick(root, rig, 60)
         settled = _settled(hold)
         times[ff] = settled.values["settle_time_s"]
@@ -420,9 +406,9 @@ def test_feedforward_settles_a_large_step_sooner_than_the_pi_alone():
 
 def test_no_feedforward_on_a_hard_items_lower_bound():
     # the probe saw at least 1 N/mm: the plant gain is unknown above that, so no step is sized on it
-    # (stepping on the bound, or on the hand's own gain, overshot a toy cake's target in the sim)
-    bound = {**stiffness(1.0), "class": "hard", "bound": True}
+    bound = accepted_estimate(1.0, klass="hard", bound=True)
     root, hold, rig, _world = make(20.0, bound, target_n=3.0, feedforward=0.8, kp=0.3)
     tick(root, rig, 1)
     for f in rig.hand.fingers:
-        assert hold.command[f] - hold.base[f] == pytest.approx(0.3 * 3.0 / hold.plant_n_per_closure, rel=1e-6)
+        assert hold.servo.command[f] - hold.servo.base[f] == pytest.approx(0.3 * 3.0 / hold.servo.plant_n_per_closure,
+                                                                        rel=1e-6)

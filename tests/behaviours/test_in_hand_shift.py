@@ -11,9 +11,9 @@ import pytest
 from py_trees.common import ParallelPolicy, Status
 
 from behaviours.force_hold import ForceHold
-from behaviours.in_hand_shift import InHandShift, object_x_mm
+from behaviours.in_hand_shift import InHandShift
 from behaviours.sense import Sense
-from tests.behaviours.force_world import squeeze_cell
+from tests.behaviours.force_world import accepted_estimate, squeeze_cell
 from vfgrasp_bt.core import keys as K
 
 BB = py_trees.blackboard.Blackboard
@@ -28,9 +28,8 @@ def make(distance_mm, with_servo=True, config=None, eye=None, **params):
         rig.hand.closure[f] = rig.hand.target[f] = c0
     BB.set(K.CONTACT_CLOSURE, dict.fromkeys(rig.hand.fingers, c0))
     shift = InHandShift(name="shift", distance_mm=distance_mm, **params)
-    hold = ForceHold(name="hold", target_n=1.0, hand_n_per_closure=1e4)
-    hold.k = None
-    BB.set(K.STIFFNESS, {"stiffness_n_per_mm": 0.5, "width_mm": 50.0, "mass_g": 20.0, "refused": ""})
+    hold = ForceHold(name="hold", target_n=1.0, servo_n_per_closure=1e4)
+    BB.set(K.STIFFNESS, accepted_estimate(0.5))
     if with_servo:
         stage = py_trees.composites.Parallel("move", policy=ParallelPolicy.SuccessOnSelected([shift]),
                                              children=[hold, shift])
@@ -81,7 +80,7 @@ def test_without_a_force_servo_it_fails_clearly():
 def test_times_out_when_the_fingers_cannot_follow():
     root, stage, shift, _hold, rig, _world = make(10.0)
     shift.p.timeout_s = 1.5
-    while not (BB.exists(K.FORCE_SERVO) and BB.get(K.FORCE_SERVO)["settled"]):
+    while not (BB.exists(K.FORCE_SERVO) and BB.get(K.FORCE_SERVO).settled):
         root.tick_once()
         rig.hand.flush()
     rig.hand.speed_per_s = 0.002  # now the fingers barely move
@@ -125,14 +124,6 @@ class Eye(py_trees.behaviour.Behaviour):
         BB.set(K.CAMERA_FRAME, frame)
         BB.set(K.OBJECT_OBS, fake_object(frame.intrinsics.ppx + self.world.centre_mm / MM_PER_PX, self.seen))
         return Status.SUCCESS
-
-
-def test_object_x_mm_converts_pixels_at_the_object_depth():
-    frame = fake_frame()
-    assert object_x_mm(frame, fake_object(180.0)) == pytest.approx(20 * MM_PER_PX)
-    assert object_x_mm(frame, fake_object(180.0, seen=False)) is None
-    assert object_x_mm(fake_frame(depth_mm=0), fake_object(180.0)) is None
-    assert object_x_mm(None, fake_object(180.0)) is None
 
 
 @pytest.mark.parametrize("distance_mm", [10.0, -10.0])

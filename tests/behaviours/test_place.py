@@ -109,11 +109,12 @@ def test_after_a_low_approach_it_sets_down_at_the_pick_height_and_opens_to_the_p
     import py_trees
 
     from vfgrasp_bt.core import keys as K
+    from vfgrasp_bt.core.preshape import Preshape
 
     place = Place(name="place", to=TO, above_mm=20, watch=False)   # no set-down of its own
     bench = make_bench([place])
-    py_trees.blackboard.Blackboard.set(K.GRASP_PRESHAPE, {"low": True, "closure": 0.13, "dz_mm": -4.0,
-                                                          "set_down_speed_per_s": 0.5})
+    py_trees.blackboard.Blackboard.set(K.GRASP_PRESHAPE, Preshape(low=True, closure=0.13, dz_mm=-4.0,
+                                                                  set_down_speed_per_s=0.5))
     hand = bench.rig.hand
     hand.closure, hand.target = dict.fromkeys(hand.fingers, 0.3), dict.fromkeys(hand.fingers, 0.3)
     assert bench.run(400) == Status.SUCCESS

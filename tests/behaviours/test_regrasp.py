@@ -16,6 +16,7 @@ from drivers.mock_scene import MockObject
 from tests.behaviours.conftest import make_scripted_bench
 from vfgrasp_bt.core import keys as K
 from vfgrasp_bt.core.perception.synthetic import ObjectSpec, ObjectState
+from vfgrasp_bt.core.preshape import Preshape
 
 # upright and elongated, so its principal axis stays well defined while it is squashed
 UPRIGHT = ObjectSpec(half_width_m=0.012, half_height_m=0.024)
@@ -196,7 +197,7 @@ def test_after_a_low_approach_the_regrasp_opens_only_to_the_pre_shape():
     regrasp = Regrasp(name="regrasp", min_shift_mm=1.0)
     bench = make_scripted_bench(_loop(regrasp), MockObject(spec=UPRIGHT, start=ObjectState(x_m=0.006)))
     bench.world.turn_deg_per_frame = 0.8
-    py_trees.blackboard.Blackboard.set(K.GRASP_PRESHAPE, {"low": True, "closure": 0.05, "dz_mm": -4.0})
+    py_trees.blackboard.Blackboard.set(K.GRASP_PRESHAPE, Preshape(low=True, closure=0.05, dz_mm=-4.0))
     assert bench.run(1500) == Status.SUCCESS
     assert len(bench.events("regrasp")) == 1
     commands = [c for _, c in bench.rig.hand.commands]

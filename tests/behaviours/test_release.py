@@ -117,10 +117,11 @@ def test_after_a_low_approach_it_opens_no_further_than_the_pre_shape():
     import py_trees
 
     from vfgrasp_bt.core import keys as K
+    from vfgrasp_bt.core.preshape import Preshape
 
     release = Release(name="drop")
     rig, root = rooted(release)
-    py_trees.blackboard.Blackboard.set(K.GRASP_PRESHAPE, {"low": True, "closure": 0.13, "dz_mm": -4.0})
+    py_trees.blackboard.Blackboard.set(K.GRASP_PRESHAPE, Preshape(low=True, closure=0.13, dz_mm=-4.0))
     while tick(rig, root) == Status.RUNNING:
         pass
     assert release.status == Status.SUCCESS

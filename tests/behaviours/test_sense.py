@@ -10,7 +10,7 @@ from behaviours.sense import Sense
 from drivers.mock import cell_from_rig, make_rig
 from vfgrasp_bt.core import keys as K
 from vfgrasp_bt.core.errors import DeviceFault, DeviceTimeout, ParameterError
-from vfgrasp_bt.core.types import ArmState, Frame, HandState
+from vfgrasp_bt.core.types import ArmState, Frame, HandState, PerFinger
 
 
 def bb(key: str):
@@ -33,7 +33,7 @@ def test_writes_frame_states_force_and_clock():
     frame = bb(K.CAMERA_FRAME)
     assert isinstance(frame, Frame) and frame.index == 0
     assert isinstance(bb(K.HAND_STATE), HandState) and isinstance(bb(K.ARM_STATE), ArmState)
-    assert bb(K.FORCE_N) == {"left": 0.0, "right": 0.0}
+    assert bb(K.FORCE_N) == PerFinger(left=0.0, right=0.0) and isinstance(bb(K.FORCE_N), PerFinger)
     assert bb(K.CLOCK_S) == pytest.approx(1 / 30) == rig.clock.now()
     assert bb(K.HAND_STATE).timestamp_s == rig.clock.now()
     sense.tick_once()

@@ -87,7 +87,7 @@ for _k in (
     Key(CAMERA_FRAME, f"{_T}.Frame", "latest RGB-D frame from the camera", implicit=True),
     Key(HAND_STATE, f"{_T}.HandState", "finger closures (0 open .. 1), currents (mA)", implicit=True),
     Key(ARM_STATE, f"{_T}.ArmState", "arm pose (mm, deg) and mode", implicit=True),
-    Key(FORCE_N, "dict", "contact force per finger (N), when the cell has a force source",
+    Key(FORCE_N, f"{_T}.PerFinger", "contact force per finger (N), when the cell has a force source",
         implicit=True),
     Key(CLOCK_S, "float", "cell clock at this tick (s)", implicit=True),
     Key(PERCEPTION_SETTINGS, f"{_P}.settings.PerceptionSettings",
@@ -107,8 +107,9 @@ for _k in (
     Key(ITEM_SIZE, f"{_P}.item_size.ItemSize",
         "the item's size in the hand frame (mm) measured against the empty scene before the hand moved"),
     Key(GRASP_APPROACH, f"{_T}.Pose", "arm pose the grasp was approached from (regrasp returns here)"),
-    Key(GRASP_PRESHAPE, "dict", "the chosen approach: fingers' pre-shape closure, height offset (mm) from the "
-        "grasp pose, set-down speed; regrasp, place and release open no further than the pre-shape"),
+    Key(GRASP_PRESHAPE, "vfgrasp_bt.core.preshape.Preshape", "the chosen approach: fingers' pre-shape closure, "
+        "height offset (mm) from the grasp pose, set-down speed; regrasp, place and release open no further than the "
+        "pre-shape"),
     Key(CONTACT_CLOSURE, "dict", "finger closure at first contact, per finger"),
     Key(IFG, "dict", "latest IfG1-4 values during the squeeze"),
     Key(GRASP_DECISION, "dict", "which grasp index ended the squeeze, its value and threshold"),
@@ -119,9 +120,11 @@ for _k in (
     Key(ITEM_DROPPED, "str", "why the item was seen leaving the hand after the lift began ('' when not)"),
     Key(ITEM_RISE_MM, "float", "how far the item's top rose above the table during the lift (mm, from depth "
         "through the camera mount; absent without one)"),
-    Key(STIFFNESS, "dict", "estimated stiffness (N/mm), modulus (Pa), class and fit quality"),
-    Key(FORCE_TARGET, "dict", "force-servo target per finger (N)"),
-    Key(FORCE_SERVO, "dict", "force servo state: time (s), settled, error per finger (N), commanded closure"),
-    Key(HAND_SHIFT, "dict", "differential closure offset per finger that force_hold adds (in-hand moves)"),
+    Key(STIFFNESS, "vfgrasp_bt.core.stiffness_probe.StiffnessEstimate",
+        "estimated stiffness (N/mm), modulus (Pa), class and fit quality"),
+    Key(FORCE_TARGET, f"{_T}.PerFinger", "force-servo target per finger (N)"),
+    Key(FORCE_SERVO, "vfgrasp_bt.core.force_servo.ServoState",
+        "force servo state: time (s), settled, error per finger (N), commanded closure"),
+    Key(HAND_SHIFT, f"{_T}.PerFinger", "differential closure offset per finger that force_hold adds (in-hand moves)"),
 ):
     register_key(_k)

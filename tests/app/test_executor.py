@@ -62,8 +62,12 @@ def test_default_workers_is_positive():
 
 def test_ray_gives_the_same_results_as_local_workers():
     pytest.importorskip("ray")
+    import signal
+
+    before = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     cases = [(i, 3) for i in range(3)]
     seen: list[int] = []
     on_ray = E.run_cases(square_after, cases, ray="local", ray_num_cpus=2, on_result=lambda i, _r: seen.append(i))
     assert on_ray == E.run_cases(square_after, cases, workers=2) == [(i, i * i) for i in range(3)]
     assert sorted(seen) == [0, 1, 2]
+    assert {s: signal.getsignal(s) for s in before} == before, "Ray's signal handlers must not outlive it"

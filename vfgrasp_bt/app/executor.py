@@ -14,7 +14,9 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
 import sys
+import threading
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -135,6 +137,8 @@ def _run_ray(fn: Callable[[C], R], cases: Sequence[C], address: str,
     except ImportError:
         raise ExecutorError("--ray needs Ray: pip install 'vfgrasp-bt[cluster]'") from None
     started_here = not ray_module.is_initialized()
+    # ray.init installs its own SIGINT / SIGTERM handlers and shutdown does not put ours back
+    handlers = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
     if started_here:
         kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False,
                                   "configure_logging": False}
@@ -164,3 +168,7 @@ def _run_ray(fn: Callable[[C], R], cases: Sequence[C], address: str,
     finally:
         if started_here:
             ray_module.shutdown()
+            if threading.current_thread() is threading.main_thread():
+                for s, h in handlers.items():
+                    if h is not None:
+                        signal.signal(s, h)

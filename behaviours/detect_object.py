@@ -8,7 +8,7 @@ from behaviours._common import settings_of
 from behaviours.base import Param, VfBehaviour
 from vfgrasp_bt.core import keys as K
 from vfgrasp_bt.core.errors import PerceptionError
-from vfgrasp_bt.core.perception.segmentation import detect_object
+from vfgrasp_bt.core.perception.background import detect_object
 
 
 class DetectObject(VfBehaviour):

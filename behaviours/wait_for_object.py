@@ -10,7 +10,7 @@ from behaviours._common import settings_of
 from behaviours.base import AsyncAction, Param
 from vfgrasp_bt.core import keys as K
 from vfgrasp_bt.core.errors import PerceptionError
-from vfgrasp_bt.core.perception.segmentation import detect_object
+from vfgrasp_bt.core.perception.background import detect_object
 
 
 class WaitForObject(AsyncAction):

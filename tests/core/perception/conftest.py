@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from vfgrasp_bt.core.perception.segmentation import Background, BackgroundBuilder, ObjectModel, detect_object
+from vfgrasp_bt.core.perception.background import Background, BackgroundBuilder, detect_object
+from vfgrasp_bt.core.perception.colour_model import ObjectModel
 from vfgrasp_bt.core.perception.settings import PerceptionSettings
 from vfgrasp_bt.core.perception.synthetic import ObjectSpec, ObjectState, SyntheticScene
 

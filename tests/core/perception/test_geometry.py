@@ -6,6 +6,7 @@ import cv2
 import numpy as np
 import pytest
 
+from vfgrasp_bt.core.perception.colour_model import ObjectModel
 from vfgrasp_bt.core.perception.geometry import (
     axis_angle_diff_deg,
     crop_to,
@@ -17,7 +18,7 @@ from vfgrasp_bt.core.perception.geometry import (
     sample_depth_m,
     wrap_axis_deg,
 )
-from vfgrasp_bt.core.perception.segmentation import ObjectModel, object_observation
+from vfgrasp_bt.core.perception.segmentation import object_observation
 from vfgrasp_bt.core.perception.synthetic import ObjectSpec, ObjectState, SyntheticScene, d405_intrinsics
 from vfgrasp_bt.core.types import Frame
 

@@ -20,11 +20,12 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from vfgrasp_bt.core.perception.background import BackgroundBuilder, detect_object
+from vfgrasp_bt.core.perception.colour_model import ObjectModel
 from vfgrasp_bt.core.perception.guards import DropGuard, RotationGuard
 from vfgrasp_bt.core.perception.ifg import GraspIndexMonitor, IfGThresholds
 from vfgrasp_bt.core.perception.naive import NaiveGraspIndexMonitor, NaivePerceiver
 from vfgrasp_bt.core.perception.pipeline import Observation, Perceiver
-from vfgrasp_bt.core.perception.segmentation import BackgroundBuilder, ObjectModel, detect_object
 from vfgrasp_bt.core.perception.settings import PerceptionSettings
 from vfgrasp_bt.core.perception.synthetic import ObjectSpec, ObjectState, SyntheticScene, squeeze_script
 from vfgrasp_bt.core.types import Frame

@@ -12,6 +12,7 @@ import math
 import cv2
 import numpy as np
 
+from vfgrasp_bt.core.perception.colour_model import ObjectModel
 from vfgrasp_bt.core.perception.contact import Contact, FingerContact, band_kernel
 from vfgrasp_bt.core.perception.geometry import region_moments
 from vfgrasp_bt.core.perception.ifg import INDEX_NAMES, IfGThresholds, IfGValues, ifg1_value, ifg2_value, ifg4_value
@@ -19,7 +20,6 @@ from vfgrasp_bt.core.perception.pipeline import Observation
 from vfgrasp_bt.core.perception.segmentation import (
     FingerObservation,
     HandObservation,
-    ObjectModel,
     ObjectObservation,
     ellipse_kernel,
     split_column,

@@ -14,12 +14,12 @@ import cv2
 import numpy as np
 
 from vfgrasp_bt.core.perception import contact as contact_mod
+from vfgrasp_bt.core.perception.colour_model import ObjectModel
 from vfgrasp_bt.core.perception.contact import Contact
 from vfgrasp_bt.core.perception.geometry import Rect, bbox_to_rect, expand_rect, intersect_rect
 from vfgrasp_bt.core.perception.segmentation import (
     FingerObservation,
     HandObservation,
-    ObjectModel,
     ObjectObservation,
     ellipse_kernel,
     finger_observation,

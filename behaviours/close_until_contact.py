@@ -5,10 +5,12 @@ from __future__ import annotations
 from py_trees.common import Status
 
 from behaviours._common import closures, fmt_closures, settings_of
-from behaviours._turn import TurnTracker
 from behaviours.base import AsyncAction, Param
 from vfgrasp_bt.core import keys as K
 from vfgrasp_bt.core.camera_mount import camera_in_hand_of
+from vfgrasp_bt.core.perception.touch import TouchSettings, TouchWatch
+from vfgrasp_bt.core.perception.turn import TurnTracker
+from vfgrasp_bt.core.types import PerFinger
 
 
 class CloseUntilContact(AsyncAction):
@@ -59,17 +61,14 @@ class CloseUntilContact(AsyncAction):
     uses = ("hand",)
 
     def start(self) -> Status | None:
-        hand = self.require_cell().hand
-        self.fingers = tuple(hand.fingers)
-        self.start_closure = closures(self.read(K.HAND_STATE), self.fingers)
+        self.fingers = tuple(self.require_cell().hand.fingers)
+        start_closure = closures(self.read(K.HAND_STATE), self.fingers)
         self.start_t = self.now()
-        self.touched: dict[str, float] = {}
-        self.history: dict[str, list[float]] = {f: [] for f in self.fingers}
-        self.pressed_frames: dict[str, int] = dict.fromkeys(self.fingers, 0)
-        self.partner_frames: dict[str, int] = dict.fromkeys(self.fingers, 0)
-        self.touch_force_n: dict[str, float] = {}
         self.last_index: int | None = None
-        self.threshold = self.p.overlap_px or settings_of(self).contact_threshold_px
+        settings = TouchSettings(self.p.overlap_px or settings_of(self).contact_threshold_px, self.p.stall_frames,
+                                 self.p.stall_closure, self.p.contact_force_n, self.p.pushback_closure,
+                                 self.p.force_frames)
+        self.watch = TouchWatch(settings, start_closure)
         arm = self.read(K.ARM_STATE)
         if arm is not None:
             self.write(K.GRASP_APPROACH, arm.pose)
@@ -80,69 +79,38 @@ class CloseUntilContact(AsyncAction):
             if self.mount is None:
                 return self.fail("rotation_deg needs the cell config's camera_in_hand mount (the turn is "
                                  "measured in the hand frame)")
-        self.feedback_message = f"closing from {fmt_closures(self.start_closure)}"
+        self.feedback_message = f"closing from {fmt_closures(start_closure)}"
         return None
 
     def poll(self) -> Status:
-        hand = self.require_cell().hand
-        state = self.read(K.HAND_STATE)
-        present = closures(state, self.fingers)
-        contact = self.read(K.CONTACT)
+        present = closures(self.read(K.HAND_STATE), self.fingers)
         frame = self.read(K.CAMERA_FRAME)
         new_frame = frame is not None and frame.index != self.last_index
         forces = self.read(K.FORCE_N) if self.p.contact_force_n > 0 else None
         if new_frame:
             self.last_index = frame.index
-            for f in self.fingers:
-                self.history[f] = [*self.history[f], present[f]][-(self.p.stall_frames + 1):]
-                pressing = forces is not None and float(forces.get(f, 0.0)) >= self.p.contact_force_n
-                self.pressed_frames[f] = self.pressed_frames[f] + 1 if pressing else 0
-                pushed = forces is not None and any(
-                    float(forces.get(t, 0.0)) - f0 >= self.p.contact_force_n
-                    for t, f0 in self.touch_force_n.items() if t != f)
-                self.partner_frames[f] = self.partner_frames[f] + 1 if pushed else 0
-        for f in self.fingers:
-            if f in self.touched or contact is None:
-                continue
-            overlap = contact.overlap_px(f)
-            if overlap <= self.threshold:
-                continue
-            force_n = float(forces.get(f, 0.0)) if forces else None
-            pressed = force_n is not None and self.pressed_frames[f] >= self.p.force_frames
-            pushing = force_n is not None and self.partner_frames[f] >= self.p.force_frames
-            pushed_back = self.p.pushback_closure > 0 and any(
-                present[t] < c - self.p.pushback_closure for t, c in self.touched.items() if t != f)
-            if pressed or pushing or pushed_back or self._stalled(f):
-                self.touched[f] = present[f]
-                extra = {"force_n": round(force_n, 3)} if force_n is not None else {}
-                if force_n is not None:
-                    self.touch_force_n[f] = force_n
-                by = ("force" if pressed else "partner force" if pushing
-                      else "partner pushed back" if pushed_back else "stall")
-                self.emit("contact", f"{f} finger touches the object", snapshot=True, finger=f,
-                          overlap_px=int(overlap), closure=round(present[f], 4), confirmed_by=by, **extra)
+            self.watch.new_frame(present, forces)
+        for t in self.watch.confirm(self.read(K.CONTACT), present, forces):
+            extra = {"force_n": round(t.force_n, 3)} if t.force_n is not None else {}
+            self.emit("contact", f"{t.finger} finger touches the object", snapshot=True, finger=t.finger,
+                      overlap_px=t.overlap_px, closure=round(t.closure, 4), confirmed_by=t.confirmed_by, **extra)
         if new_frame:
             turned = self._turn(frame)
             if turned is not None:
                 return turned
-        elapsed = self.now() - self.start_t
-        command = {}
-        for f in self.fingers:
-            if f in self.touched:
-                command[f] = self.touched[f]  # stay at contact: the squeeze decides the force
-            else:
-                command[f] = min(self.p.max_closure, self.start_closure[f] + self.p.speed * elapsed)
-        hand.command(command)
-        if len(self.touched) == len(self.fingers):
-            self.write(K.CONTACT_CLOSURE, dict(self.touched))
-            self.feedback_message = f"contact at {fmt_closures(self.touched)}"
+        self.require_cell().hand.command(
+            self.watch.closing_command(self.now() - self.start_t, self.p.speed, self.p.max_closure))
+        touched = self.watch.touched
+        if self.watch.all_touched:
+            self.write(K.CONTACT_CLOSURE, PerFinger(touched))
+            self.feedback_message = f"contact at {fmt_closures(touched)}"
             return Status.SUCCESS
         for f in self.fingers:
-            if f not in self.touched and present[f] >= self.p.max_closure - 0.01:
+            if f not in touched and present[f] >= self.p.max_closure - 0.01:
                 return self.fail(f"{f} finger reached closure {present[f]:.2f} (limit "
                                  f"{self.p.max_closure:g}) without contact", finger=f)
         if self.elapsed_s() > self.p.timeout_s:
-            missing = ", ".join(f for f in self.fingers if f not in self.touched)
+            missing = ", ".join(f for f in self.fingers if f not in touched)
             return self.fail(f"no contact for {missing} within {self.p.timeout_s:g} s")
         self.feedback_message = f"closing: {fmt_closures(present)}"
         return Status.RUNNING
@@ -166,14 +134,6 @@ class CloseUntilContact(AsyncAction):
         self.emit("rotation_detected", reason, snapshot=True, angle_deg=round(turned, 2),
                   threshold_deg=self.p.rotation_deg, rotation_from="tracked")
         return self.fail(reason)
-
-    def _stalled(self, finger: str) -> bool:
-        """Stopped closing over the last stall_frames frames, after having closed at all: a finger
-        that is only starting to move (accelerating from rest) has not been stopped by anything."""
-        n = self.p.stall_frames
-        h = self.history[finger]
-        return n == 0 or (len(h) > n and h[-1] - h[0] <= self.p.stall_closure
-                          and h[-1] - self.start_closure[finger] > self.p.stall_closure)
 
     def cancel(self) -> None:
         hand = self.require_cell().hand

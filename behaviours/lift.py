@@ -2,18 +2,39 @@
 
 from __future__ import annotations
 
-import numpy as np
 from py_trees.common import Status
 
 from behaviours._common import closures
-from behaviours._guard import GUARD_PARAMS, HELD_GRIP, ITEM_DROPPED, ITEM_RISE_MM, GripWatch, react
-from behaviours._path import PATH_PARAMS, plan_path
-from behaviours.base import AsyncAction
+from behaviours._guard import GUARD_PARAMS, react, watch_settings
+from behaviours.base import AsyncAction, Param
 from vfgrasp_bt.core import keys as K
 from vfgrasp_bt.core.camera_mount import camera_in_hand_of
-from vfgrasp_bt.core.lift_paths import Waypoint
-from vfgrasp_bt.core.perception.geometry import object_depth_pixels
+from vfgrasp_bt.core.lift_paths import Waypoint, plan_lift
+from vfgrasp_bt.core.perception.grip_watch import GripWatch
+from vfgrasp_bt.core.perception.item_position import RiseTracker, item_top_mm
 from vfgrasp_bt.core.types import Pose
+
+PATH_PARAMS: tuple[Param, ...] = (
+    Param("to", Pose, None, doc="where the path ends {x_mm, y_mm, z_mm, r_deg} (unset: straight above "
+                                "the grasp by lift_mm)"),
+    Param("lift_mm", float, 50.0, "mm", (1.0, 400.0), "straight lift before any disturbance"),
+    Param("lift_off_mm", float, 0.0, "mm", (0.0, 100.0),
+          "the first mm of the lift go slowly (0: no slow start): an item that slips at lift-off then "
+          "slides at the lift-off speed while still on the table, so the drop guard sees it and "
+          "tightens before it is carried, instead of after it has fallen"),
+    Param("lift_off_speed_mm_s", float, 5.0, "mm/s", (1.0, 1000.0), "speed of the slow start"),
+    Param("disturbance", str, "none", doc="none: one move; fast: at the top speed and acceleration; "
+          "shake: lift, quick strokes, on; paper: fast lift, sideways and vertical shakes, on",
+          choices=("none", "fast", "shake", "paper")),
+    Param("speed_mm_s", float, 100.0, "mm/s", (1.0, 1000.0), "speed of the ordinary legs"),
+    Param("accel_mm_s2", float, 1000.0, "mm/s^2", (1.0, 20000.0), "acceleration of the ordinary legs"),
+    Param("max_speed_mm_s", float, 300.0, "mm/s", (1.0, 1000.0), "speed of the disturbing legs"),
+    Param("max_accel_mm_s2", float, 10000.0, "mm/s^2", (1.0, 20000.0), "acceleration of the disturbing legs"),
+    Param("amplitude_mm", float, 15.0, "mm", (1.0, 100.0), "shake stroke"),
+    Param("cycles", int, 2, "1", (1, 20), "shake strokes back and forth"),
+    Param("axis", str, "y", doc="shake direction", choices=("x", "y", "z")),
+    Param("timeout_s", float, 30.0, "s", (0.1, 600.0), "fail when the path is not done by then"),
+)
 
 
 class Lift(AsyncAction):
@@ -31,7 +52,7 @@ class Lift(AsyncAction):
     params = (*PATH_PARAMS, *GUARD_PARAMS)
     reads = (K.OBSERVATION, K.HAND_STATE, K.ARM_STATE, K.CAMERA_FRAME)
     optional_reads = (K.GRASP_DECISION,)
-    writes = (K.GUARD_EVENTS, K.REGRASP_REQUEST, HELD_GRIP, ITEM_DROPPED, ITEM_RISE_MM)
+    writes = (K.GUARD_EVENTS, K.REGRASP_REQUEST, K.HELD_GRIP, K.ITEM_DROPPED, K.ITEM_RISE_MM)
     uses = ("arm", "hand", "camera")
 
     def start(self) -> Status | None:
@@ -39,30 +60,32 @@ class Lift(AsyncAction):
         obs = self.read(K.OBSERVATION)
         if obs is None or obs.obj is None or obs.hand.mean_centroid_px is None:
             return self.fail("the object and both fingers must be seen before the lift")
-        self.fingers = tuple(cell.hand.fingers)
-        decision = self.read(K.GRASP_DECISION) or {}
-        present = closures(self.read(K.HAND_STATE), self.fingers)
+        fingers = tuple(cell.hand.fingers)
+        decision = self.read(K.GRASP_DECISION)
+        present = closures(self.read(K.HAND_STATE), fingers)
         # the grip to keep: the squeeze's decision, else what the hand was last told (a force servo's or
         # a probe's last command: a loaded finger lags it, so its present closure would loosen the grip)
-        held = decision.get("closure") or getattr(cell.hand, "commanded", None) or present
-        self.watch = GripWatch(self.p, obs, {f: float(held.get(f, present[f])) for f in self.fingers}, "lift")
-        self.write(K.GUARD_EVENTS, [])
-        self.write(HELD_GRIP, dict(self.watch.grip))
+        held = (decision.closure if decision is not None else None) or getattr(cell.hand, "commanded", None) \
+            or present
+        self.watch = GripWatch(watch_settings(self.p), obs, {f: float(held.get(f, present[f])) for f in fingers},
+                               "lift")
+        self.write(K.GUARD_EVENTS, self.watch.detections)
+        self.write(K.HELD_GRIP, self.watch.grip)
         self.last_index = None
         self.mount = camera_in_hand_of(cell.config)
-        self.top0_mm: float | None = None
-        self.rise_mm = 0.0
+        self.rise = RiseTracker()
         arm = self.read(K.ARM_STATE)
         start_pose: Pose = arm.pose if arm is not None else cell.arm.pose()
-        self.waypoints: list[Waypoint] = plan_path(self.p, start_pose)
+        p = self.p
+        self.waypoints: list[Waypoint] = plan_lift(
+            start_pose, p.to, None if p.disturbance == "none" else p.disturbance, lift_mm=p.lift_mm,
+            lift_off_mm=p.lift_off_mm, lift_off_speed_mm_s=p.lift_off_speed_mm_s, speed_mm_s=p.speed_mm_s,
+            accel_mm_s2=p.accel_mm_s2, max_speed_mm_s=p.max_speed_mm_s, max_accel_mm_s2=p.max_accel_mm_s2,
+            amplitude_mm=p.amplitude_mm, cycles=p.cycles, axis=p.axis)
         self.leg = -1
         self.motion = None
         self._next_leg()
         return None
-
-    @property
-    def tightens(self) -> int:
-        return self.watch.tightens
 
     def _next_leg(self) -> bool:
         self.leg += 1
@@ -77,20 +100,20 @@ class Lift(AsyncAction):
     def poll(self) -> Status:
         obs = self.read(K.OBSERVATION)
         frame = self.read(K.CAMERA_FRAME)
-        hand = self.require_cell().hand
-        hand.command(self.watch.grip)
+        self.require_cell().hand.command(self.watch.grip)
         if frame is not None and frame.index != self.last_index and obs is not None:
             self.last_index = frame.index
             self._follow_rise(frame, obs)
-            status = self._guard(obs)
+            status = react(self, self.watch, self.watch.update(obs, self.now(), self.leg + 1))
             if status is not None:
                 return status
         if self.motion is not None:
             if self.motion.error is not None:
                 return self.fail(f"arm move failed: {self.motion.error}")
             if self.motion.done() and not self._next_leg():
+                tightens = self.watch.tightens
                 self.emit("lifted", f"path done, {len(self.watch.detections)} guard detection(s), "
-                          f"{self.tightens} tightening(s)", tightens=self.tightens)
+                          f"{tightens} tightening(s)", tightens=tightens)
                 return Status.SUCCESS
         if self.elapsed_s() > self.p.timeout_s:
             return self.fail(f"path not finished within {self.p.timeout_s:g} s")
@@ -101,19 +124,9 @@ class Lift(AsyncAction):
         arm = self.read(K.ARM_STATE)
         if self.mount is None or arm is None or obs.obj is None:
             return
-        uv, z = object_depth_pixels(frame, obs.obj)
-        if len(z) < 10:
-            return
-        top = float(np.quantile(self.mount.pixels_to_hand_mm(frame.intrinsics, uv, z)[:, 2], 0.95))
-        world_top = float(arm.pose.z_mm) + top
-        if self.top0_mm is None:
-            self.top0_mm = world_top
-        self.rise_mm = max(self.rise_mm, world_top - self.top0_mm)
-        self.write(ITEM_RISE_MM, round(self.rise_mm, 2))
-
-    def _guard(self, obs) -> Status | None:
-        v = self.watch.update(obs, self.now(), self.leg + 1)
-        return react(self, v)
+        top = item_top_mm(frame, obs.obj, self.mount)
+        if top is not None:
+            self.write(K.ITEM_RISE_MM, round(self.rise.update(arm.pose.z_mm, top), 2))
 
     def cancel(self) -> None:
         if self.motion is not None:

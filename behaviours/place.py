@@ -5,10 +5,12 @@ from __future__ import annotations
 from py_trees.common import Status
 
 from behaviours._common import closures, preshape_closure
-from behaviours._guard import GUARD_PARAMS, HELD_GRIP, ITEM_DROPPED, GripWatch, react
+from behaviours._guard import GUARD_PARAMS, react, watch_settings
 from behaviours.base import AsyncAction, Param
 from vfgrasp_bt.core import keys as K
 from vfgrasp_bt.core.lift_paths import Waypoint
+from vfgrasp_bt.core.perception.grip_watch import GripWatch
+from vfgrasp_bt.core.ramp import ClosureRamp
 from vfgrasp_bt.core.types import Pose
 
 
@@ -44,8 +46,8 @@ class Place(AsyncAction):
         *(p for p in GUARD_PARAMS if p.name != "rotation_deg"),
     )
     reads = (K.HAND_STATE,)
-    optional_reads = (K.OBSERVATION, K.CAMERA_FRAME, HELD_GRIP, K.GRASP_DECISION, K.GRASP_PRESHAPE)
-    writes = (K.GUARD_EVENTS, K.REGRASP_REQUEST, HELD_GRIP, ITEM_DROPPED)
+    optional_reads = (K.OBSERVATION, K.CAMERA_FRAME, K.HELD_GRIP, K.GRASP_DECISION, K.GRASP_PRESHAPE)
+    writes = (K.GUARD_EVENTS, K.REGRASP_REQUEST, K.HELD_GRIP, K.ITEM_DROPPED)
     uses = ("arm", "hand", "camera")
 
     def start(self) -> Status | None:
@@ -66,12 +68,14 @@ class Place(AsyncAction):
                 return self.fail("the object is not seen in the hand at the start of the place")
             fingers = tuple(self.require_cell().hand.fingers)
             present = closures(self.read(K.HAND_STATE), fingers)
-            held = self.read(HELD_GRIP) or (self.read(K.GRASP_DECISION) or {}).get("closure") or present
+            decision = self.read(K.GRASP_DECISION)
+            held = self.read(K.HELD_GRIP) or (decision.closure if decision is not None else None) or present
             grip = {f: float(held.get(f, present[f])) for f in fingers}
-            self.watch = GripWatch(_NoRotation(self.p), obs, grip, "place")
+            # an item turning on the way down is harmless: no rotation guard
+            self.watch = GripWatch(watch_settings(self.p, rotation_deg=0.0), obs, grip, "place")
         self.leg = -1
         self.motion = None
-        self.opening: dict[str, float] | None = None
+        self.opening: ClosureRamp | None = None
         self._next()
         return None
 
@@ -95,7 +99,8 @@ class Place(AsyncAction):
             if frame is not None and obs is not None and frame.index != self.last_index:
                 self.last_index = frame.index
                 descending = self.leg == len(self.legs) - 1
-                status = react(self, self.watch.update(obs, self.now(), self.leg + 1, watch_guards=not descending))
+                verdict = self.watch.update(obs, self.now(), self.leg + 1, watch_guards=not descending)
+                status = react(self, self.watch, verdict)
                 if status is not None:
                     return status
         if self.motion.error is not None:
@@ -115,19 +120,14 @@ class Place(AsyncAction):
         hand = self.require_cell().hand
         fingers = tuple(hand.fingers)
         now = self.now()
+        target = self.set_down_closure
         if self.opening is None:
             held = self.watch.grip if self.watch is not None else closures(self.read(K.HAND_STATE), fingers)
-            self.opening = dict(held)
-            self.open_t = now
+            self.opening = ClosureRamp(held, dict.fromkeys(held, target), self.set_down_speed, now, closing=False)
             self.feedback_message = "placing: setting down"
-        step = self.set_down_speed * max(0.0, now - self.open_t)
-        self.open_t = now
-        target = self.set_down_closure
-        self.opening = {f: max(target, c - step) for f, c in self.opening.items()}
-        hand.command(self.opening)
+        hand.command(self.opening.advance(now))
         present = closures(self.read(K.HAND_STATE), fingers)
-        if all(c <= target + 1e-9 for c in self.opening.values()) and all(
-                present[f] <= target + 0.03 for f in fingers):
+        if self.opening.at_limit and all(present[f] <= target + 0.03 for f in fingers):
             self.emit("placed", f"set down at {self.to} (fingers opened to {target:g} at "
                       f"{self.set_down_speed:g}/s)")
             return Status.SUCCESS
@@ -139,13 +139,3 @@ class Place(AsyncAction):
         if getattr(self, "motion", None) is not None:
             self.motion.cancel()
 
-
-class _NoRotation:
-    """The place parameters with the rotation guard off (an item turning on the way down is harmless)."""
-
-    def __init__(self, p):
-        self._p = p
-        self.rotation_deg = 0.0
-
-    def __getattr__(self, name):
-        return getattr(self._p, name)

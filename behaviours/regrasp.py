@@ -4,15 +4,13 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from py_trees.common import Status
 
 from behaviours._common import closures, preshape_closure
-from behaviours._guard import ITEM_DROPPED, ITEM_RISE_MM
 from behaviours.base import AsyncAction, Param
 from vfgrasp_bt.core import keys as K
 from vfgrasp_bt.core.camera_mount import camera_in_hand_of
-from vfgrasp_bt.core.perception.geometry import object_depth_pixels, sample_depth_m
+from vfgrasp_bt.core.perception.item_position import across_centre_mm, along_mm, correction_mm, shifted_pose
 
 
 class Regrasp(AsyncAction):
@@ -53,9 +51,9 @@ class Regrasp(AsyncAction):
     )
     reads = (K.HAND_STATE, K.OBJECT_MODEL)
     optional_reads = (K.REGRASP_REQUEST, K.GRASP_APPROACH, K.OBJECT_OBS, K.HAND_OBS, K.CAMERA_FRAME,
-                      K.ARM_STATE, K.PERCEPTION_SETTINGS, K.REGRASP_COUNT, ITEM_DROPPED, ITEM_RISE_MM,
+                      K.ARM_STATE, K.PERCEPTION_SETTINGS, K.REGRASP_COUNT, K.ITEM_DROPPED, K.ITEM_RISE_MM,
                       K.GRASP_PRESHAPE)
-    writes = (K.REGRASP_COUNT, K.REGRASP_REQUEST, ITEM_DROPPED)
+    writes = (K.REGRASP_COUNT, K.REGRASP_REQUEST, K.ITEM_DROPPED)
     uses = ("hand", "arm", "camera")
 
     def __init__(self, name: str | None = None, **params):
@@ -71,7 +69,7 @@ class Regrasp(AsyncAction):
             self.feedback_message = "first attempt: nothing to redo"
             return Status.SUCCESS
         self.reason = self.read(K.REGRASP_REQUEST) or "the previous attempt failed"
-        self.dropped = self.read(ITEM_DROPPED) or ""
+        self.dropped = self.read(K.ITEM_DROPPED) or ""
         self.left_on_table = bool(self.dropped) and self._left_behind()
         if self.dropped and not self.p.recover_drops and not self.left_on_table:
             return self.fail(f"the item was dropped ({self.dropped}): a run with a drop is not a success "
@@ -94,7 +92,7 @@ class Regrasp(AsyncAction):
 
     def _left_behind(self) -> bool:
         """The lost item never rose more than left_behind_mm (as the lift followed it in depth)."""
-        rise = self.read(ITEM_RISE_MM)
+        rise = self.read(K.ITEM_RISE_MM)
         self.risen_mm = float(rise) if rise is not None else math.inf
         return self.p.left_behind_mm > 0 and self.risen_mm <= self.p.left_behind_mm
 
@@ -130,24 +128,15 @@ class Regrasp(AsyncAction):
             if obj is None or hand is None or hand.mean_centroid_px is None:
                 return self.fail("object not seen again after opening: cannot regrasp")
             offset_px = obj.centroid_px[0] - hand.mean_centroid_px[0]
-            shift = self._offset_mm(frame, obj, offset_px) if self.p.centre else 0.0
-            self.shift_mm = self._clamp(shift)
+            shift = along_mm(frame, obj, offset_px) if self.p.centre and frame is not None else 0.0
+            self.shift_mm = correction_mm(shift, self.p.max_shift_mm, self.p.min_shift_mm)
             across = self._across_mm(frame, obj) if self.p.centre and self.p.across else None
-            self.shift_y_mm = self._clamp(across) if across is not None else 0.0
-            if abs(self.shift_mm) < self.p.min_shift_mm:
-                self.shift_mm = 0.0
-            if abs(self.shift_y_mm) < self.p.min_shift_mm:
-                self.shift_y_mm = 0.0
+            self.shift_y_mm = (correction_mm(across, self.p.max_shift_mm, self.p.min_shift_mm)
+                               if across is not None else 0.0)
             if self.shift_mm or self.shift_y_mm:
                 arm = self.read(K.ARM_STATE)
                 pose = arm.pose if arm is not None else cell.arm.pose()
-                r = math.radians(pose.r_deg)
-                # image x runs along the hand's closing axis (the left finger is on the left); hand y
-                # is across the fingers; the hand frame turns with the arm's r
-                dx, dy = self.shift_mm, self.shift_y_mm
-                target = pose.offset(dx_mm=dx * math.cos(r) - dy * math.sin(r),
-                                     dy_mm=dx * math.sin(r) + dy * math.cos(r))
-                self.motion = cell.arm.move_to(target, self.p.speed_mm_s)
+                self.motion = cell.arm.move_to(shifted_pose(pose, self.shift_mm, self.shift_y_mm), self.p.speed_mm_s)
                 self.phase = "shift"
                 return Status.RUNNING
             return self._done(offset_px, across)
@@ -164,49 +153,19 @@ class Regrasp(AsyncAction):
             return Status.RUNNING
         return self.fail(f"unknown regrasp phase {self.phase}")
 
-    def _clamp(self, shift_mm: float) -> float:
-        return max(-self.p.max_shift_mm, min(self.p.max_shift_mm, shift_mm))
-
     def _across_mm(self, frame, obj) -> float | None:
-        """The object's centre across the fingers (hand y, mm; 0 = on the pads' centre line):
-        its depth points taken into the hand frame through the camera mount, then the middle of
-        the y extent (2nd-98th percentile) of its top cap (the points in the top `cap_share` of
-        its height). An oblique camera sees the near side down to the table but the far side only
-        above its grazing line, so the whole region's extent (or mean) is pulled towards the
-        camera (measured ~6 mm on the chip); the top cap is seen whole. None without a mount or
-        depth."""
+        """The object's centre across the fingers (hand y, mm) from its top cap's depth points;
+        None without a mount or depth."""
         if self.mount is None or frame is None:
             return None
-        uv, z = object_depth_pixels(frame, obj)
-        if len(z) < 10:
-            return None
-        points = self.mount.pixels_to_hand_mm(frame.intrinsics, uv, z)
-        low_z, top_z = np.percentile(points[:, 2], [2.0, 98.0])
-        cap = points[points[:, 2] >= top_z - self.p.cap_share * (top_z - low_z)]
-        if len(cap) < 5:
-            cap = points
-        low, high = np.percentile(cap[:, 1], [2.0, 98.0])
-        return float((low + high) / 2.0)
-
-    def _offset_mm(self, frame, obj, offset_px: float) -> float:
-        """Pixels along image x at the object's depth -> millimetres."""
-        if frame is None:
-            return 0.0
-        ys, xs = np.nonzero(obj.mask)
-        if len(xs) == 0:
-            return 0.0
-        uv = np.column_stack([xs + obj.roi[0], ys + obj.roi[1]])
-        z, valid = sample_depth_m(frame, uv)
-        if not valid.any():
-            return 0.0
-        return offset_px * float(np.median(z[valid])) / frame.intrinsics.fx * 1000.0
+        return across_centre_mm(frame, obj, self.mount, self.p.cap_share)
 
     def _done(self, offset_px: float, across_mm: float | None = None) -> Status:
         count = int(self.read(K.REGRASP_COUNT) or 0) + 1
         self.write(K.REGRASP_COUNT, count)
         self.write(K.REGRASP_REQUEST, "")
         if self.dropped:
-            self.write(ITEM_DROPPED, "")
+            self.write(K.ITEM_DROPPED, "")
             if self.left_on_table:
                 self.emit("left_behind", f"the item never rose more than {self.risen_mm:.1f} mm: the fingers "
                           f"slid up over it and left it on the table, regrasping after {self.dropped}",

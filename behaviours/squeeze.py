@@ -2,22 +2,21 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 from py_trees.common import Status
 
 from behaviours._common import closures, fmt_closures, settings_of
-from behaviours._guard import elongation
-from behaviours._turn import TurnTracker
 from behaviours.base import AsyncAction, Param
 from vfgrasp_bt.core import keys as K
 from vfgrasp_bt.core.camera_mount import camera_in_hand_of
-from vfgrasp_bt.core.perception.geometry import axis_angle_diff_deg
-from vfgrasp_bt.core.perception.ifg import INDEX_NAMES, GraspIndexMonitor, IfGThresholds, IfGValues
-
-
-def thresholds_dict(th: IfGThresholds) -> dict[str, float]:
-    return {n: float(getattr(th, n)) for n in INDEX_NAMES}
+from vfgrasp_bt.core.perception.ifg import (
+    GraspDecision,
+    GraspIndexMonitor,
+    IfGThresholds,
+    grasp_decision,
+    threshold_values,
+)
+from vfgrasp_bt.core.perception.turn import AxisTurn, TurnTracker
+from vfgrasp_bt.core.ramp import ClosureRamp
 
 
 class Squeeze(AsyncAction):
@@ -59,7 +58,7 @@ class Squeeze(AsyncAction):
 
     def start(self) -> Status | None:
         hand = self.require_cell().hand
-        self.fingers = tuple(hand.fingers)
+        fingers = tuple(hand.fingers)
         frame, obs = self.read(K.CAMERA_FRAME), self.read(K.OBSERVATION)
         if frame is None or obs is None or obs.obj is None:
             return self.fail("the object is not seen at the start of the squeeze")
@@ -69,39 +68,31 @@ class Squeeze(AsyncAction):
         if self.settling == 0:
             self.monitor.start(frame, obs)
         contact = self.read(K.CONTACT_CLOSURE) or {}
-        present = closures(self.read(K.HAND_STATE), self.fingers)
-        self.base = {f: float(contact.get(f, present[f])) for f in self.fingers}
-        self.command = dict(self.base)
-        self.last_t = self.now()
+        present = closures(self.read(K.HAND_STATE), fingers)
+        base = {f: float(contact.get(f, present[f])) for f in fingers}
+        limits = {f: min(self.p.max_closure, base[f] + self.p.max_travel) for f in fingers}
+        self.ramp = ClosureRamp(base, limits, self.p.speed, self.now())
         self.last_index = frame.index
-        self.angle0 = obs.obj.orientation_deg
-        self.turn: TurnTracker | None = None
+        self.turn: AxisTurn | TurnTracker | None = None
         if self.p.rotation_deg > 0 and self.p.rotation_from == "tracked":
             mount = camera_in_hand_of(self.require_cell().config)
             if mount is None:
                 return self.fail("rotation_from tracked needs the cell config's camera_in_hand mount")
             self.turn = TurnTracker(mount)
+        elif self.p.rotation_deg > 0:
+            self.turn = AxisTurn(self.p.min_elongation)
+        if self.turn is not None:
             self.turn.start(frame, obs.obj)
-        self.feedback_message = f"squeezing from {fmt_closures(self.base)}"
+        self.feedback_message = f"squeezing from {fmt_closures(base)}"
         return None
 
     def _advance(self) -> None:
-        now = self.now()
-        step = self.p.speed * max(0.0, now - self.last_t)
-        self.last_t = now
-        for f in self.fingers:
-            limit = min(self.p.max_closure, self.base[f] + self.p.max_travel)
-            self.command[f] = min(limit, self.command[f] + step)
-        self.require_cell().hand.command(self.command)
-
-    def _at_limit(self) -> bool:
-        return all(self.command[f] >= min(self.p.max_closure, self.base[f] + self.p.max_travel) - 1e-9
-                   for f in self.fingers)
+        self.require_cell().hand.command(self.ramp.advance(self.now()))
 
     def poll(self) -> Status:
         frame, obs = self.read(K.CAMERA_FRAME), self.read(K.OBSERVATION)
         if frame is None or obs is None or frame.index == self.last_index:
-            self.require_cell().hand.command(self.command)
+            self.require_cell().hand.command(self.ramp.closure)
             return Status.RUNNING
         self.last_index = frame.index
         turned = self._turn(frame, obs)
@@ -113,39 +104,33 @@ class Squeeze(AsyncAction):
                 if obs.obj is None:
                     return self.fail("the object is not seen once it settled between the pads")
                 self.monitor.start(frame, obs)  # the turn is still judged from the contact frame
-            if self._at_limit():
-                return self.fail(f"closure limit reached ({fmt_closures(self.command)}) while the object settled")
+            if self.ramp.at_limit:
+                return self.fail(f"closure limit reached ({fmt_closures(self.ramp.closure)}) while the object "
+                                 f"settled")
             self._advance()
             self.feedback_message = f"settling ({self.settling} frame(s) to go)"
             return Status.RUNNING
         values = self.monitor.update(frame, obs)
-        th = self.p.thresholds
-        self.write(K.IFG, {**values.as_dict(), "thresholds": thresholds_dict(th)})
-        if values.fired is not None:
-            return self._complete(values)
-        if self._at_limit():
-            return self.fail(f"closure limit reached ({fmt_closures(self.command)}) before any grasp "
-                             f"index was satisfied", **_short_values(values))
+        self.write(K.IFG, values)
+        decision = grasp_decision(values, self.ramp.closure)
+        if decision is not None:
+            return self._complete(decision)
+        if self.ramp.at_limit:
+            return self.fail(f"closure limit reached ({fmt_closures(self.ramp.closure)}) before any grasp "
+                             f"index was satisfied", **{n: round(v, 4) for n, v in values.computed().items()})
         if self.elapsed_s() > self.p.timeout_s:
             return self.fail(f"no grasp index satisfied within {self.p.timeout_s:g} s")
         self._advance()
-        self.feedback_message = "squeezing: " + ", ".join(
-            f"{n} {v:.3g}" for n in INDEX_NAMES if (v := getattr(values, n)) is not None)
+        self.feedback_message = "squeezing: " + ", ".join(f"{n} {v:.3g}" for n, v in values.computed().items())
         return Status.RUNNING
 
     def _turn(self, frame, obs) -> Status | None:
         """The rotation watch, every frame from the contact frame on (the settling frames too: a
         settle moves the item, a turn past the limit is still a changed posture)."""
-        if self.p.rotation_deg <= 0 or obs.obj is None:
+        if self.turn is None or obs.obj is None:
             return None
-        if self.turn is not None:
-            turned = self.turn.update(frame, obs.obj)
-        elif elongation(obs) < self.p.min_elongation:
-            self.angle0 = obs.obj.orientation_deg  # round: follow the axis silently
-            return None
-        else:
-            turned = axis_angle_diff_deg(obs.obj.orientation_deg, self.angle0)
-        if abs(turned) <= self.p.rotation_deg:
+        turned = self.turn.update(frame, obs.obj)
+        if turned is None or abs(turned) <= self.p.rotation_deg:
             return None
         reason = f"object turned {turned:+.1f} deg during the squeeze (limit {self.p.rotation_deg:g} deg)"
         self.write(K.REGRASP_REQUEST, reason)
@@ -153,19 +138,14 @@ class Squeeze(AsyncAction):
                   threshold_deg=self.p.rotation_deg, rotation_from=self.p.rotation_from)
         return self.fail(reason)
 
-    def _complete(self, values: IfGValues) -> Status:
-        name = values.fired
-        assert name is not None
-        value = getattr(values, name)
-        th = thresholds_dict(self.p.thresholds)
-        decision = {"index": name, "value": value, "threshold": th[name], "thresholds": th,
-                    "frames": values.frames, "closure": dict(self.command)}
+    def _complete(self, decision: GraspDecision) -> Status:
         self.write(K.GRASP_DECISION, decision)
-        self.require_cell().hand.command(self.command)  # hold: squeezing on would only add force
+        self.require_cell().hand.command(decision.closure)  # hold: squeezing on would only add force
+        name, value, th = decision.index, decision.value, threshold_values(decision.thresholds)
         side = "below" if name == "ifg1" else "above"
         self.emit("grasp_complete", f"{name.upper()} = {value:.3g} {side} its threshold {th[name]:g}",
                   snapshot=True, index=name, value=value, threshold=th[name], thresholds=th,
-                  frames=values.frames)
+                  frames=decision.frames)
         self.feedback_message = f"grasp complete by {name}"
         return Status.SUCCESS
 
@@ -179,7 +159,3 @@ class Squeeze(AsyncAction):
         # stop closing; keep the present grip (what the safe state also does)
         hand = self.require_cell().hand
         hand.command(closures(self.read(K.HAND_STATE), tuple(hand.fingers)))
-
-
-def _short_values(values: IfGValues) -> dict[str, Any]:
-    return {n: round(v, 4) for n in INDEX_NAMES if (v := getattr(values, n)) is not None}

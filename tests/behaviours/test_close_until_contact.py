@@ -133,18 +133,6 @@ def test_the_partner_force_confirms_a_finger_touching_off_its_pad():
     assert bench.get(K.CONTACT_CLOSURE)["left"] < touch["left"] + 0.04
 
 
-def test_a_finger_starting_to_move_is_not_stalled():
-    # closing from rest, the first frames move little: that is acceleration, not an object
-    close = CloseUntilContact(name="close", stall_frames=2, stall_closure=0.006)
-    close.start_closure = {"left": 0.007}
-    close.history = {"left": [0.007, 0.007, 0.011]}
-    assert not close._stalled("left")
-    close.history = {"left": [0.200, 0.202, 0.203]}  # slowed to a fifth of its free speed
-    assert close._stalled("left")
-    close.history = {"left": [0.190, 0.200, 0.210]}  # free closing: 0.01 per frame
-    assert not close._stalled("left")
-
-
 # a camera looking straight down the hand's -z (the synthetic scene's eye-in-hand view)
 DOWN_MOUNT = {"camera_in_hand": {"position_mm": [0.0, 0.0, 130.0], "look_at_mm": [0.0, 0.0, 0.0]}}
 

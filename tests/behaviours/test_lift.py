@@ -30,7 +30,7 @@ def test_a_clean_lift_follows_the_path():
     assert abs(bench.rig.arm.pose().z_mm - (z0 + 30)) < 1e-6
     ys = [p.y_mm for _, p, _ in bench.rig.arm.moves]
     assert max(ys) == 10 and min(ys) == -10, "the shake went both ways"
-    assert bench.get(K.GUARD_EVENTS) == []
+    assert bench.get(K.GUARD_EVENTS) == ()
     assert bench.events("lifted")
 
 
@@ -56,8 +56,8 @@ def test_a_slip_is_caught_by_tightening():
     tightens = bench.events("tighten")
     assert len(tightens) == 2
     guards = bench.get(K.GUARD_EVENTS)
-    assert [g["kind"] for g in guards] == ["drop", "drop"]
-    assert all(g["value"] > 3 for g in guards)
+    assert [g.kind for g in guards] == ["drop", "drop"]
+    assert all(g.value > 3 and g.stage == "lift" for g in guards)
     assert all(e.snapshot for e in bench.events("drop_detected"))
 
 
@@ -93,22 +93,18 @@ DOWN_MOUNT = {"camera_in_hand": {"position_mm": [0.0, 0.0, 130.0], "look_at_mm":
 
 
 def test_with_the_camera_mount_the_lift_follows_the_items_rise():
-    from behaviours._guard import ITEM_RISE_MM
-
     lift = Lift(name="lift", lift_mm=30, disturbance="none")
     bench = make_scripted_bench(_carry(lift), config=DOWN_MOUNT)
     assert bench.run(800) == Status.SUCCESS
     # the held item rises with the hand: its depth in the eye-in-hand view stays, the arm goes up 30 mm
-    assert abs(bench.get(ITEM_RISE_MM) - 30.0) < 2.0, bench.get(ITEM_RISE_MM)
+    assert abs(bench.get(K.ITEM_RISE_MM) - 30.0) < 2.0, bench.get(K.ITEM_RISE_MM)
 
 
 def test_without_a_camera_mount_the_rise_is_not_measured():
-    from behaviours._guard import ITEM_RISE_MM
-
     lift = Lift(name="lift", lift_mm=30, disturbance="none")
     bench = make_scripted_bench(_carry(lift))
     assert bench.run(800) == Status.SUCCESS
-    assert bench.get(ITEM_RISE_MM) is None
+    assert bench.get(K.ITEM_RISE_MM) is None
 
 
 def _pushed_up_into_the_hand(inward: str):
@@ -123,7 +119,7 @@ def test_an_item_pushed_up_into_the_hand_is_only_noted_with_inward_note():
     _lift, bench = _pushed_up_into_the_hand("note")
     bench.run(800)
     guards = bench.get(K.GUARD_EVENTS)
-    assert guards and all(g["kind"] == "drop" and g["value"] < -3 for g in guards)
+    assert guards and all(g.kind == "drop" and g.value < -3 for g in guards)
     assert not bench.events("tighten"), "tightening squeezes a wedged item out faster"
 
 

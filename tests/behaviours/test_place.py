@@ -60,29 +60,6 @@ def test_an_object_lost_during_the_place_fails_the_run():
     assert not bench.events("placed")
 
 
-def _obs(obj_y_px: float):
-    from types import SimpleNamespace
-
-    return SimpleNamespace(obj=SimpleNamespace(centroid_px=(100.0, obj_y_px)),
-                           hand=SimpleNamespace(mean_centroid_px=(100.0, 50.0)))
-
-
-def test_a_fall_in_the_unguarded_final_descent_fails_and_never_tightens():
-    from types import SimpleNamespace
-
-    from behaviours._guard import GUARD_PARAMS, GripWatch
-
-    p = SimpleNamespace(**{q.name: q.default for q in GUARD_PARAMS})
-    p.rotation_deg = 0.0
-    watch = GripWatch(p, _obs(80.0), {"left": 0.3, "right": 0.3}, "place")
-    assert watch.update(_obs(77.0), 0.0, 2, watch_guards=False).failure is None, \
-        "the table pushing the item up into the hand is not a fall"
-    v = watch.update(_obs(86.0), 0.1, 2, watch_guards=False)
-    assert v.failure == "object fell out of the fingers during the place: +9.0 px in one frame (limit 6 px)"
-    assert v.dropped and not v.tightened
-    assert watch.grip == {"left": 0.3, "right": 0.3}
-
-
 def test_set_down_opens_the_fingers_slowly_at_the_place_pose():
     place = Place(name="place", to=TO, above_mm=0, watch=False, set_down_speed_per_s=0.5, set_down_closure=0.1)
     bench = make_bench([place])

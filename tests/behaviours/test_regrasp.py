@@ -54,7 +54,7 @@ def test_an_off_centre_object_that_turns_is_regrasped_centred_and_then_held():
     assert 4.0 < shift < 8.0, f"the approach moved {shift:.1f} mm towards the object (6 mm off)"
     assert bench.get(K.REGRASP_COUNT) == 1
     assert bench.get(K.REGRASP_REQUEST) == ""
-    assert bench.get(K.GRASP_DECISION)["index"] == "ifg1", "the second grasp completed"
+    assert bench.get(K.GRASP_DECISION).index == "ifg1", "the second grasp completed"
     opened = [c for _, c in bench.rig.hand.commands if max(c.values()) == 0.0]
     assert opened, "the hand was opened before the re-approach"
 
@@ -71,27 +71,25 @@ def test_bounded():
 def _dropped_loop(regrasp, rise_mm: float | None = None):
     import py_trees as pt
 
-    from behaviours._guard import ITEM_DROPPED, ITEM_RISE_MM
-
     class LoseItem(pt.behaviour.Behaviour):
         """Stands in for a lift that saw the item leave the hand: records the drop and fails once."""
 
         def __init__(self):
             super().__init__("lose")
             self.bb = self.attach_blackboard_client("lose")
-            self.bb.register_key(ITEM_DROPPED, access=pt.common.Access.WRITE)
+            self.bb.register_key(K.ITEM_DROPPED, access=pt.common.Access.WRITE)
             self.bb.register_key(K.REGRASP_REQUEST, access=pt.common.Access.WRITE)
-            self.bb.register_key(ITEM_RISE_MM, access=pt.common.Access.WRITE)
+            self.bb.register_key(K.ITEM_RISE_MM, access=pt.common.Access.WRITE)
             self.failed = False
 
         def update(self):
             if self.failed:
                 return Status.SUCCESS
             self.failed = True
-            self.bb.set(ITEM_DROPPED, "object left the fingers during the lift")
+            self.bb.set(K.ITEM_DROPPED, "object left the fingers during the lift")
             self.bb.set(K.REGRASP_REQUEST, "object left the fingers during the lift")
             if rise_mm is not None:
-                self.bb.set(ITEM_RISE_MM, rise_mm)
+                self.bb.set(K.ITEM_RISE_MM, rise_mm)
             return Status.FAILURE
 
     attempt = py_trees.composites.Sequence("attempt", memory=True, children=[regrasp, LoseItem()])
@@ -109,27 +107,23 @@ def test_a_dropped_item_is_not_regrasped_by_default():
 
 
 def test_recover_drops_regrasps_and_records_the_recovery():
-    from behaviours._guard import ITEM_DROPPED
-
     regrasp = Regrasp(name="regrasp", recover_drops=True, centre=False)
     bench = make_scripted_bench(_dropped_loop(regrasp), MockObject(spec=UPRIGHT))
     assert bench.run(800) == Status.SUCCESS
     (event,) = bench.events("recovered_from_drop")
     assert event.message == ("recovered from a drop (recover_drops): regrasping after object left the "
                              "fingers during the lift")
-    assert bench.get(ITEM_DROPPED) == ""
+    assert bench.get(K.ITEM_DROPPED) == ""
 
 
 def test_an_item_the_lift_left_on_the_table_is_regrasped():
-    from behaviours._guard import ITEM_DROPPED
-
     regrasp = Regrasp(name="regrasp", left_behind_mm=3.0, centre=False)
     bench = make_scripted_bench(_dropped_loop(regrasp, rise_mm=0.8), MockObject(spec=UPRIGHT))
     assert bench.run(800) == Status.SUCCESS
     (event,) = bench.events("left_behind")
     assert event.message == ("the item never rose more than 0.8 mm: the fingers slid up over it and left it on "
                              "the table, regrasping after object left the fingers during the lift")
-    assert not bench.events("recovered_from_drop") and bench.get(ITEM_DROPPED) == ""
+    assert not bench.events("recovered_from_drop") and bench.get(K.ITEM_DROPPED) == ""
 
 
 @pytest.mark.parametrize("rise_mm", [12.0, None])
@@ -168,7 +162,7 @@ def test_with_the_camera_mount_the_regrasp_also_centres_across_the_fingers():
     assert -10.0 < dy < -6.0, f"across: moved {dy:.1f} mm (8 mm off)"
     assert event.values["shift_y_mm"] == round(dy, 2)
     assert abs(event.values["offset_y_mm"]) < 2.0, "re-measured after the shift: centred across"
-    assert bench.get(K.GRASP_DECISION)["index"] == "ifg1", "the second grasp completed"
+    assert bench.get(K.GRASP_DECISION).index == "ifg1", "the second grasp completed"
 
 
 def test_without_a_camera_mount_only_the_closing_axis_is_corrected():

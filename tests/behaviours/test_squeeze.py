@@ -28,7 +28,7 @@ def test_deformation_index_ends_the_squeeze_of_a_squashing_object():
     bench = make_bench(_grasp(squeeze))
     assert bench.run(400) == Status.SUCCESS
     decision = bench.get(K.GRASP_DECISION)
-    assert decision["index"] == "ifg3" and decision["value"] > 0.1
+    assert decision.index == "ifg3" and decision.value > 0.1 and decision.threshold == 0.1
     (event,) = bench.events("grasp_complete")
     assert event.snapshot and event.values["index"] == "ifg3"
     assert event.values["thresholds"] == {**OUT_OF_REACH, "ifg3": 0.1}
@@ -70,11 +70,11 @@ def test_settle_frames_start_the_indices_later():
     bench = make_bench(_grasp(squeeze))
     assert bench.run(400) == Status.SUCCESS
     decision = bench.get(K.GRASP_DECISION)
-    assert decision["index"] == "ifg3"
+    assert decision.index == "ifg3"
     plain = Squeeze(name="squeeze", speed=0.1, thresholds={**OUT_OF_REACH, "ifg3": 0.1})
     other = make_bench(_grasp(plain))
     assert other.run(400) == Status.SUCCESS
-    later, first = decision["closure"], other.get(K.GRASP_DECISION)["closure"]
+    later, first = decision.closure, other.get(K.GRASP_DECISION).closure
     assert all(later[f] > first[f] for f in first), "the fingers kept closing while the item settled"
 
 

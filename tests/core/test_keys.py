@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 
 from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core.perception.grip_watch import GuardEvent
 from vfgrasp_bt.core.types import ArmState, Frame, HandState, Pose
 
 
@@ -32,7 +33,6 @@ def test_resolve_type_for_builtins():
         assert K.Key("/x", name, "doc").resolve_type() is tp
     assert K.SCHEMA[K.CLOCK_S].resolve_type() is float
     assert K.SCHEMA[K.REGRASP_COUNT].resolve_type() is int
-    assert K.SCHEMA[K.GUARD_EVENTS].resolve_type() is list
 
 
 def test_resolve_type_for_dotted_names():
@@ -40,6 +40,7 @@ def test_resolve_type_for_dotted_names():
     assert K.SCHEMA[K.HAND_STATE].resolve_type() is HandState
     assert K.SCHEMA[K.ARM_STATE].resolve_type() is ArmState
     assert K.Key("/p", "vfgrasp_bt.core.types.Pose", "d").resolve_type() is Pose
+    assert K.SCHEMA[K.GUARD_EVENTS].resolve_type() is GuardEvent, "a tuple of them"
 
 
 def test_resolve_type_unknown():

@@ -109,13 +109,13 @@ for _k in (
     Key(GRASP_APPROACH, f"{_T}.Pose", "arm pose the grasp was approached from (regrasp returns here)"),
     Key(GRASP_PRESHAPE, "dict", "the chosen approach: fingers' pre-shape closure, height offset (mm) from the "
         "grasp pose, set-down speed; regrasp, place and release open no further than the pre-shape"),
-    Key(CONTACT_CLOSURE, "dict", "finger closure at first contact, per finger"),
-    Key(IFG, "dict", "latest IfG1-4 values during the squeeze"),
-    Key(GRASP_DECISION, "dict", "which grasp index ended the squeeze, its value and threshold"),
+    Key(CONTACT_CLOSURE, f"{_T}.PerFinger", "finger closure at first contact, per finger"),
+    Key(IFG, f"{_P}.ifg.IfGValues", "latest IfG1-4 values during the squeeze"),
+    Key(GRASP_DECISION, f"{_P}.ifg.GraspDecision", "which grasp index ended the squeeze, its value and threshold"),
     Key(REGRASP_REQUEST, "str", "why a regrasp was requested ('' when none)"),
     Key(REGRASP_COUNT, "int", "regrasps done in this run"),
-    Key(GUARD_EVENTS, "list", "drop / rotation guard detections during the lift"),
-    Key(HELD_GRIP, "dict", "finger closures the lift ended with (tightenings included), for place"),
+    Key(GUARD_EVENTS, f"{_P}.grip_watch.GuardEvent", "drop / rotation guard detections during the lift"),
+    Key(HELD_GRIP, f"{_T}.PerFinger", "finger closures the lift ended with (tightenings included), for place"),
     Key(ITEM_DROPPED, "str", "why the item was seen leaving the hand after the lift began ('' when not)"),
     Key(ITEM_RISE_MM, "float", "how far the item's top rose above the table during the lift (mm, from depth "
         "through the camera mount; absent without one)"),

@@ -1,7 +1,8 @@
 """Lift path presets: pure functions expanding a lift into arm waypoints, for any cell.
 
-`lift_path(start, to, disturbance)` gives the waypoints the lift behaviour sends one after the
-other (`Arm.move_to(w.pose, w.speed_mm_s, w.accel_mm_s2)`). Disturbances imitate the paper's
+`lift_path(start, to, disturbance)` gives the waypoints of a path, and `plan_lift` the whole lift
+(a slow lift-off, clear of the table before going across) that the lift behaviour sends one after
+the other (`Arm.move_to(w.pose, w.speed_mm_s, w.accel_mm_s2)`). Disturbances imitate the paper's
 predefined path after the grasp:
 
 - None: one straight move at the given speed and acceleration;
@@ -83,6 +84,26 @@ def lift_path(start: Pose, to: Pose, disturbance: str | None = None, *, speed_mm
             *_shake(up, axis, amplitude_mm, cycles, fast_speed, fast_accel),
             *_shake(up, "z", min(amplitude_mm, lift_mm / 2), cycles, fast_speed, fast_accel),
             Waypoint(to, speed, accel)]
+
+
+def plan_lift(start: Pose, to: Pose | None, disturbance: str | None, *, lift_mm: float, lift_off_mm: float,
+              lift_off_speed_mm_s: float, speed_mm_s: float, accel_mm_s2: float, max_speed_mm_s: float,
+              max_accel_mm_s2: float, amplitude_mm: float, cycles: int, axis: str) -> list[Waypoint]:
+    """The lift's waypoints from the grasp pose `start` to `to` (None: straight above `start` by
+    `lift_mm`) along `lift_path`. A plain move across first lifts clear of the table by `lift_mm`;
+    with `lift_off_mm` the first millimetres go at `lift_off_speed_mm_s` (no faster than
+    `speed_mm_s`): an item that slips at lift-off then slides slowly while still on the table, where
+    a guard can catch it before it is carried."""
+    up = start.offset(dz_mm=lift_mm)
+    legs = lift_path(start, to if to is not None else up, disturbance, speed_mm_s=speed_mm_s,
+                     accel_mm_s2=accel_mm_s2, max_speed_mm_s=max_speed_mm_s, max_accel_mm_s2=max_accel_mm_s2,
+                     amplitude_mm=amplitude_mm, cycles=cycles, axis=axis, lift_mm=lift_mm)
+    if disturbance is None and to is not None:
+        legs = [Waypoint(up, speed_mm_s, accel_mm_s2), *legs]
+    if lift_off_mm > 0:
+        off = start.offset(dz_mm=min(lift_off_mm, lift_mm))
+        legs = [Waypoint(off, min(lift_off_speed_mm_s, speed_mm_s), accel_mm_s2), *legs]
+    return legs
 
 
 def peak_accel_mm_s2(path: list[Waypoint]) -> float:

@@ -6,10 +6,18 @@ import numpy as np
 import pytest
 
 from tests.core.perception.conftest import learn_model
-from vfgrasp_bt.core.perception.ifg import GraspIndexMonitor, IfGThresholds
+from vfgrasp_bt.core.perception.ifg import (
+    INDEX_NAMES,
+    GraspIndexMonitor,
+    IfGThresholds,
+    IfGValues,
+    grasp_decision,
+    threshold_values,
+)
 from vfgrasp_bt.core.perception.pipeline import Perceiver
 from vfgrasp_bt.core.perception.settings import PerceptionSettings
 from vfgrasp_bt.core.perception.synthetic import ObjectState
+from vfgrasp_bt.core.types import PerFinger
 
 
 class Squeeze:
@@ -109,7 +117,8 @@ def test_first_satisfied_index_fires_in_order(scene):
     th = IfGThresholds(ifg1=0.0, ifg2=1.0, ifg3=1000.0, ifg4=1000.0)
     values, _ = Squeeze(scene, state, thresholds=th).step(0.2, state.moved(dx_m=3.0 / k))
     assert values.satisfied == (False, True, False, False) and values.fired == "ifg2"
-    assert values.as_dict()["satisfied"] == {"ifg1": False, "ifg2": True, "ifg3": False, "ifg4": False}
+    assert values.thresholds is th
+    assert list(values.computed()) == [n for n in INDEX_NAMES if getattr(values, n) is not None]
 
 
 def test_update_before_start_and_start_without_object_are_errors(scene, settings):
@@ -120,3 +129,28 @@ def test_update_before_start_and_start_without_object_are_errors(scene, settings
         monitor.update(frame, obs)
     with pytest.raises(ValueError, match="need the object in the first squeeze frame"):
         monitor.start(frame, obs)
+
+
+def test_the_decision_names_the_fired_index_its_value_threshold_and_the_held_closure():
+    th = IfGThresholds(ifg1=2.0, ifg2=6.0, ifg3=0.8, ifg4=0.15)
+    values = IfGValues(3.0, 1.5, 0.9, None, (False, False, True, False), "ifg3", th, frames=12)
+    closure = {"left": 0.41, "right": 0.43}
+    decision = grasp_decision(values, closure)
+    assert decision is not None
+    assert (decision.index, decision.value, decision.threshold, decision.frames) == ("ifg3", 0.9, 0.8, 12)
+    assert decision.thresholds is th
+    assert isinstance(decision.closure, PerFinger) and decision.closure == closure
+    closure["left"] = 0.9
+    assert decision.closure["left"] == 0.41, "the decision keeps the closure it was made at"
+    assert values.computed() == {"ifg1": 3.0, "ifg2": 1.5, "ifg3": 0.9}
+
+
+def test_no_decision_while_no_index_fired():
+    values = IfGValues(3.0, 1.5, None, None, (False, False, False, False), None, IfGThresholds())
+    assert grasp_decision(values, {"left": 0.3, "right": 0.3}) is None
+
+
+def test_threshold_values_by_name_in_index_order():
+    got = threshold_values(IfGThresholds(ifg1=1, ifg2=2.5, ifg3=0.5, ifg4=0.2))
+    assert got == {"ifg1": 1.0, "ifg2": 2.5, "ifg3": 0.5, "ifg4": 0.2} and list(got) == list(INDEX_NAMES)
+    assert all(type(v) is float for v in got.values())

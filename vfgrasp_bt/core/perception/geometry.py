@@ -1,5 +1,6 @@
-"""Geometry on masks and depth: rectangles, moments (centroid, area, orientation), contour PCA,
-vectorised deprojection, depth sampling, and the object's width along the finger-closing axis.
+"""Geometry on masks and depth: rectangles, moments (centroid, area, orientation, elongation),
+contour PCA, vectorised deprojection, depth sampling, and the object's width along the
+finger-closing axis.
 
 Angles are in image coordinates (x right, y down), degrees in (-90, 90]: a principal axis has a
 180-degree ambiguity, so differences are unwrapped with `axis_angle_diff_deg`.
@@ -71,6 +72,17 @@ def region_moments(mask: np.ndarray, offset: tuple[int, int] = (0, 0)) -> tuple[
         return 0.0, math.nan, math.nan, 0.0
     return (float(area), m["m10"] / area + offset[0], m["m01"] / area + offset[1],
             orientation_from_moments(m))
+
+
+def region_elongation(mask: np.ndarray) -> float:
+    """Major / minor axis ratio of a binary mask from its second-order moments (1: round or empty)."""
+    m = cv2.moments(mask, binaryImage=True)
+    if m["m00"] <= 0:
+        return 1.0
+    a, b, c = m["mu20"], m["mu11"], m["mu02"]
+    root = math.sqrt(max(0.0, ((a - c) / 2) ** 2 + b * b))
+    major, minor = (a + c) / 2 + root, (a + c) / 2 - root
+    return math.sqrt(major / minor) if minor > 1e-9 else math.inf
 
 
 def orientation_pca(contour: np.ndarray) -> float:

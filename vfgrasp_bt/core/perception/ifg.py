@@ -1,5 +1,5 @@
 """The four grasp indices (IfG1-IfG4) monitored during the squeeze; the grasp is complete as soon
-as any is satisfied.
+as any is satisfied, and that index, its value and the closure held make the grasp decision.
 
 - IfG1 = sum over fingers of the squared centroid shift since the last frame (px^2); satisfied
   BELOW its threshold (the hand stopped), and only after a warm-up and for a window of frames,
@@ -14,12 +14,13 @@ from __future__ import annotations
 
 import math
 from collections import deque
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 from vfgrasp_bt.core.perception.pipeline import Observation
 from vfgrasp_bt.core.perception.settings import PerceptionSettings, check_fields, tunable
 from vfgrasp_bt.core.perception.tracking import PointTracker, TrackStep
-from vfgrasp_bt.core.types import FINGERS, Frame
+from vfgrasp_bt.core.types import FINGERS, Frame, PerFinger
 
 INDEX_NAMES: tuple[str, str, str, str] = ("ifg1", "ifg2", "ifg3", "ifg4")
 
@@ -40,8 +41,9 @@ class IfGThresholds:
 
 @dataclass(frozen=True)
 class IfGValues:
-    """The indices at one frame (None: not computable here), which are satisfied, and the first
-    satisfied index in order ifg1..ifg4 (`fired`, None while squeezing should go on)."""
+    """The indices at one frame (None: not computable here) against `thresholds`, which are
+    satisfied, and the first satisfied index in order ifg1..ifg4 (`fired`, None while squeezing
+    should go on)."""
 
     ifg1: float | None
     ifg2: float | None
@@ -49,13 +51,41 @@ class IfGValues:
     ifg4: float | None
     satisfied: tuple[bool, bool, bool, bool]
     fired: str | None
+    thresholds: IfGThresholds
     frames: int = 0
     tracked_points: int = 0
 
-    def as_dict(self) -> dict[str, object]:
-        return {"ifg1": self.ifg1, "ifg2": self.ifg2, "ifg3": self.ifg3, "ifg4": self.ifg4,
-                "satisfied": dict(zip(INDEX_NAMES, self.satisfied, strict=True)), "fired": self.fired,
-                "frames": self.frames, "tracked_points": self.tracked_points}
+    def computed(self) -> dict[str, float]:
+        """The indices this frame could compute, in order ifg1..ifg4."""
+        return {n: v for n in INDEX_NAMES if (v := getattr(self, n)) is not None}
+
+
+@dataclass(frozen=True)
+class GraspDecision:
+    """Which index ended the squeeze: its value and threshold, every threshold, the frames the
+    indices ran for, and the closure the hand holds from then on."""
+
+    index: str
+    value: float
+    threshold: float
+    thresholds: IfGThresholds
+    frames: int
+    closure: PerFinger
+
+
+def threshold_values(thresholds: IfGThresholds) -> dict[str, float]:
+    """The thresholds by index name, as floats (for records and messages)."""
+    return {n: float(getattr(thresholds, n)) for n in INDEX_NAMES}
+
+
+def grasp_decision(values: IfGValues, closure: Mapping[str, float]) -> GraspDecision | None:
+    """The decision `values` make when an index fired (None while squeezing should go on)."""
+    name = values.fired
+    if name is None:
+        return None
+    value = getattr(values, name)
+    return GraspDecision(name, value, threshold_values(values.thresholds)[name], values.thresholds, values.frames,
+                         PerFinger(closure))
 
 
 def ifg1_value(prev: Observation, cur: Observation) -> float | None:
@@ -130,4 +160,4 @@ class GraspIndexMonitor:
                v4 is not None and v4 > th.ifg4)
         fired = next((n for n, s in zip(INDEX_NAMES, sat, strict=True) if s), None)
         self._prev = obs
-        return IfGValues(v1, v2, v3, v4, sat, fired, self._frames, len(step.points_px))
+        return IfGValues(v1, v2, v3, v4, sat, fired, th, self._frames, len(step.points_px))

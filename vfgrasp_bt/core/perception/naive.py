@@ -193,4 +193,4 @@ class NaiveGraspIndexMonitor:
                v4 is not None and v4 > th.ifg4)
         fired = next((n for n, ok in zip(INDEX_NAMES, sat, strict=True) if ok), None)
         self._prev = obs
-        return IfGValues(v1, v2, v3, v4, sat, fired, len(self._history), len(step.points_px))
+        return IfGValues(v1, v2, v3, v4, sat, fired, th, len(self._history), len(step.points_px))

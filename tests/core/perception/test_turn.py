@@ -1,4 +1,4 @@
-"""`behaviours._turn`: the object's turn about the hand's z axis from its tracked texture."""
+"""turn: the object's turn about the hand's z axis, from its principal axis or its tracked texture."""
 
 from __future__ import annotations
 
@@ -6,9 +6,10 @@ import cv2
 import numpy as np
 import pytest
 
-from behaviours._turn import TurnTracker, rigid_turn_deg
 from vfgrasp_bt.core.camera_mount import CameraInHand
+from vfgrasp_bt.core.perception.geometry import axis_angle_diff_deg, region_moments
 from vfgrasp_bt.core.perception.segmentation import ObjectObservation
+from vfgrasp_bt.core.perception.turn import AxisTurn, TurnTracker, rigid_turn_deg
 from vfgrasp_bt.core.types import Frame, Intrinsics
 
 W, H = 320, 240
@@ -90,3 +91,31 @@ def test_update_before_start_is_an_error():
     frame, obj = _frame(_texture(), 0.0, 0)
     with pytest.raises(RuntimeError):
         TurnTracker(DOWN).update(frame, obj)
+
+
+def _bar(angle_deg: float, half_length_px: int = 40, half_width_px: int = 10) -> ObjectObservation:
+    """A bar whose long axis is at `angle_deg` in image coordinates (x right, y down)."""
+    mask = np.zeros((H, W), np.uint8)
+    box = cv2.boxPoints((CENTRE, (2 * half_length_px, 2 * half_width_px), angle_deg)).astype(np.int32)
+    cv2.fillConvexPoly(mask, box, 255)
+    area, cx, cy, orientation = region_moments(mask)
+    contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    return ObjectObservation(mask, (0, 0, W, H), contours[0], (cx, cy), area, orientation, (0, 0, W, H))
+
+
+def test_the_axis_turn_of_an_elongated_region_unwraps_across_180_deg():
+    frame, _ = _frame(_texture(), 0.0, 0)
+    turn = AxisTurn(min_elongation=1.25)
+    turn.start(frame, _bar(85.0))
+    assert turn.update(frame, _bar(95.0)) == pytest.approx(10.0, abs=1.0), "an axis at 95 deg is one at -85 deg"
+    assert turn.update(frame, _bar(80.0)) == pytest.approx(-5.0, abs=1.0)
+
+
+def test_a_nearly_round_region_is_not_judged_and_becomes_the_new_baseline():
+    frame, obj = _frame(_texture(), 0.0, 0)
+    turn = AxisTurn(min_elongation=1.25)
+    turn.start(frame, _bar(0.0))
+    assert turn.update(frame, obj) is None, "a disc has no axis to read"
+    round_axis = obj.orientation_deg
+    assert turn.angle0_deg == round_axis
+    assert turn.update(frame, _bar(30.0)) == pytest.approx(axis_angle_diff_deg(30.0, round_axis), abs=1.0)

@@ -1,17 +1,21 @@
-"""The object's turn about the hand's z axis, measured from its surface texture (for `squeeze`).
+"""The object's turn about the hand's z axis while the fingers close on it and squeeze it.
 
-The principal axis of the object's image region (second-order moments) is a poor turn sensor for
-a nearly round item seen obliquely between two fingers: the oblique view foreshortens the item
-across the fingers (measured on the simulated chip, 45 x 55 mm: a world turn shows as ~1/3 of it in
-the image, with the opposite sign), and the fingers hide a changing part of the region as they
-close, which moves the axis by +-5 deg a frame while the item stands still (ground truth constant).
+`AxisTurn` reads the principal axis of the object's image region (second-order moments),
+unwrapped across 180 deg, and does not judge a nearly round region, whose axis is noise and flips
+when the item is squashed. The axis is a poor turn sensor for a nearly round item seen obliquely
+between two fingers: the oblique view foreshortens the item across the fingers, so a turn in the
+world shows much smaller in the image and can show with the opposite sign, and the fingers hide a
+changing part of the region as they close, which moves the axis while the item stands still.
 
-Here the item's own texture is followed instead: corners on the object region are tracked from
-frame to frame (pyramidal Lucas-Kanade), both ends of every track are taken into the hand frame
-with their depth through the cell's `camera_in_hand` mount, and the rotation of the least-squares
-rigid fit (2D Kabsch on hand x-y) of the tracks that agree with one image-plane similarity (RANSAC)
-is added up. Positive: counter-clockwise seen from above (from the palm, hand +z). Measured on the
-simulated chip: follows a 32 deg ground-truth turn to within ~2 deg and reads +-1 deg while it stands.
+`TurnTracker` follows the item's own texture instead: corners on the object region are tracked
+from frame to frame (pyramidal Lucas-Kanade), both ends of every track are taken into the hand
+frame with their depth through the cell's `camera_in_hand` mount, and the rotation of the
+least-squares rigid fit (2D Kabsch on hand x-y) of the tracks that agree with one image-plane
+similarity (RANSAC) is added up. Positive: counter-clockwise seen from above (from the palm,
+hand +z).
+
+Both are used the same way: `start(frame, obj)`, then `update(frame, obj)` every new frame -> the
+turn since the start (deg), or None when this frame cannot judge it.
 """
 
 from __future__ import annotations
@@ -22,9 +26,27 @@ import cv2
 import numpy as np
 
 from vfgrasp_bt.core.camera_mount import CameraInHand
-from vfgrasp_bt.core.perception.geometry import sample_depth_m
+from vfgrasp_bt.core.perception.geometry import axis_angle_diff_deg, region_elongation, sample_depth_m
 from vfgrasp_bt.core.perception.segmentation import ObjectObservation
 from vfgrasp_bt.core.types import Frame
+
+
+class AxisTurn:
+    """The turn of the object region's principal axis since `start` (deg, image plane); a region
+    whose major / minor axis ratio is below `min_elongation` is followed silently (None)."""
+
+    def __init__(self, min_elongation: float):
+        self.min_elongation = min_elongation
+        self.angle0_deg = 0.0
+
+    def start(self, frame: Frame, obj: ObjectObservation) -> None:
+        self.angle0_deg = obj.orientation_deg
+
+    def update(self, frame: Frame, obj: ObjectObservation) -> float | None:
+        if region_elongation(obj.mask) < self.min_elongation:
+            self.angle0_deg = obj.orientation_deg  # a round region's axis means nothing: follow it
+            return None
+        return axis_angle_diff_deg(obj.orientation_deg, self.angle0_deg)
 
 
 @dataclass(frozen=True)

@@ -285,7 +285,7 @@ class ForceHold(VfBehaviour):
                 # grip stands (the limit above is F / k extrapolated from the probe's k: a tofu block
                 # probed at 0.15 N/mm, half its usual, was squeezed to 2.8 N undamaged, then held at
                 # the 1.26 N limit and dropped); without one, the limit caps the present grip
-                squeezed = bool((self.read(K.GRASP_DECISION) or {}).get("index"))
+                squeezed = self.read(K.GRASP_DECISION) is not None
                 cap = None if squeezed else max(self.p.min_force_n, deform_max)
                 target = self._present_target(stiffness, f"{e}", cap_n=cap)
                 if target is None:

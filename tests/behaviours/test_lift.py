@@ -2,16 +2,22 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 from py_trees.common import Status
 
+from behaviours._guard import GUARD_PARAMS, watch_settings
 from behaviours.capture_background import CaptureBackground
 from behaviours.close_until_contact import CloseUntilContact
 from behaviours.detect_object import DetectObject
 from behaviours.lift import Lift
+from behaviours.place import Place
 from behaviours.squeeze import Squeeze
 from behaviours.wait_for_object import WaitForObject
 from tests.behaviours.conftest import make_scripted_bench
 from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core.perception.grip_watch import GripWatchSettings
+from vfgrasp_bt.core.types import Pose
 
 STOP_WHEN_BLOCKED = {"ifg1": 0.05, "ifg2": 1e6, "ifg3": 1e6, "ifg4": 1e6}
 
@@ -127,3 +133,11 @@ def test_by_default_an_item_pushed_up_into_the_hand_is_tightened_on_like_any_sli
     _lift, bench = _pushed_up_into_the_hand("react")
     assert bench.run(800) == Status.SUCCESS
     assert len(bench.events("tighten")) == 2
+
+
+def test_the_guard_parameters_are_the_grip_watch_settings():
+    assert [q.name for q in GUARD_PARAMS] == [f.name for f in dataclasses.fields(GripWatchSettings)]
+    lift = watch_settings(Lift(name="lift", drop_px=4.0, rotation_deg=12.0).p)
+    assert (lift.drop_px, lift.rotation_deg, lift.on_detection) == (4.0, 12.0, "tighten")
+    place = Place(name="place", to=Pose(250, 60, 30, 0))
+    assert watch_settings(place.p, rotation_deg=0.0).rotation_deg == 0.0, "the place has no rotation guard"

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from vfgrasp_bt.core.lift_paths import Waypoint, lift_path, peak_accel_mm_s2
+from vfgrasp_bt.core.lift_paths import Waypoint, lift_path, peak_accel_mm_s2, plan_lift
 from vfgrasp_bt.core.types import Pose
 
 START, TO = Pose(300, 0, 20, 0), Pose(300, 0, 120, 0)
@@ -47,3 +47,26 @@ def test_bad_options_are_refused():
         lift_path(START, TO, None, speed_mm_s=0)
     with pytest.raises(ValueError, match="shake axis must be one of x, y, z, got 'q'"):
         lift_path(START, TO, "shake", axis="q")
+
+
+PLAN = {"lift_mm": 50.0, "lift_off_mm": 0.0, "lift_off_speed_mm_s": 5.0, "speed_mm_s": 100.0, "accel_mm_s2": 1000.0,
+        "max_speed_mm_s": 300.0, "max_accel_mm_s2": 10000.0, "amplitude_mm": 15.0, "cycles": 2, "axis": "y"}
+
+
+def test_plan_without_a_target_lifts_straight_up_by_lift_mm():
+    assert plan_lift(START, None, None, **PLAN) == [Waypoint(START.offset(dz_mm=50), 100, 1000)]
+
+
+def test_plan_across_lifts_clear_of_the_table_first():
+    across = Pose(250, 60, 80, 0)
+    assert plan_lift(START, across, None, **PLAN) == [Waypoint(START.offset(dz_mm=50), 100, 1000),
+                                                      Waypoint(across, 100, 1000)]
+
+
+def test_plan_with_a_slow_lift_off_starts_slowly_never_above_the_lift():
+    path = plan_lift(START, None, "shake", **{**PLAN, "lift_off_mm": 10.0, "lift_off_speed_mm_s": 5.0})
+    assert path[0] == Waypoint(START.offset(dz_mm=10), 5, 1000)
+    assert path[1:] == lift_path(START, START.offset(dz_mm=50), "shake", amplitude_mm=15, cycles=2, axis="y",
+                                 lift_mm=50)
+    high = plan_lift(START, None, None, **{**PLAN, "lift_off_mm": 80.0, "lift_off_speed_mm_s": 500.0})
+    assert high[0] == Waypoint(START.offset(dz_mm=50), 100, 1000), "capped at lift_mm and speed_mm_s"

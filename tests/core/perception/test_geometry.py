@@ -14,6 +14,7 @@ from vfgrasp_bt.core.perception.geometry import (
     object_depth_pixels,
     object_width_mm,
     orientation_pca,
+    region_elongation,
     region_moments,
     sample_depth_m,
     wrap_axis_deg,
@@ -56,6 +57,21 @@ def test_axis_angles_unwrap_across_180_degrees():
     assert axis_angle_diff_deg(-85.0, 85.0) == pytest.approx(10.0)
     assert axis_angle_diff_deg(85.0, -85.0) == pytest.approx(-10.0)
     assert axis_angle_diff_deg(10.0, 190.0) == pytest.approx(0.0)
+
+
+@pytest.mark.parametrize("angle", [0.0, 37.0, -60.0])
+def test_elongation_is_the_axis_ratio_whatever_the_turn(angle):
+    assert region_elongation(_ellipse_mask(angle)) == pytest.approx(80.5 / 30.5, rel=0.02)
+
+
+def test_a_disc_and_an_empty_mask_are_round():
+    disc = np.zeros((100, 100), np.uint8)
+    cv2.circle(disc, (50, 50), 30, 255, -1)
+    assert region_elongation(disc) == pytest.approx(1.0, abs=0.01)
+    assert region_elongation(np.zeros((10, 10), np.uint8)) == 1.0
+    line = np.zeros((10, 10), np.uint8)
+    line[5, 2:8] = 255
+    assert region_elongation(line) == math.inf, "no width at all"
 
 
 def test_empty_mask_has_zero_area():

@@ -128,7 +128,7 @@ class ForceHold(VfBehaviour):
         forces = self.read(K.FORCE_N) or {}
         grip = PresentGrip((previous.target_n or None) if handed else None,
                            min((float(forces.get(f, 0.0)) for f in self.fingers), default=0.0),
-                           bool((self.read(K.GRASP_DECISION) or {}).get("index")))
+                           self.read(K.GRASP_DECISION) is not None)
         values = self.p.as_dict()
         try:
             chosen = hold_target(estimate, HoldRules.from_params(values), TargetPolicy.from_params(values), grip)
@@ -194,7 +194,7 @@ class ForceHold(VfBehaviour):
         for ev in new:
             if self.p.slip_boost <= 0 or self.target_n >= self.target_max_n:
                 break
-            kind = ev.get("kind", "") if isinstance(ev, dict) else str(ev)
+            kind = ev.kind
             old = self.target_n
             self.target_n = min(self.target_max_n, self.target_n * (1.0 + self.p.slip_boost))
             self.servo.restart_settling()

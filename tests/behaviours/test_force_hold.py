@@ -11,6 +11,7 @@ from behaviours.sense import Sense
 from tests.behaviours.force_world import accepted_estimate, refused_estimate, squeeze_cell
 from vfgrasp_bt.core import keys as K
 from vfgrasp_bt.core.force_servo import ServoState
+from vfgrasp_bt.core.perception.grip_watch import GuardEvent
 from vfgrasp_bt.core.types import PerFinger
 
 BB = py_trees.blackboard.Blackboard
@@ -122,7 +123,7 @@ def test_stays_within_the_closure_limit_and_fails_when_the_object_is_lost():
 def test_drop_guard_detection_raises_the_target():
     root, hold, rig, _world = make(0.5, accepted_estimate(0.5))
     tick(root, rig, 10)
-    BB.set(K.GUARD_EVENTS, [{"kind": "drop", "value": 9.0}])
+    BB.set(K.GUARD_EVENTS, (GuardEvent("drop", 0.3, 9.0, 6.0, 0, "lift"),))
     tick(root, rig, 1)
     assert BB.get(K.FORCE_TARGET)["left"] == pytest.approx(0.8905 * 1.25, abs=0.01)
     assert [e.kind for e in hold.events].count("force_boost") == 1

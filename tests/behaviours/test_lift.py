@@ -2,16 +2,22 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 from py_trees.common import Status
 
+from behaviours._guard import GUARD_PARAMS, watch_settings
 from behaviours.capture_background import CaptureBackground
 from behaviours.close_until_contact import CloseUntilContact
 from behaviours.detect_object import DetectObject
 from behaviours.lift import Lift
+from behaviours.place import Place
 from behaviours.squeeze import Squeeze
 from behaviours.wait_for_object import WaitForObject
 from tests.behaviours.conftest import make_scripted_bench
 from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core.perception.grip_watch import GripWatchSettings
+from vfgrasp_bt.core.types import Pose
 
 STOP_WHEN_BLOCKED = {"ifg1": 0.05, "ifg2": 1e6, "ifg3": 1e6, "ifg4": 1e6}
 
@@ -30,7 +36,7 @@ def test_a_clean_lift_follows_the_path():
     assert abs(bench.rig.arm.pose().z_mm - (z0 + 30)) < 1e-6
     ys = [p.y_mm for _, p, _ in bench.rig.arm.moves]
     assert max(ys) == 10 and min(ys) == -10, "the shake went both ways"
-    assert bench.get(K.GUARD_EVENTS) == []
+    assert bench.get(K.GUARD_EVENTS) == ()
     assert bench.events("lifted")
 
 
@@ -56,8 +62,8 @@ def test_a_slip_is_caught_by_tightening():
     tightens = bench.events("tighten")
     assert len(tightens) == 2
     guards = bench.get(K.GUARD_EVENTS)
-    assert [g["kind"] for g in guards] == ["drop", "drop"]
-    assert all(g["value"] > 3 for g in guards)
+    assert [g.kind for g in guards] == ["drop", "drop"]
+    assert all(g.value > 3 and g.stage == "lift" for g in guards)
     assert all(e.snapshot for e in bench.events("drop_detected"))
 
 
@@ -93,22 +99,18 @@ DOWN_MOUNT = {"camera_in_hand": {"position_mm": [0.0, 0.0, 130.0], "look_at_mm":
 
 
 def test_with_the_camera_mount_the_lift_follows_the_items_rise():
-    from behaviours._guard import ITEM_RISE_MM
-
     lift = Lift(name="lift", lift_mm=30, disturbance="none")
     bench = make_scripted_bench(_carry(lift), config=DOWN_MOUNT)
     assert bench.run(800) == Status.SUCCESS
     # the held item rises with the hand: its depth in the eye-in-hand view stays, the arm goes up 30 mm
-    assert abs(bench.get(ITEM_RISE_MM) - 30.0) < 2.0, bench.get(ITEM_RISE_MM)
+    assert abs(bench.get(K.ITEM_RISE_MM) - 30.0) < 2.0, bench.get(K.ITEM_RISE_MM)
 
 
 def test_without_a_camera_mount_the_rise_is_not_measured():
-    from behaviours._guard import ITEM_RISE_MM
-
     lift = Lift(name="lift", lift_mm=30, disturbance="none")
     bench = make_scripted_bench(_carry(lift))
     assert bench.run(800) == Status.SUCCESS
-    assert bench.get(ITEM_RISE_MM) is None
+    assert bench.get(K.ITEM_RISE_MM) is None
 
 
 def _pushed_up_into_the_hand(inward: str):
@@ -123,7 +125,7 @@ def test_an_item_pushed_up_into_the_hand_is_only_noted_with_inward_note():
     _lift, bench = _pushed_up_into_the_hand("note")
     bench.run(800)
     guards = bench.get(K.GUARD_EVENTS)
-    assert guards and all(g["kind"] == "drop" and g["value"] < -3 for g in guards)
+    assert guards and all(g.kind == "drop" and g.value < -3 for g in guards)
     assert not bench.events("tighten"), "tightening squeezes a wedged item out faster"
 
 
@@ -131,3 +133,11 @@ def test_by_default_an_item_pushed_up_into_the_hand_is_tightened_on_like_any_sli
     _lift, bench = _pushed_up_into_the_hand("react")
     assert bench.run(800) == Status.SUCCESS
     assert len(bench.events("tighten")) == 2
+
+
+def test_the_guard_parameters_are_the_grip_watch_settings():
+    assert [q.name for q in GUARD_PARAMS] == [f.name for f in dataclasses.fields(GripWatchSettings)]
+    lift = watch_settings(Lift(name="lift", drop_px=4.0, rotation_deg=12.0).p)
+    assert (lift.drop_px, lift.rotation_deg, lift.on_detection) == (4.0, 12.0, "tighten")
+    place = Place(name="place", to=Pose(250, 60, 30, 0))
+    assert watch_settings(place.p, rotation_deg=0.0).rotation_deg == 0.0, "the place has no rotation guard"

@@ -12,6 +12,7 @@ import math
 import cv2
 import numpy as np
 
+from vfgrasp_bt.core.perception.colour_model import ObjectModel
 from vfgrasp_bt.core.perception.contact import Contact, FingerContact, band_kernel
 from vfgrasp_bt.core.perception.geometry import region_moments
 from vfgrasp_bt.core.perception.ifg import INDEX_NAMES, IfGThresholds, IfGValues, ifg1_value, ifg2_value, ifg4_value
@@ -19,7 +20,6 @@ from vfgrasp_bt.core.perception.pipeline import Observation
 from vfgrasp_bt.core.perception.segmentation import (
     FingerObservation,
     HandObservation,
-    ObjectModel,
     ObjectObservation,
     ellipse_kernel,
     split_column,
@@ -193,4 +193,4 @@ class NaiveGraspIndexMonitor:
                v4 is not None and v4 > th.ifg4)
         fired = next((n for n, ok in zip(INDEX_NAMES, sat, strict=True) if ok), None)
         self._prev = obs
-        return IfGValues(v1, v2, v3, v4, sat, fired, len(self._history), len(step.points_px))
+        return IfGValues(v1, v2, v3, v4, sat, fired, th, len(self._history), len(step.points_px))

@@ -149,7 +149,7 @@ def test_the_decision_names_the_fired_index_its_value_threshold_and_the_held_clo
 
 
 def test_no_decision_while_no_index_fired():
-    values = IfGValues(3.0, 1.5, None, None, (False, False, False, False), None, IfGThresholds())
+    values = IfGValues(3.0, 1.5, None, None, (False, False, False, False), None, THRESHOLDS)
     assert grasp_decision(values, {"left": 0.3, "right": 0.3}) is None
 
 

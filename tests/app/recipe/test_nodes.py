@@ -202,7 +202,7 @@ def test_include_inlines_the_subtree_under_its_name(reg, tmp_path, monkeypatch):
 
 def test_include_problems(reg, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    (tmp_path / "sub.yaml").write_text("subtree: prep\nparams: {n: null}\ntree:\n  detect: {attempts: $n}\n")
+    (tmp_path / "sub.yaml").write_text("subtree: prep\nparams: {n: null}\ntree:\n  go: {to: $n}\n")
     (tmp_path / "rec.yaml").write_text("recipe: x\ntree: {grip: {}}\n")
     _, got = parse("tree:\n  include: sub.yaml\n  with: {m: 1}\n  extra: 2\n", reg, root=tmp_path)
     assert got == [
@@ -229,3 +229,70 @@ def test_locate_follows_keys_and_indices():
     assert locate(data, ".a.b[1].c", fallback, unknown=True) == Location("f.yaml", 2, 11)
     assert locate(data, ".a.zz", fallback) == data.value_loc("a")
     assert locate(data, "", fallback) == fallback
+
+
+def test_a_null_reference_leaves_the_parameter_to_its_declaration(reg):
+    node, got = parse("tree:\n  grip: {speed: $s, mode: null}\n", reg, params={"s": None})
+    assert got == []
+    assert node.params["speed"] == 0.25 and node.params["mode"] == "soft"
+    assert node.origins["speed"] == Origin(None, "(null at r.yaml:1:1 via $s at r.yaml:2:17)")
+    assert str(node.origins["mode"]) == "default (null at r.yaml:2:27)"
+
+
+def test_a_null_for_a_parameter_without_default_is_refused(reg):
+    _, got = parse("tree:\n  sequence:\n    memory: true\n    children: [go: {to: $spot}, go: {to: null}]\n",
+                   reg, params={"spot": None})
+    assert got == [
+        "4:25 tree/sequence[0]/go to: missing required parameter 'to' for 'go' ($spot is null at r.yaml:1:1)",
+        "4:42 tree/sequence[1]/go to: missing required parameter 'to' for 'go' (it is null)"]
+
+
+def sub_tree(tmp_path: Path, params: str, tree: str) -> None:
+    (tmp_path / "sub.yaml").write_text(f"subtree: prep\nparams: {params}\ntree:\n{tree}")
+
+
+def test_a_subtree_parameter_not_given_takes_the_stages_default(reg, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    sub_tree(tmp_path, "{n: null, s: null}", "  grip: {speed: $s, force_n: 2}\n")
+    node, got = parse("tree:\n  include: sub.yaml\n  with: {n: 3}\n", reg, root=tmp_path)
+    assert got == []
+    assert node.params["speed"] == 0.25 and node.origins["speed"].location is None
+    assert str(node.origins["speed"]) == "default (null at sub.yaml:2:22 via $s at sub.yaml:4:17)"
+
+
+def test_a_stage_needing_an_unset_subtree_parameter_is_reported_once_at_the_include(reg, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    sub_tree(tmp_path, "{to: null}",
+             "  sequence:\n    memory: true\n    children: [go: {to: $to}, go: {to: $to}]\n")
+    _, got = parse("tree:\n  include: sub.yaml\n", reg, root=tmp_path)
+    assert got == ["2:12 tree/include with.to: subtree 'prep' needs parameter 'to' (give it under 'with:')"]
+
+
+def test_a_null_with_entry_keeps_the_subtrees_declared_value(reg, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    sub_tree(tmp_path, "{s: 0.5}", "  grip: {speed: $s}\n")
+    node, got = parse("tree:\n  include: sub.yaml\n  with: {s: $speed}\n", reg, root=tmp_path,
+                      params={"speed": None})
+    assert got == []
+    assert node.params["speed"] == 0.5
+    assert node.origins["speed"] == Origin(Location("sub.yaml", 2, 13), "via $s at sub.yaml:4:17")
+
+
+def test_a_value_passed_through_with_keeps_where_it_was_set_and_the_hops(reg, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "inner.yaml").write_text("subtree: inner\nparams: {v: null}\ntree:\n  grip: {speed: $v}\n")
+    sub_tree(tmp_path, "{s: null}", "  include: inner.yaml\n  with: {v: $s}\n")
+    node, got = parse("tree:\n  include: sub.yaml\n  with: {s: $speed}\n", reg, root=tmp_path,
+                      params={"speed": 0.7})
+    assert got == []
+    assert node.params["speed"] == 0.7
+    assert node.origins["speed"] == Origin(Location("r.yaml", 1, 1), "via $speed at r.yaml:3:13 -> "
+                                                                     "$s at sub.yaml:5:13 -> $v at inner.yaml:4:17")
+
+
+def test_an_unset_parameter_passed_on_is_reported_at_the_outer_include(reg, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "inner.yaml").write_text("subtree: inner\nparams: {to: null}\ntree:\n  go: {to: $to}\n")
+    sub_tree(tmp_path, "{to: null}", "  include: inner.yaml\n  with: {to: $to}\n")
+    _, got = parse("tree:\n  include: sub.yaml\n", reg, root=tmp_path)
+    assert got == ["2:12 tree/include with.to: subtree 'prep' needs parameter 'to' (give it under 'with:')"]

@@ -3,8 +3,9 @@
 Checks, in one pass: YAML syntax and safety (yamlsafe), top-level keys, `extends` chains (deep
 merge of limits / perception / params / object with provenance; cycles), limits and perception
 fields (types, units, ranges), the tree (tags, parameters, `$` references, arity, includes with
-`with:`, include cycles, paths outside the recipe root) and the data flow. Every problem names
-file:line:column, node path and key, with "did you mean" for near misses.
+`with:`, include cycles, paths outside the recipe root), the file's own params that the tree does
+not use (unused), and the data flow. Every problem names file:line:column, node path and key, with
+"did you mean" for near misses. A null value means "not set here" (nodes).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from vfgrasp_bt.app.recipe.nodes import SUBTREE_KEYS, check_subtree_keys, parse_
 from vfgrasp_bt.app.recipe.paths import default_root
 from vfgrasp_bt.app.recipe.refs import Scope
 from vfgrasp_bt.app.recipe.spec import NodeSpec, Origin, Recipe, Setting
+from vfgrasp_bt.app.recipe.unused import check_unused_params
 from vfgrasp_bt.core.errors import Location, RecipeError, did_you_mean
 from vfgrasp_bt.core.yamlsafe import LocDict
 
@@ -190,6 +192,7 @@ def _load(path: Path, ctx: Context, require_tree: bool) -> Recipe | None:
         tree = parse_node(tree_layer.data["tree"], tree_layer.data.value_loc("tree"), "tree/", scope, ctx,
                           tree_layer.path)
         ctx.include_stack.pop()
+        check_unused_params(top.data.get("params"), tree_layer.data["tree"], params, ctx)
         if tree is not None and ctx.check_flow:
             ctx.problems.extend(check_data_flow(tree, ctx.registry))
 

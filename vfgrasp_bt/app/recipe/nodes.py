@@ -4,6 +4,12 @@ A node is a one-key mapping `tag: {parameters}`; composites take `children:` (a 
 one node), decorators `child:` (exactly one node); `include: file` (with optional `with:`) inserts
 a subtree file. Node paths read like `tree/sequence[1]/retry/squeeze`: a composite's segment
 carries the index of the child taken, an included subtree adds its name.
+
+Null means "not set here", at every level: a node parameter whose value is null (written, or through
+a `$name` or `with:` that is null) takes the stage's declared default; a `with:` entry that is null
+leaves the subtree parameter to its declaration; a subtree parameter declared null has no value of
+its own. A stage parameter without a default then has to be given: a subtree parameter it needs is
+reported at the include ("needs parameter ... (give it under 'with:')").
 """
 
 from __future__ import annotations
@@ -15,7 +21,7 @@ from typing import Any
 
 from vfgrasp_bt.app.recipe.context import BROKEN, UNSET, Context, has_sentinel
 from vfgrasp_bt.app.recipe.controls import CONTROLS, INCLUDE, RESERVED_PARAMS
-from vfgrasp_bt.app.recipe.refs import Scope, find_refs, substitute, unescape
+from vfgrasp_bt.app.recipe.refs import Scope, Unset, find_refs, substitute, unescape
 from vfgrasp_bt.app.recipe.spec import NodeSpec, Origin
 from vfgrasp_bt.core.errors import Location, ParameterError, did_you_mean
 from vfgrasp_bt.core.params import Param
@@ -68,10 +74,23 @@ def check_params(decl: dict[str, Param], body: LocDict, skip: tuple[str, ...], t
         loc = body.value_loc(name)
         refs: list[str] = []
         raw = substitute(body[name], scope, ctx, loc, path, name, refs)
-        note = f"via ${refs[0]} at {loc}" if len(refs) == 1 else (
-            f"via {', '.join('$' + r for r in refs)} at {loc}" if refs else "")
         whole_ref = len(refs) == 1 and body[name] == f"${refs[0]}"
-        origin_loc = scope.origins[refs[0].split(".")[0]].location if whole_ref else loc
+        head = refs[0].split(".")[0] if whole_ref else ""
+        hops = (*scope.trail.get(head, ()), f"${refs[0]} at {loc}") if whole_ref else ()
+        if raw is None:
+            setter = scope.origins[head].location if whole_ref else loc
+            if not p.required:
+                via = f" via {' -> '.join(hops)}" if hops else ""
+                values[name], origins[name] = p.default, Origin(None, f"(null at {setter}{via})")
+            elif head in scope.unset:
+                scope.report_unset(head, ctx)
+            else:
+                why = f" (${refs[0]} is null at {setter})" if whole_ref else " (it is null)"
+                ctx.add(loc, f"missing required parameter '{name}' for '{tag}'{why}", path, name)
+            continue
+        note = f"via {' -> '.join(hops)}" if whole_ref else (
+            f"via {', '.join('$' + r for r in refs)} at {loc}" if refs else "")
+        origin_loc = scope.origins[head].location if whole_ref else loc
         origins[name] = Origin(origin_loc, note)
         if has_sentinel(raw):
             values[name] = raw if raw is not BROKEN else None
@@ -194,13 +213,16 @@ def _parse_control(tag: str, body: LocDict, loc: Location, path: str, label: str
 
 
 def subtree_scope(data: LocDict, file_name: str, given: LocDict | None, outer: Scope, ctx: Context,
-                  path: str, standalone: bool = False) -> Scope:
-    """The parameters of an included subtree: its declared defaults, overridden by `with:`.
-    A declared parameter whose default is null is required."""
+                  path: str, standalone: bool = False, at: Location | None = None) -> Scope:
+    """The parameters of an included subtree: its declared values, overridden by `with:` (a null
+    entry leaves the declared value). One declared null and not given stays unset: the stages'
+    defaults, reported at `at` (the include) where a stage has none."""
     declared = data.get("params") or LocDict()
     name = str(data.get("subtree", ""))
     values: dict[str, Any] = {}
     origins: dict[str, Origin] = {}
+    trail: dict[str, tuple[str, ...]] = {}
+    unset: dict[str, Unset] = {}
     if not isinstance(declared, LocDict):
         ctx.add(data.value_loc("params"), "'params' of a subtree must be a mapping name: default "
                                          "(null: required)", path, "params")
@@ -223,17 +245,28 @@ def subtree_scope(data: LocDict, file_name: str, given: LocDict | None, outer: S
                                       f" (its parameters: {known})", path, f"with.{k}")
             continue
         refs: list[str] = []
-        values[str(k)] = substitute(given[k], outer, ctx, given.value_loc(k), path, f"with.{k}", refs)
-        origins[str(k)] = Origin(given.value_loc(k), "with:" + (f" via ${refs[0]}" if refs else ""))
+        loc = given.value_loc(k)
+        value = substitute(given[k], outer, ctx, loc, path, f"with.{k}", refs)
+        whole_ref = len(refs) == 1 and given[k] == f"${refs[0]}"
+        head = refs[0].split(".")[0] if whole_ref else ""
+        if value is None and head in outer.unset:
+            unset[str(k)] = outer.unset[head]
+        if value is None and values[str(k)] is not None:
+            continue  # null: not set here, the subtree's declared value stands
+        values[str(k)] = value
+        if whole_ref:
+            origins[str(k)] = Origin(outer.origins[head].location, "with:")
+            trail[str(k)] = (*outer.trail.get(head, ()), f"${refs[0]} at {loc}")
+        else:
+            origins[str(k)] = Origin(loc, "with:" + (f" via ${refs[0]}" if refs else ""))
     for k in declared:
         if values.get(str(k)) is None and k not in (given or {}):
             if standalone:
                 values[str(k)] = UNSET
             else:
-                ctx.add(given.loc if given else declared.key_loc(k),
-                        f"subtree '{name}' needs parameter '{k}' (give it under 'with:')", path, f"with.{k}")
-                values[str(k)] = BROKEN
-    return Scope(values, origins, f"subtree '{name}' parameters")
+                unset[str(k)] = Unset(f"subtree '{name}' needs parameter '{k}' (give it under 'with:')",
+                                      given.loc if given else (at or declared.key_loc(k)), path, f"with.{k}")
+    return Scope(values, origins, f"subtree '{name}' parameters", trail=trail, unset=unset)
 
 
 def check_subtree_keys(data: LocDict, path: str, ctx: Context) -> bool:
@@ -276,7 +309,8 @@ def parse_include(raw: LocDict, prefix: str, scope: Scope, ctx: Context, file: P
     if not check_subtree_keys(data, path, ctx):
         return None
     name = str(data.get("subtree") or target.stem)
-    sub_scope = subtree_scope(data, ctx.name(target), raw.get("with"), scope, ctx, path)
+    sub_scope = subtree_scope(data, ctx.name(target), raw.get("with"), scope, ctx, path,
+                              at=raw.value_loc(INCLUDE))
     ctx.include_stack.append(target)
     try:
         node = parse_node(data["tree"], data.value_loc("tree"), f"{prefix}{name}/", sub_scope, ctx, target)

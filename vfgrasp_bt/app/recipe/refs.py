@@ -3,6 +3,8 @@ node parameters. `$name.field` reaches into a mapping; `$$text` is a literal `$t
 
 Substitution keeps the YAML positions of the referenced value, so a wrong value is reported where
 it was written (the `params:` entry), with a note naming the reference.
+
+A null value means "not set here": the next level decides (see `nodes.check_params`).
 """
 
 from __future__ import annotations
@@ -16,6 +18,17 @@ from vfgrasp_bt.core.errors import Location, did_you_mean
 from vfgrasp_bt.core.yamlsafe import LocDict, LocList
 
 
+@dataclass(frozen=True)
+class Unset:
+    """A subtree parameter declared null that its include did not give: what to report where, should
+    a stage parameter without a default need it."""
+
+    message: str
+    location: Location
+    node_path: str
+    key: str
+
+
 @dataclass
 class Scope:
     """The parameters `$name` can refer to at one place in the tree."""
@@ -24,6 +37,15 @@ class Scope:
     origins: dict[str, Origin]
     where: str  # "recipe params", "subtree 'prepare' parameters"
     used: set[str] = field(default_factory=set)
+    # the `with:` hops a value took to get here ("$x at trees/base/visual_grasp.yaml:30:12"), outermost first
+    trail: dict[str, tuple[str, ...]] = field(default_factory=dict)
+    unset: dict[str, Unset] = field(default_factory=dict)
+
+    def report_unset(self, name: str, ctx: Context) -> None:
+        """Report, once however many stages need it, that the unset subtree parameter `name` is needed."""
+        u = self.unset[name]
+        if not any(p.location == u.location and p.message == u.message for p in ctx.problems):
+            ctx.add(u.location, u.message, u.node_path, u.key)
 
 
 def is_ref(value: Any) -> bool:

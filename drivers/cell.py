@@ -17,7 +17,7 @@ from typing import Any
 
 from drivers.protocols import Arm, Camera, Clock, Feeder, ForceSensor, Hand
 from vfgrasp_bt.core import yamlsafe
-from vfgrasp_bt.core.errors import CellConfigError, FileProblem, Problem, did_you_mean
+from vfgrasp_bt.core.errors import CellConfigError, FileProblem, Location, Problem, did_you_mean
 from vfgrasp_bt.core.yamlsafe import check_keys
 
 log = logging.getLogger(__name__)
@@ -122,18 +122,72 @@ def resolve_cell_path(name_or_path: str | Path) -> Path:
 
 
 def load_cell_config(name_or_path: str | Path) -> yamlsafe.LocDict:
+    """A cell config by name or path, with its `extends` chain merged (see `merge_configs`). `cell`
+    names this file's cell (its own `cell:`, else the file's stem; never a base's) and `_path` the
+    file, for messages and relative paths."""
     path = resolve_cell_path(name_or_path)
-    try:
-        data = yamlsafe.load_file(path)
-    except FileProblem as e:
-        raise CellConfigError(e.problems) from None
-    if not isinstance(data, yamlsafe.LocDict):
-        raise CellConfigError.at(str(path), "a cell config must be a mapping")
-    data.setdefault("cell", path.stem)
+    layers = _extends_chain(path)
+    data = layers[0]
+    for top in layers[1:]:
+        data = merge_configs(data, top)
+    data.pop("extends", None)
+    if "cell" not in layers[-1]:
+        data["cell"] = path.stem
     data["_path"] = str(path)
     return data
 
 
+def _read_config(path: Path, at: Location | None) -> yamlsafe.LocDict:
+    try:
+        data = yamlsafe.load_file(path)
+    except FileProblem as e:
+        if at is not None and [p.message for p in e.problems] == ["file not found"]:
+            raise CellConfigError(Problem(at, f"extends: no such cell config {path}", key="extends")) from None
+        raise CellConfigError(e.problems) from None
+    if not isinstance(data, yamlsafe.LocDict):
+        raise CellConfigError.at(str(path), "a cell config must be a mapping")
+    return data
+
+
+def _extends_chain(path: Path) -> list[yamlsafe.LocDict]:
+    """The files of `path`'s `extends` chain, the base-most first; each `extends` is a path
+    relative to the file that names it."""
+    layers: list[yamlsafe.LocDict] = []
+    seen: list[Path] = []  # as read, for the messages
+    current, at = path, None
+    while True:
+        earlier = [p.resolve() for p in seen]
+        if current.resolve() in earlier:
+            names = [str(p) for p in [*seen[earlier.index(current.resolve()):], current]]
+            raise CellConfigError(Problem(at or Location(str(current)), f"extends cycle: {' -> '.join(names)}",
+                                          key="extends"))
+        seen.append(current)
+        data = _read_config(current, at)
+        layers.append(data)
+        if "extends" not in data:
+            return layers[::-1]
+        target, at = data["extends"], data.value_loc("extends")
+        if not isinstance(target, str) or not target.strip():
+            raise CellConfigError(Problem(at, f"extends must be the path of a cell config (text), got {target!r}",
+                                          key="extends"))
+        current = current.parent / target
+
+
+def merge_configs(base: yamlsafe.LocDict, top: yamlsafe.LocDict) -> yamlsafe.LocDict:
+    """`top` over `base`: mappings merge key by key, any other value replaces. Every value keeps the
+    YAML position of the file that set it, so a later problem names that file."""
+    out = yamlsafe.LocDict()
+    out.loc = top.loc
+    for k, v in base.items():
+        out[k] = v
+        out.key_locs[k], out.value_locs[k] = base.key_loc(k), base.value_loc(k)
+    for k, v in top.items():
+        if isinstance(out.get(k), yamlsafe.LocDict) and isinstance(v, yamlsafe.LocDict):
+            out[k] = merge_configs(out[k], v)
+        else:
+            out[k] = v
+        out.key_locs[k], out.value_locs[k] = top.key_loc(k), top.value_loc(k)
+    return out
 
 
 def parse_safe_state(config: yamlsafe.LocDict) -> SafeState:
@@ -167,7 +221,7 @@ def make_cell(config: str | Path | Mapping[str, Any]) -> Cell:
     if kind not in KINDS:
         loc = yamlsafe.loc_of(config, "kind") if "kind" in config else yamlsafe.loc_of(config)
         raise CellConfigError(Problem(
-            yamlsafe.Location(file, loc.line, loc.column),
+            loc if loc.file != "<memory>" else Location(file, loc.line, loc.column),
             f"'kind' must be one of {', '.join(KINDS)}, got {kind!r}"
             f"{did_you_mean(str(kind), KINDS) if kind else ''}", key="kind"))
     module_name, _, func = KINDS[kind].partition(":")

@@ -4,33 +4,29 @@
 # predicted deformation F / k stays under the allowed strain, and a force servo keeps that force
 # while the arm lifts, carries and places. No per-product numbers: mass is estimated from the
 # item's size (density 1 g/cm^3), friction is a conservative food-on-rubber assumption.
-# When the probe's fit is refused (poor R^2), the visual squeeze of method A establishes the
-# grasp instead and the servo holds whatever force that squeeze reached. When that squeeze left
-# no grip to hold, the servo's carry-the-estimated-mass fallback is capped at the refused probe's
-# peak force (a size-based mass is far too high for a light porous item: a 30 g cream puff
-# estimated at ~98 g was crushed at the 3.6 N that would carry that). The squeeze itself is not
-# capped at the probe force: a heavy wet tofu whose probe is refused needs the squeeze's grip
-# (capping it with grip_force_reached dropped tofu seeds 1, 3, 9 at ~1 N).
-# When the probe fits but no force both carries the size-estimated mass and keeps F / k under the
-# allowed strain (hold_feasible fails), the stiffness cannot choose either: the visual squeeze decides
-# and the servo holds what it reached (infeasible: present; the F / k limit from the probe's k caps it
-# only when no squeeze ended on its grasp index: a tofu probed at half its usual k was squeezed to 2.8 N
-# undamaged, then held at a 1.26 N limit and dropped).
-# Holding at that limit instead extrapolated the probe's line from its 1.0 N to 2.8 N and crushed a
-# cream puff (seed 1; its probe fitted where the other seeds' were refused).
-# The servo acts on the larger pad reading (grip_force: max): a finger touching a round or thin item
-# off its sensing pad reads ~0 N while the item, held between the two, presses both equally.
-# An item recognised as hard is held by the closure the pre-lift servo reached (hard: closure): its
-# force follows the closure, and servoing a noisy off-pad reading only jolts it; a guard detection in
-# the lift or place then tightens that closure. Every servo takes over from the hand's last command
-# (a loaded finger lags it; restarting from the present closure dropped a chip's grip 1.5 -> 0.6 N).
-# Where the pads meet the item: `approach` measures it in depth before the grasp; a low, flat one (a
-# curved chip: 22 mm high, 42 wide) is met under its equator with pre-shaped fingers 4 mm lower (at the
-# generic height the pads met it above and wedged it out downward: 0/10 carried). Low there, a rigid chip
-# rides up between the converging pads as they close, so the finger travel reads like tofu's; the
-# probe's refused travel fit is then checked in the image (the pads' gap at the contact did not close:
-# hard) and the hold stays below the force at which the fingers began to travel past the contact (0.8 of
-# it: pressing harder squeezes it up and out), and an item seen moving up into the hand is not tightened on.
+# - Probe fit refused (poor R^2): the visual squeeze of method A establishes the grasp and the servo
+#   holds whatever force it reached. If that squeeze left no grip, the servo's carry-the-estimated-
+#   mass fallback is capped at the refused probe's peak force: a size-based mass is far too high for
+#   a light porous item, and the force that would carry it crushes it. The squeeze itself is not
+#   capped at the probe force: a heavy wet item whose probe is refused needs the squeeze's grip.
+# - Probe fitted, but no force both carries the size-estimated mass and keeps F / k under the allowed
+#   strain (hold_feasible fails): the stiffness cannot choose, the visual squeeze decides and the
+#   servo holds what it reached (infeasible: present). The F / k limit from the probe's k caps it
+#   only when no squeeze ended on its grasp index: a probe can read k low, and holding at that limit
+#   loosens a grip the squeeze made safely, while holding past the probe's force extrapolates its line.
+# - The servo acts on the larger pad reading (grip_force: max): a finger touching a round or thin item
+#   off its sensing pad reads ~0 N while the item, held between the two, presses both equally.
+# - An item recognised as hard is held by the closure the pre-lift servo reached (hard: closure): its
+#   force follows the closure, and servoing a noisy off-pad reading only jolts it; a guard detection in
+#   the lift or place then tightens that closure. Every servo takes over from the hand's last command:
+#   a loaded finger lags it, so restarting from the present closure would loosen the grip.
+# - Where the pads meet the item: `approach` measures it in depth before the grasp; a low, flat one (a
+#   curved chip: 22 mm high, 42 wide) is met under its equator with pre-shaped fingers 4 mm lower (met
+#   above it, the converging pads wedge it out downward). Low there, a rigid chip rides up between the
+#   pads as they close, so the finger travel reads like a soft item's; the probe's refused travel fit is
+#   then checked in the image (the pads' gap at the contact did not close: hard), the hold stays below
+#   the force at which the fingers began to travel past the contact (0.8 of it: pressing harder
+#   squeezes it up and out), and an item seen moving up into the hand is not tightened on.
 # Per-product recipes may `extends: adaptive.yaml` and override a parameter.
 recipe: adaptive
 version: 1
@@ -94,7 +90,7 @@ tree:
                             # allowed strain: the stiffness cannot choose, the visual squeeze decides
                             - hold_feasible: {allowed_strain: $allowed_strain, friction: $friction,
                                               accel_m_s2: $lift_accel_m_s2}
-                      - squeeze: {thresholds: $squeeze, speed: $squeeze_speed, max_travel: $max_travel}
+                      - squeeze: {thresholds: $squeeze_thresholds, speed: $squeeze_speed, max_travel: $max_travel}
                 - timeout:                # reach the grip force before the arm moves
                     duration_s: 1.5
                     child:

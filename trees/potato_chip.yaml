@@ -5,10 +5,9 @@
 #
 # Where the pads meet it matters more than the force: a convex chip pressed above its equator is
 # wedged out downward (contact normal steeper than atan(mu 0.5) = 27 deg) and creeps out of the
-# pads in the carry. So the hand approaches low with the fingers pre-shaped (closure
-# preshape_closure lifts the fingertips clear of the table and tilts the pads inward) and the
-# regrasp opens only to that pre-shape, so the converging pad faces meet the rim under its
-# equator and carry it from below.
+# pads in the carry. So the hand approaches low with the fingers pre-shaped (preshape_closure lifts
+# the fingertips clear of the table and tilts the pads inward), the regrasp opens only to that
+# pre-shape, and the converging pad faces meet the rim under its equator and carry it from below.
 #
 # An off-centre chip pivots about the first finger that touches it while the other closes (the
 # paper's changed posture): close_until_contact watches the turn too (the chip's tracked texture in
@@ -18,12 +17,12 @@
 recipe: potato_chip
 version: 1
 description: Light, brittle, curved chip.
-extends: base/food.yaml
+extends: base/visual_grasp.yaml
 object: {sim: potato_chip}
 limits: {max_current_ma: 300}   # caps the tendon at ~13 N whatever a behaviour asks
 params:
-  grasp_pose: {x_mm: 300, y_mm: 0, z_mm: 12, r_deg: 0}
-  place_pose: {x_mm: 300, y_mm: 120, z_mm: 12, r_deg: 0}
+  grasp_pose: {z_mm: 12}
+  place_pose: {z_mm: 12}
   preshape_closure: 0.13
   carry_height_mm: 20
   set_down_speed_per_s: 0.05
@@ -35,47 +34,5 @@ params:
   max_travel: 0.12
   squeeze_rotation_deg: 8.0
   squeeze_rotation_from: tracked   # the chip's texture in the hand frame: its image axis is foreshortened, occluded noise
-  squeeze_settle_frames: 4   # IfG3 read 0.4-0.7 mm on the chip's first-frame settling (a rigid move)
-  squeeze: {ifg1: 0.01, ifg2: 5.0, ifg3: 0.4, ifg4: 0.08}
-tree:
-  sequence:
-    memory: true
-    children:
-      - sequence:
-          name: prepare
-          memory: true
-          children:
-            - release: {closure: $preshape_closure}
-            - move: {to: $grasp_pose, speed_mm_s: 150}
-            - capture_background: {frames: 5}
-            - wait_for_object: {}
-            - detect_object: {}
-      - retry:
-          attempts: 3
-          child:
-            sequence:
-              memory: true
-              children:
-                - sequence:
-                    name: grasp
-                    memory: true
-                    children:
-                      - regrasp: {max_regrasps: $max_regrasps, open_closure: $preshape_closure,
-                                  max_shift_mm: $regrasp_max_shift_mm, left_behind_mm: $left_behind_mm}
-                      - close_until_contact: {speed: $contact_speed, stall_frames: $contact_stall_frames,
-                                              overlap_px: $contact_overlap_px, rotation_deg: $squeeze_rotation_deg}
-                      - squeeze: {thresholds: $squeeze, speed: $squeeze_speed, max_travel: $max_travel,
-                                  rotation_deg: $squeeze_rotation_deg, rotation_from: $squeeze_rotation_from,
-                                  settle_frames: $squeeze_settle_frames}
-                - sequence:
-                    name: transport
-                    memory: true
-                    children:
-                      - lift: {lift_mm: $lift_mm, disturbance: $disturbance, max_accel_mm_s2: $shake_accel_mm_s2,
-                               drop_px: $drop_px, rotation_deg: $rotation_deg, on_detection: $on_detection,
-                               tighten_step: $tighten_step, max_tightens: $max_tightens}
-                      - place: {to: $place_pose, above_mm: $carry_height_mm, drop_px: $place_drop_px,
-                                on_detection: $place_on_detection, tighten_step: $place_tighten_step,
-                                max_tightens: $place_max_tightens, set_down_speed_per_s: $set_down_speed_per_s,
-                                set_down_closure: $preshape_closure}
-      - release: {closure: $preshape_closure}   # opening further would push the fingertips into the table
+  squeeze_settle_frames: 4    # the chip settling in the first frames (a rigid move) reads 0.4-0.7 mm of IfG3
+  squeeze_thresholds: {ifg1: 0.01, ifg2: 5.0, ifg3: 0.4, ifg4: 0.08}

@@ -10,7 +10,7 @@ seed: 0               # placement offsets and depth noise
 placement_offset_mm: [0, 0]  # fixed [dx, dy] (mm, each within +-50) added to every drawn placement,
                       # in the hand's frame: x along the closing axis, y across the fingers
 flex_min_vertices: 4  # soft items' collision vertices per axis, 4..8 (sim_848 uses 6: finer contact,
-                      # repeatable stiffness probes; the product recipes are tuned on 4)
+                      # repeatable stiffness probes; the product recipes' values hold on 4)
 contact_floor_mass_g: 0  # 0: MuJoCo's contact, whose stiffness scales with the item's mass; > 0: items
                       # lighter than this many g get that mass's contact stiffness (sim_848: 10)
 camera_in_hand:       # the eye-in-hand camera in the hand frame (mm; origin at the TCP, x along the

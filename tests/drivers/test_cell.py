@@ -141,6 +141,67 @@ def test_safe_state_rejects_bool_current_and_non_mapping(tmp_path):
     assert messages(e) == [f"{p}:2:13 safe_state must be a mapping"]
 
 
+
+def test_extends_merges_mappings_key_by_key_and_the_top_wins(tmp_path):
+    write(tmp_path, "kind: mock\ndescription: base\ncamera: {width: 64, height: 48, fps: 10}\n"
+                    "safe_state: {hand: open}\n", "base.yaml")
+    p = write(tmp_path, "extends: base.yaml\ncamera: {fps: 30}\nsafe_state: {current_ma: 90}\n")
+    cfg = load_cell_config(p)
+    assert dict(cfg) == {"kind": "mock", "description": "base", "camera": {"width": 64, "height": 48, "fps": 30},
+                         "safe_state": {"hand": "open", "current_ma": 90}, "cell": "lab", "_path": str(p)}
+    assert str(cfg.value_loc("kind")) == f"{tmp_path / 'base.yaml'}:1:7"
+    assert str(cfg["camera"].value_loc("width")) == f"{tmp_path / 'base.yaml'}:3:17"
+    assert str(cfg["camera"].value_loc("fps")) == f"{p}:2:15"
+    assert make_cell(p).camera.intrinsics.width == 64
+
+
+def test_a_problem_in_an_inherited_value_names_the_file_that_set_it(tmp_path):
+    base = write(tmp_path, "kind: mokc\ncamera: {width: 0}\n", "base.yaml")
+    p = write(tmp_path, "extends: base.yaml\n")
+    with pytest.raises(CellConfigError) as e:
+        make_cell(p)
+    assert messages(e) == [f"{base}:1:7 'kind' must be one of {KINDS}, got 'mokc' (did you mean 'mock'?)"]
+    write(tmp_path, "kind: mock\ncamera: {width: 0}\n", "base.yaml")
+    with pytest.raises(CellConfigError) as e:
+        make_cell(p)
+    assert messages(e) == [f"{base}:2:17 camera.width must be a positive integer, got 0"]
+
+
+def test_extends_is_relative_to_the_extending_file_and_chains(tmp_path):
+    (tmp_path / "cells").mkdir()
+    (tmp_path / "lab").mkdir()
+    write(tmp_path, "kind: mock\ncell: a-base\n", "cells/base.yaml")
+    write(tmp_path, "extends: ../cells/base.yaml\ncamera: {fps: 10}\n", "lab/mid.yaml")
+    p = write(tmp_path, "extends: lab/mid.yaml\n", "top.yaml")
+    cfg = load_cell_config(p)
+    assert (cfg["kind"], cfg["camera"], cfg["cell"]) == ("mock", {"fps": 10}, "top")
+    assert "extends" not in cfg
+
+
+def test_a_missing_base_and_a_cycle_are_named_at_the_extends(tmp_path):
+    p = write(tmp_path, "kind: mock\nextends: nowhere.yaml\n")
+    with pytest.raises(CellConfigError) as e:
+        load_cell_config(p)
+    assert messages(e) == [f"{p}:2:10 extends: no such cell config {tmp_path / 'nowhere.yaml'}"]
+    a = write(tmp_path, "extends: b.yaml\n", "a.yaml")
+    b = write(tmp_path, "extends: a.yaml\nkind: mock\n", "b.yaml")
+    with pytest.raises(CellConfigError) as e:
+        load_cell_config(a)
+    assert messages(e) == [f"{b}:1:10 extends cycle: {a} -> {b} -> {a}"]
+    with pytest.raises(CellConfigError) as e:
+        load_cell_config(write(tmp_path, "extends: [a.yaml]\n", "c.yaml"))
+    assert messages(e) == [f"{tmp_path / 'c.yaml'}:1:10 extends must be the path of a cell config (text), "
+                           "got ['a.yaml']"]
+
+
+def test_sim_848_is_the_sim_cell_with_its_three_keys():
+    sim, fine = load_cell_config("sim"), load_cell_config("sim_848")
+    differ = {k for k in set(sim) | set(fine) if sim.get(k) != fine.get(k)}
+    assert differ == {"description", "resolution", "flex_min_vertices", "contact_floor_mass_g", "cell", "_path"}
+    assert (fine["resolution"], fine["flex_min_vertices"], fine["contact_floor_mass_g"]) == ("848x480", 6, 10)
+    assert Path(fine.value_loc("fps").file) == CELLS_DIR / "sim.yaml"
+
+
 def test_parse_safe_state_values_and_defaults(tmp_path):
     cfg = load_cell_config(write(tmp_path, "kind: mock\nsafe_state: {hand: relax, current_ma: 80}\n"))
     assert parse_safe_state(cfg) == SafeState("relax", 80.0)

@@ -8,7 +8,7 @@ object: {sim: sausage}
 limits: {max_closure: 0.95, max_current_ma: 600}
 params:
   grasp_pose: {x_mm: 300, y_mm: 0, z_mm: 22}
-  thresholds: {ifg1: 0.08, ifg2: 4.0, ifg3: 0.6, ifg4: 0.10}
+  squeeze_thresholds: {ifg1: 0.08, ifg2: 4.0, ifg3: 0.6, ifg4: 0.10}
 tree:
   sequence:
     memory: true
@@ -19,7 +19,7 @@ tree:
       - wait_for_object: {}
       - detect_object: {}
       - close_until_contact: {speed: 0.3}
-      - squeeze: {thresholds: $thresholds}
+      - squeeze: {thresholds: $squeeze_thresholds}
       - lift: {lift_mm: 30}
       - place: {to: $grasp_pose}
       - release: {}

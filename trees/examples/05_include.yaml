@@ -1,5 +1,7 @@
 # Subtrees: `include:` inserts a subtree file (paths are relative to trees/), `with:` sets its
-# parameters. A subtree declares its parameters (null = required) and refers to them as `$name`.
+# parameters. A subtree declares its parameters and refers to them as `$name`; one declared null has
+# no value of its own: left out of `with:`, each stage keeps its declared default, and a stage that
+# has none (the move's `to`) makes it required.
 #   vfgrasp explain trees/examples/05_include.yaml   # where every value came from
 recipe: example-include
 version: 1
@@ -14,5 +16,5 @@ tree:
       - include: subtrees/prepare.yaml
         with: {grasp_pose: $grasp_pose}
       - close_until_contact: {}
-      - squeeze: {}
+      - squeeze: {thresholds: {ifg1: 2.0, ifg2: 6.0, ifg3: 0.8, ifg4: 0.15}}
       - release: {}

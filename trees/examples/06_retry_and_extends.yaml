@@ -7,7 +7,7 @@ description: Base defaults, a bounded regrasp loop, a lift with drop and rotatio
 extends: base/food.yaml
 object: {sim: sausage}
 params:
-  squeeze: {ifg3: 0.5}           # only this threshold differs from the base
+  squeeze_thresholds: {ifg3: 0.5}   # only this threshold differs from the base
 tree:
   sequence:
     memory: true
@@ -20,8 +20,9 @@ tree:
             sequence:
               memory: true
               children:
-                - include: subtrees/grasp.yaml
-                  with: {thresholds: $squeeze}
+                - include: subtrees/grasp.yaml     # what `with:` leaves out keeps the stages' defaults
+                  with: {squeeze_thresholds: $squeeze_thresholds, contact_speed: $contact_speed,
+                         contact_overlap_px: $contact_overlap_px, squeeze_speed: 0.12, max_travel: $max_travel}
                 - lift: {lift_mm: 40, drop_px: $drop_px, rotation_deg: $rotation_deg}
       - place: {to: $place_pose}
       - release: {}

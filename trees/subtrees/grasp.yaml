@@ -1,24 +1,33 @@
 # Grasp: (on a retry) regrasp, then close until each finger touches and squeeze until an IfG
 # index says the grasp is complete. Include it inside a `retry` so a failed attempt is redone.
+# No parameter has a value of its own: the recipe gives them (`with:`); one left unset, or given
+# null, keeps the stage's declared default.
 subtree: grasp
 version: 1
 description: Regrasp when retried, close until contact, IfG-monitored squeeze.
 params:
-  thresholds: {ifg1: 0.1, ifg2: 4.0, ifg3: 0.25, ifg4: 0.08}
-  contact_speed: 0.3
-  contact_stall_frames: 3
-  contact_overlap_px: 12
-  squeeze_speed: 0.12
-  max_travel: 0.3
-  rotation_deg: 0.0           # object turn during the squeeze that asks for a regrasp (0: off)
-  max_regrasps: 2
-  settle_frames: 0            # frames after contact before the indices start (the item settles)
+  squeeze_thresholds: null    # the squeeze's IfG1-4 thresholds
+  contact_speed: null
+  contact_stall_frames: null
+  contact_stall_closure: null
+  contact_overlap_px: null
+  squeeze_speed: null
+  max_travel: null
+  rotation_deg: null          # an object turn while closing or squeezing that asks for a regrasp (0: off)
+  rotation_from: null         # how the squeeze measures that turn
+  settle_frames: null         # frames after contact before the squeeze's indices start (the item settles)
+  max_regrasps: null
+  open_closure: null          # how far a regrasp opens the fingers
+  max_shift_mm: null          # the regrasp's largest re-centring move
+  left_behind_mm: null        # an item lost in the lift that never rose this far is regrasped
 tree:
   sequence:
     memory: true
     children:
-      - regrasp: {max_regrasps: $max_regrasps}
+      - regrasp: {max_regrasps: $max_regrasps, open_closure: $open_closure, max_shift_mm: $max_shift_mm,
+                  left_behind_mm: $left_behind_mm}
       - close_until_contact: {speed: $contact_speed, stall_frames: $contact_stall_frames,
-                              overlap_px: $contact_overlap_px}
-      - squeeze: {thresholds: $thresholds, speed: $squeeze_speed, max_travel: $max_travel,
-                  rotation_deg: $rotation_deg, settle_frames: $settle_frames}
+                              stall_closure: $contact_stall_closure, overlap_px: $contact_overlap_px,
+                              rotation_deg: $rotation_deg}
+      - squeeze: {thresholds: $squeeze_thresholds, speed: $squeeze_speed, max_travel: $max_travel,
+                  rotation_deg: $rotation_deg, rotation_from: $rotation_from, settle_frames: $settle_frames}

@@ -1,33 +1,35 @@
 # Transport: lift and carry along a path with the paper's kind of disturbances (a fast lift and
 # quick strokes) while the drop and rotation guards watch, then set the object down.
+# The recipe gives the parameters (`with:`); one left unset, or given null, keeps the stage's
+# declared default (the carry height: the value below).
 subtree: transport
 version: 1
 description: Guarded lift along a disturbing path, then place.
 params:
-  place_pose: null            # required: where the object is set down (z: the grasp height)
+  place_pose: null            # where the object is set down (z: the grasp height)
   carry_height_mm: 60         # the path ends this far above the place pose
-  lift_mm: 50
-  lift_off_mm: 0              # the lift's first mm at lift_off_speed_mm_s (0: no slow start)
-  lift_off_speed_mm_s: 5
-  disturbance: paper          # none | fast | shake | paper
-  amplitude_mm: 15
-  cycles: 2
-  axis: y                     # the shake's direction: x | y | z (z: up and down, with gravity)
-  max_speed_mm_s: 300
-  max_accel_mm_s2: 10000
-  drop_px: 5.0
-  rotation_deg: 8.0
-  on_detection: tighten       # tighten | fail | ignore
-  inward: react               # react | note: a drop reading towards the palm (the item pushed up into the hand)
-  tighten_step: 0.03
-  max_tightens: 3
-  settle_frames: 4            # after a tightening the lift's guards pause this many frames
-  place_drop_px: 6.0          # the drop guard while placing (0: off), before the final descent
-  place_on_detection: tighten # tighten | fail | ignore
-  place_tighten_step: 0.03
-  place_max_tightens: 3
-  set_down_speed_per_s: 0.0   # open slowly at the place pose to set the item down (0: keep the grip)
-  set_down_closure: 0.0
+  lift_mm: null
+  lift_off_mm: null           # the lift's first mm at lift_off_speed_mm_s (0: no slow start)
+  lift_off_speed_mm_s: null
+  disturbance: null           # none | fast | shake | paper
+  amplitude_mm: null
+  cycles: null
+  axis: null                  # the shake's direction: x | y | z (z: up and down, with gravity)
+  max_speed_mm_s: null
+  max_accel_mm_s2: null
+  drop_px: null
+  rotation_deg: null
+  on_detection: null          # tighten | fail | ignore
+  inward: null                # react | note: a drop reading towards the palm (the item pushed up into the hand)
+  tighten_step: null
+  max_tightens: null
+  settle_frames: null         # after a tightening the lift's guards pause this many frames
+  place_drop_px: null         # the drop guard while placing (0: off), before the final descent
+  place_on_detection: null    # tighten | fail | ignore
+  place_tighten_step: null
+  place_max_tightens: null
+  set_down_speed_per_s: null  # open slowly at the place pose to set the item down (0: keep the grip)
+  set_down_closure: null
 tree:
   sequence:
     memory: true

@@ -22,7 +22,7 @@ pytestmark = [pytest.mark.sim, pytest.mark.slow]
 
 TREES = Path(__file__).resolve().parents[2] / "trees"
 OBJECTS = ("toy_cake", "toy_cupcake", "sausage", "potato_chip", "cream_puff", "hamburger_steak")
-NO_IFG_STOP = "  squeeze: {ifg1: 0, ifg2: 1.0e6, ifg3: 1.0e6, ifg4: 1.0e6}\n"
+NO_IFG_STOP = "  squeeze_thresholds: {ifg1: 0, ifg2: 1.0e6, ifg3: 1.0e6, ifg4: 1.0e6}\n"
 NO_GUARD = "  drop_px: 0\n  place_drop_px: 0\n"   # the lift's and the place's drop guards off
 # The off-centre chip: placed 18 mm across the fingers (the pads' 20 mm width meets it near one end
 # of its 55 mm length, off the pads' centre line), seed 2: the first finger to touch it pivots it
@@ -45,7 +45,7 @@ NO_GUARD = "  drop_px: 0\n  place_drop_px: 0\n"   # the lift's and the place's d
 # one 0.1 closure tightening (back to the default grip's ~0.26 closure, which holds 2 g sideways)
 # with a 2-frame settle, then 4 sideways strokes at 20000 mm/s^2 (2 g: sqrt(1 + 2^2) * 1.08 N =
 # 2.4 N asks ~6 N a pad). Without the guard the fingers slide up off the patty at lift-off.
-AGGRESSIVE_HAMBURGER = ("  squeeze: {ifg1: 0.01, ifg2: 8.0, ifg3: 0.6, ifg4: 0.15}\n"
+AGGRESSIVE_HAMBURGER = ("  squeeze_thresholds: {ifg1: 0.01, ifg2: 8.0, ifg3: 0.6, ifg4: 0.15}\n"
                         "  lift_off_mm: 15\n  lift_off_speed_mm_s: 5\n  guard_settle_frames: 2\n"
                         "  tighten_step: 0.1\n  shake_accel_mm_s2: 20000\n  shake_cycles: 4\n")
 OFF_CENTRE_CHIP = {"seed": 2, "cell": {"placement_offset_mm": [0.0, 18.0]}}

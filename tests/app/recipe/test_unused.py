@@ -23,7 +23,8 @@ def test_near_miss_prefers_an_alike_value_holding_the_words():
     used = {"squeeze_speed": 0.05, "squeeze_thresholds": {"ifg1": 0.02, "ifg3": 0.6}, "squeeze_settle_frames": None}
     assert near_miss("squeeze", {"ifg3": 0.45}, used) == " (did you mean 'squeeze_thresholds'?)"
     assert near_miss("squeeze", 0.04, used) == " (did you mean 'squeeze_speed'?)"
-    assert near_miss("settle_frames", 6, used) == " (did you mean 'squeeze_settle_frames'?)"
+    assert near_miss("settle_frames", 6, {**used, "contact_stall_frames": 3}) == \
+        " (did you mean 'squeeze_settle_frames'?)"
     assert near_miss("squeeze_sped", 0.04, used) == " (did you mean 'squeeze_speed'?)"
 
 

@@ -37,11 +37,15 @@ def entries(recipe: Recipe, registry: Registry | None = None) -> list[Entry]:
     return out
 
 
-def _value(e: Entry) -> str:
-    v = e.value
-    text = ", ".join(f"{k}: {x}" for k, x in v.items()) if isinstance(v, dict) else str(v)
+def _text(v: Any) -> str:
+    """A value as a recipe writes it: null for None (a parameter not set: the stage's default)."""
     if isinstance(v, dict):
-        text = "{" + text + "}"
+        return "{" + ", ".join(f"{k}: {_text(x)}" for k, x in v.items()) + "}"
+    return "null" if v is None else str(v)
+
+
+def _value(e: Entry) -> str:
+    text = _text(e.value)
     return f"{text} {e.unit}" if e.unit and e.unit != "1" else text
 
 
@@ -53,7 +57,7 @@ def as_text(recipe: Recipe, registry: Registry | None = None) -> str:
     for e in rows:
         line = f"  {e.key:<{width}}  {_value(e):<{vwidth}}  {e.origin}"
         for old in e.overridden:
-            line += f"  (overrides {old.value} at {old.location})"
+            line += f"  (overrides {_text(old.value)} at {old.location})"
         lines.append(line.rstrip())
     return "\n".join(lines)
 

@@ -40,8 +40,8 @@ def near_miss(name: str, value: Any, used: Mapping[str, Any]) -> str:
     """' (did you mean 'x'?)' for the used parameter `name` was most likely meant as, or ''.
 
     A candidate is close in spelling or holds every word of `name` ('squeeze' ->
-    'squeeze_thresholds') and its value could be the same setting (not a number for a mapping); the
-    more alike value wins, then holding the words, then the closer spelling."""
+    'squeeze_thresholds') and its value could be the same setting (not a number for a mapping); one
+    holding the words wins, then the more alike value, then the closer spelling."""
     words = set(name.split("_"))
     ranked = []
     for candidate, other in used.items():
@@ -49,7 +49,7 @@ def near_miss(name: str, value: Any, used: Mapping[str, Any]) -> str:
         contains = words <= set(candidate.split("_"))
         alike = _alike(value, other)
         if alike and (ratio >= 0.6 or contains):
-            ranked.append((alike, contains, ratio, candidate))
+            ranked.append((contains, alike, ratio, candidate))
     if not ranked:
         return ""
     return f" (did you mean '{max(ranked)[3]}'?)"

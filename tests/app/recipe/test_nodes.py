@@ -296,3 +296,13 @@ def test_an_unset_parameter_passed_on_is_reported_at_the_outer_include(reg, tmp_
     sub_tree(tmp_path, "{to: null}", "  include: inner.yaml\n  with: {to: $to}\n")
     _, got = parse("tree:\n  include: sub.yaml\n", reg, root=tmp_path)
     assert got == ["2:12 tree/include with.to: subtree 'prep' needs parameter 'to' (give it under 'with:')"]
+
+
+def test_an_unset_parameter_inside_a_value_is_reported_at_the_include(reg, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    sub_tree(tmp_path, "{z: null, p: null}", "  sequence:\n    memory: true\n    children:\n"
+                                             "      - go: {to: {x_mm: 1, y_mm: 2, z_mm: $z}}\n"
+                                             "      - grip: {speed: $p.speed}\n")
+    _, got = parse("tree:\n  include: sub.yaml\n", reg, root=tmp_path)
+    assert got == ["2:12 tree/include with.z: subtree 'prep' needs parameter 'z' (give it under 'with:')",
+                   "2:12 tree/include with.p: subtree 'prep' needs parameter 'p' (give it under 'with:')"]

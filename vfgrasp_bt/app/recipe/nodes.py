@@ -77,6 +77,11 @@ def check_params(decl: dict[str, Param], body: LocDict, skip: tuple[str, ...], t
         whole_ref = len(refs) == 1 and body[name] == f"${refs[0]}"
         head = refs[0].split(".")[0] if whole_ref else ""
         hops = (*scope.trail.get(head, ()), f"${refs[0]} at {loc}") if whole_ref else ()
+        if not whole_ref and any(r.split(".")[0] in scope.unset for r in refs):
+            for r in refs:
+                if r.split(".")[0] in scope.unset:
+                    scope.report_unset(r.split(".")[0], ctx)
+            continue
         if raw is None:
             setter = scope.origins[head].location if whole_ref else loc
             if not p.required:
@@ -224,8 +229,8 @@ def subtree_scope(data: LocDict, file_name: str, given: LocDict | None, outer: S
     trail: dict[str, tuple[str, ...]] = {}
     unset: dict[str, Unset] = {}
     if not isinstance(declared, LocDict):
-        ctx.add(data.value_loc("params"), "'params' of a subtree must be a mapping name: default "
-                                         "(null: required)", path, "params")
+        ctx.add(data.value_loc("params"), "'params' of a subtree must be a mapping name: value "
+                                         "(null: none of its own)", path, "params")
         declared = LocDict()
     for k, v in declared.items():
         for r in find_refs(v):
@@ -249,6 +254,11 @@ def subtree_scope(data: LocDict, file_name: str, given: LocDict | None, outer: S
         value = substitute(given[k], outer, ctx, loc, path, f"with.{k}", refs)
         whole_ref = len(refs) == 1 and given[k] == f"${refs[0]}"
         head = refs[0].split(".")[0] if whole_ref else ""
+        if not whole_ref and any(r.split(".")[0] in outer.unset for r in refs):
+            for r in refs:
+                if r.split(".")[0] in outer.unset:
+                    outer.report_unset(r.split(".")[0], ctx)
+            value = BROKEN
         if value is None and head in outer.unset:
             unset[str(k)] = outer.unset[head]
         if value is None and values[str(k)] is not None:

@@ -93,6 +93,9 @@ def _lookup(text: str, scope: Scope, ctx: Context, loc: Location, node_path: str
                      f"({scope.where}: {known})", node_path, key)
         return BROKEN
     scope.used.add(head)
+    if rest and head in scope.unset:
+        scope.report_unset(head, ctx)
+        return BROKEN
     value = scope.values[head]
     for i, part in enumerate(rest):
         if not isinstance(value, dict) or part not in value:

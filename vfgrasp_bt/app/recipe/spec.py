@@ -25,7 +25,7 @@ class Origin:
     """Where an effective value was set: a file position (None for a declared default) and how."""
 
     location: Location | None
-    note: str = ""  # "default", "via $squeeze (sausage.yaml:19:36)", "with: (sausage.yaml:9:13)"
+    note: str = ""  # "default", "via $squeeze_thresholds (cream_puff.yaml:20:23)", "with: (sausage.yaml:9:13)"
 
     def __str__(self) -> str:
         where = str(self.location) if self.location is not None else "default"

@@ -38,7 +38,7 @@ GUARD_PARAMS: tuple[Param, ...] = (
           "where the guards are off (the place's final descent), a growth of the object-to-fingers "
           "distance in one frame that counts as the item falling out: the run fails (0: not watched). "
           "Free fall covers 5 mm (~9 px) in a frame; the table pushes the item up into the hand, which "
-          "shrinks the distance (measured -9 px on a sausage) and is not a fall"),
+          "shrinks the distance and is not a fall"),
 )
 
 

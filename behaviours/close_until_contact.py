@@ -45,7 +45,7 @@ class CloseUntilContact(AsyncAction):
               "a finger stopped at contact and pushed back open by more than this confirms the other "
               "finger's overlap: it is pressing the item into the stopped one (a rigid item does not let "
               "it stall, and the stopped finger, holding only its position, gives way; a soft item's "
-              "spring-back opens a stopped finger by ~0.005; 0: off)"),
+              "spring-back opens a stopped finger by about half the default; 0: off)"),
         Param("force_frames", int, 2, "1", (1, 30),
               "frames in a row the force must stay at contact_force_n (a bump that pushes the item away "
               "is not a contact)"),

@@ -23,6 +23,17 @@ def test_the_import_contract_holds():
     assert "0 broken" in res.stdout
 
 
+def test_the_readme_layer_map_is_the_contract():
+    import re
+    import tomllib
+
+    contract = tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["importlinter"]["contracts"]
+    layers = next(c["layers"] for c in contract if c["id"] == "layers")
+    line = re.search(r"<!-- layers: (.*?) \(", (REPO / "README.md").read_text())
+    assert line is not None, "README's Layout section names the layers in a '<!-- layers: ... -->' line"
+    assert [s.strip() for s in line.group(1).split(">")] == layers
+
+
 def test_the_contract_catches_a_behaviour_importing_a_driver(tmp_path):
     for name in ("vfgrasp_bt", "behaviours", "drivers"):
         shutil.copytree(REPO / name, tmp_path / name, ignore=shutil.ignore_patterns("__pycache__", "*.yaml"))

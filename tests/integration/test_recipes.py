@@ -28,16 +28,10 @@ NO_GUARD = "  drop_px: 0\n  place_drop_px: 0\n"   # the lift's and the place's d
 # of its 55 mm length, off the pads' centre line), seed 2: the first finger to touch it pivots it
 # (ground truth: -12 to +20 deg in 3 frames) while the fingers close, before contact is confirmed;
 # close_until_contact's turn watch (the chip's tracked texture in the hand frame) sees it pass 8 deg.
-# Measured over 15 off-centre placements (seeds 0-2, y 15-25 mm and -18 mm, trees/potato_chip.yaml,
-# ground truth): 4 carried after a regrasp (turned: seed 2 at 18 mm, seed 0 at 20; left on the table
-# by the lift: seed 2 at 22 mm, seed 1 at 25), 8 lost (4 damaged as the pads pivot it, 2 dropped, 2
-# not held after the regrasps), 3 the tree called a success against ground truth (flagged in the
-# summary). Seed 2 at 22 mm is not turned but left on the table by the lift (the fingers slide up
-# over it), which the lift sees in depth (its top never rose), so the regrasp retries it.
-# After contact is confirmed (the squeeze) ground truth turned an off-centre chip by at most 7.5 deg in
-# 31 of 32 runs (x -8..8, y 10-22 mm, seeds 0-2; the other was flicked out of the pads): the turn the
-# paper saw "during the squeeze" happens here when the fingers first press the chip, and both stages
-# watch it with the same tracked measure (the image-moment axis read 2-56 deg with the chip still).
+# A chip left on the table by the lift (the fingers slide up over it) is seen in depth (its top never
+# rose), so the regrasp retries it. The turn the paper saw "during the squeeze" happens when the
+# fingers first press the chip, and both stages watch it with the same tracked measure. How many
+# off-centre placements are carried: vfgrasp_bt/app/bench/RESULTS.md.
 # The slippery hamburger steak on an aggressive path: a weaker grip (IfG1 0.01 ends the squeeze at
 # ~3 N a pad; 2 * 0.2 * 3 N = 1.2 N of friction for its 1.08 N weight, and the sim's pads slip below
 # that), a slow first 15 mm (5 mm/s: a slip at lift-off then slides at the lift speed, ~0.3 px per

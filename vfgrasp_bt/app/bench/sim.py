@@ -2,7 +2,7 @@
 resolution (camera rendering included, as a run sees it).
 
 The episode: lower to the item's mid-height, feed it, close at a modest current, lift with a
-shake, hold; `--seconds` simulated seconds at the cell's frame rate. Targets (issue 4): a 5 s
+shake, hold; `--seconds` simulated seconds at the cell's frame rate. What it should show: a 5 s
 episode at 424x240 and 30 fps runs >= 4x faster than real time for rigid items, >= 1.5x for soft.
 """
 

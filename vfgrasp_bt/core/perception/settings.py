@@ -57,7 +57,7 @@ class PerceptionSettings:
     contact_threshold_px: float = param(
         12.0, "px", (0, None), "overlap (pixels) above which a finger is in contact")
     lk_window_px: int = param(
-        11, "px", (5, 61), "Lucas-Kanade window side (11: p95 error < 0.4 px, 45 % cheaper than 15)")
+        11, "px", (5, 61), "Lucas-Kanade window side (smaller is cheaper; 11 keeps the tracking error below a pixel)")
     lk_levels: int = param(1, "1", (0, 6), "Lucas-Kanade pyramid levels above the base image")
     lk_iterations: int = param(10, "1", (1, 100), "Lucas-Kanade iterations per level")
     lk_epsilon_px: float = param(0.03, "px", (0.0001, 1), "Lucas-Kanade convergence step")

@@ -132,7 +132,7 @@ def dot_color(color_bgr: tuple[int, int, int], contrast: float) -> tuple[int, in
     return tuple(round(c * (1.0 - contrast)) for c in color_bgr)  # type: ignore[return-value]
 
 
-class _Checker:
+class Checker:
     """Collects problems in one file so a user sees all of them at once."""
 
     def __init__(self, file: str):
@@ -209,7 +209,7 @@ class _Checker:
 
 def parse_object(data: Any, file: str) -> ObjectSpec:
     """Validate one loaded object file; raises ObjectFileError listing every problem."""
-    c = _Checker(file)
+    c = Checker(file)
     if not isinstance(data, Mapping):
         raise ObjectFileError.at(file, "an object file must be a mapping")
     c.keys(data, _TOP_KEYS, "")

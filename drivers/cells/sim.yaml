@@ -20,6 +20,17 @@ depth_noise:          # stereo-like depth error and holes (all off by default)
   sigma_mm_at_1m: 0.0 # depth error sigma at 1 m, grows with z^2
   hole_fraction: 0.0  # random dropouts
   edge_holes: false   # holes at depth discontinuities
+randomise:            # domain randomisation per seed, in random streams of its own (placements stay as they are)
+  enabled: false      # off here: `vfgrasp run` and the tests see the object file's values; the benches turn it on
+  mass: 0.15          # relative half-widths of uniform draws around the file's values: mass x [0.85, 1.15]
+  friction: 0.20
+  size: 0.08          # per axis (equal sizes keep equal: round items stay round)
+  young: 0.25         # Young's modulus of soft items
+  damage: 0.25        # max pad force and max strain: ground truth judges with the drawn limits
+  colour: 0.06        # the item's colours, per channel (never into the hand's colour range)
+  lighting: 0.20      # light intensity
+  light_tilt_deg: 10  # the top light's direction, tilted up to this angle
+  rgb_noise_sigma: 2.0  # Gaussian colour noise on every camera frame (grey levels)
 safe_state:
   hand: hold          # hold | open | relax
   current_ma: 150     # current limit while holding (mA)

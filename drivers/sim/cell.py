@@ -4,15 +4,17 @@ Keys: `resolution` ("424x240" default, "640x480", "848x480"), `fps` (30; D405 pr
 60, 90), `object` (catalogue name or object YAML path, default sausage), `seed` (placement and
 noise), `placement_offset_mm` [dx, dy] (a fixed offset added to every drawn placement, in the
 hand's frame: x along the closing axis, y across the fingers; default [0, 0]), `depth_noise`
-{sigma_mm_at_1m, hole_fraction, edge_holes}, `safe_state`. The runner and
-tests override the object and seed without editing the file: `make_sim_cell(config,
-object="tofu", seed=3)`.
+{sigma_mm_at_1m, hole_fraction, edge_holes}, `randomise` (domain randomisation per seed,
+`drivers/sim/randomise.py`; off unless `enabled: true`), `safe_state`. The runner, benches and
+tests override the object, seed and randomisation without editing the file:
+`make_sim_cell(config, object="tofu", seed=3, randomise=True)`.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from dataclasses import replace
 from typing import Any
 
 from drivers.cell import Cell, parse_safe_state
@@ -21,6 +23,7 @@ from drivers.sim.catalogue import ObjectSpec, load_object, object_names
 from drivers.sim.devices import SimArm, SimCamera, SimClock, SimFeeder, SimForce, SimHand
 from drivers.sim.model import CONTACT_FLOOR_RANGE_G, DEFAULT_FLEX_MIN_VERTICES, FLEX_MIN_VERTICES_RANGE, CameraMount
 from drivers.sim.noise import DepthNoise
+from drivers.sim.randomise import Randomisation, SceneJitter, parse_randomise, randomise_object
 from drivers.sim.truth import SimTruth
 from drivers.sim.world import RESOLUTIONS, SimWorld
 from vfgrasp_bt.core import yamlsafe
@@ -31,7 +34,7 @@ from vfgrasp_bt.core.yamlsafe import check_keys
 
 SIM_KEYS = ("kind", "cell", "description", "resolution", "fps", "object", "seed", "depth_noise",
             "safe_state", "force", "placement_offset_mm", "flex_min_vertices",
-            "contact_floor_mass_g", CAMERA_KEY)
+            "contact_floor_mass_g", "randomise", CAMERA_KEY)
 NOISE_KEYS = ("sigma_mm_at_1m", "hole_fraction", "edge_holes")
 FPS_CHOICES = (6, 15, 30, 60, 90)
 DEFAULT_OBJECT = "sausage"
@@ -135,16 +138,20 @@ def _parse(config: Mapping[str, Any], file: str) -> dict[str, Any]:
                                     key="depth_noise.edge_holes"))
         if not problems:
             noise = DepthNoise(float(sigma), float(holes), bool(edges))
+    randomisation, why = parse_randomise(config.get("randomise"), file)
+    problems += why
     if problems:
         raise CellConfigError(problems)
     return {"resolution": res, "fps": float(fps), "seed": int(seed), "object": obj, "noise": noise,
             "placement_offset_mm": offset, "camera": mount, "flex_min_vertices": flex_min,
-            "contact_floor_mass_g": float(floor) if isinstance(floor, (int, float)) else 0.0}
+            "contact_floor_mass_g": float(floor) if isinstance(floor, (int, float)) else 0.0,
+            "randomise": randomisation}
 
 
 def make_sim_cell(config: Mapping[str, Any], object: str | ObjectSpec | None = None,  # noqa: A002
-                  seed: int | None = None) -> Cell:
-    """The simulated cell; `object` / `seed` override the config's without editing the file."""
+                  seed: int | None = None, randomise: bool | None = None) -> Cell:
+    """The simulated cell; `object` / `seed` / `randomise` (on or off, with the config's amounts)
+    override the config's without editing the file."""
     file = str(config.get("_path", "<cell>"))
     opts = _parse(config, file)
     chosen = object if object is not None else opts["object"]
@@ -164,17 +171,29 @@ def make_sim_cell(config: Mapping[str, Any], object: str | ObjectSpec | None = N
     safe = parse_safe_state(config)  # type: ignore[arg-type]
     width, height = opts["resolution"]
     mount: CameraInHand = opts["camera"]
-    world = SimWorld(spec, width, height, opts["fps"], opts["seed"] if seed is None else int(seed),
+    chosen_seed = opts["seed"] if seed is None else int(seed)
+    rand: Randomisation = opts["randomise"]
+    if randomise is not None:
+        rand = replace(rand, enabled=bool(randomise))
+    jitter: SceneJitter | None = None
+    randomised: dict[str, Any] | None = None
+    if rand.enabled:
+        spec, randomised = randomise_object(spec, rand, chosen_seed)
+        jitter = SceneJitter.draw(rand, chosen_seed)
+        randomised.update(jitter.record())
+    world = SimWorld(spec, width, height, opts["fps"], chosen_seed,
                      placement_offset_mm=opts["placement_offset_mm"],
                      camera=CameraMount(tuple(v / 1000.0 for v in mount.position_mm),  # type: ignore[arg-type]
                                         tuple(v / 1000.0 for v in mount.look_at_mm)),  # type: ignore[arg-type]
-                     flex_min_vertices=opts["flex_min_vertices"], contact_floor_mass_g=opts["contact_floor_mass_g"])
+                     flex_min_vertices=opts["flex_min_vertices"], contact_floor_mass_g=opts["contact_floor_mass_g"],
+                     jitter=jitter)
     camera = SimCamera(world, opts["noise"] if opts["noise"].active else None)
     hand = SimHand(world)
     arm = SimArm(world)
     resolved = dict(config)
-    resolved.update({"object": spec.name, "seed": world.seed, CAMERA_KEY: mount.as_config()})
+    resolved.update({"object": spec.name, "seed": world.seed, CAMERA_KEY: mount.as_config(),
+                     "randomise": rand.as_config()})
     force = make_force_source(config, hand, pads=SimForce(world))  # the pads unless `force:` says otherwise
     return Cell(name=str(config.get("cell", "sim")), camera=camera, hand=hand, arm=arm,
                 clock=SimClock(world), force=force, feeder=SimFeeder(world),
-                safe_state=safe, config=resolved, truth=SimTruth(world), closers=[world.close])
+                safe_state=safe, config=resolved, truth=SimTruth(world, randomised), closers=[world.close])

@@ -293,10 +293,15 @@ class TruthTracker:
 
 
 class SimTruth(TruthSource):
-    """The cell's TruthSource: a JSON-able snapshot of the tracker (behaviours never see it)."""
+    """The cell's TruthSource: a JSON-able snapshot of the tracker (behaviours never see it), with
+    what domain randomisation drew for this item when it is on (`randomised`)."""
 
-    def __init__(self, world: SimWorld):
+    def __init__(self, world: SimWorld, randomised: dict[str, Any] | None = None):
         self.world = world
+        self.randomised = randomised
 
     def ground_truth(self) -> dict[str, Any]:
-        return self.world.truth.snapshot()
+        out = self.world.truth.snapshot()
+        if self.randomised is not None:
+            out["randomised"] = self.randomised
+        return out

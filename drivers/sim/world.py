@@ -25,6 +25,7 @@ from drivers.sim.model import (
     build_mjcf,
 )
 from drivers.sim.motion import ArmLimits, Brake, Segment
+from drivers.sim.randomise import SceneJitter
 from drivers.sim.render import (
     LABEL_ARM,
     LABEL_BACKGROUND,
@@ -87,7 +88,7 @@ class SimWorld:
                  seed: int = 0, hand: HandGeometry | None = None, arm_limits: ArmLimits | None = None,
                  servo: ServoModel | None = None, placement_offset_mm: tuple[float, float] = (0.0, 0.0),
                  camera: CameraMount | None = None, flex_min_vertices: int = DEFAULT_FLEX_MIN_VERTICES,
-                 contact_floor_mass_g: float = 0.0):
+                 contact_floor_mass_g: float = 0.0, jitter: SceneJitter | None = None):
         mj = _mujoco()
         self.mj = mj
         self.spec = obj
@@ -106,6 +107,9 @@ class SimWorld:
                                  float(contact_floor_mass_g))
         self.xml = build_mjcf(self.scene, obj)
         self.model = mj.MjModel.from_xml_string(self.xml)
+        self.jitter = jitter
+        if jitter is not None:
+            jitter.apply_lights(self.model)
         self.data = mj.MjData(self.model)
         self._ids()
         self._renderer: CameraRenderer | None = None
@@ -378,7 +382,10 @@ class SimWorld:
         return self._renderer
 
     def render(self) -> tuple[np.ndarray, np.ndarray]:
-        return self.renderer.render(self.data)
+        bgr, depth = self.renderer.render(self.data)
+        if self.jitter is not None:
+            bgr = self.jitter.noisy(bgr, self.frame_index)
+        return bgr, depth
 
     def segment(self) -> np.ndarray:
         return self.renderer.segment(self.data, self.labels_of_geom)

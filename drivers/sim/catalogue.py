@@ -374,6 +374,17 @@ def load_object(name: str, directory: Path = OBJECTS_DIR) -> ObjectSpec:
     return load_object_file(path)
 
 
+def load_directory(directory: str | Path) -> list[ObjectSpec]:
+    """Every object file in a folder of the user's, all checked (like `load_catalogue`); a missing
+    or empty folder is an error too."""
+    path = Path(directory)
+    if not path.is_dir():
+        raise ObjectFileError.at(str(directory), "no such folder")
+    if not object_names(path):
+        raise ObjectFileError.at(str(directory), "no object files (*.yaml) in this folder")
+    return load_catalogue(path)
+
+
 def load_catalogue(directory: Path = OBJECTS_DIR) -> list[ObjectSpec]:
     """Every object, all files checked; problems of all files are raised together."""
     specs: list[ObjectSpec] = []

@@ -3,14 +3,29 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from drivers.sim.catalogue import ObjectSpec
+
+DEFAULT_FAMILY_COUNT = 5
+
+
+class BenchParser(argparse.ArgumentParser):
+    """Usage mistakes are the user's: the usage, one line saying what is wrong, exit 1 (as `vfgrasp`)."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.print_usage(sys.stderr)
+        self.exit(1, f"{self.prog}: error: {message}\n")
 
 
 def sim_bench_parser(name: str, doc: str, seeds: int, timeout_s: float, what: str = "object",
                      keep_help: str = "keep the run folders here (default: a temporary folder)"
                      ) -> argparse.ArgumentParser:
     """A parser with --json, --seeds (per `what`), --first-seed, --timeout-s and --keep."""
-    p = argparse.ArgumentParser(prog=f"vfgrasp bench {name}", description=doc.splitlines()[0])
+    p = BenchParser(prog=f"vfgrasp bench {name}", description=doc.splitlines()[0])
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.add_argument("--seeds", type=_positive, default=seeds, help=f"seeds per {what} (default {seeds})")
     p.add_argument("--first-seed", type=_non_negative, default=0,
@@ -57,3 +72,57 @@ def catalogue_names(args: argparse.Namespace) -> list[str]:
     from drivers.sim.catalogue import object_names
 
     return args.objects.split(",") if args.objects else sorted(object_names())
+
+
+def add_item_options(p: argparse.ArgumentParser) -> None:
+    """--objects-dir, --family (with --count, --family-seed) and --randomise / --no-randomise: items from
+    outside the package, and domain randomisation per seed."""
+    p.add_argument("--objects-dir", type=Path, metavar="DIR",
+                   help="every object YAML file in DIR (e.g. written by `vfgrasp sim generate`)")
+    p.add_argument("--family", metavar="NAME",
+                   help="items drawn on the fly from a product family (`vfgrasp sim families`), or 'all'")
+    p.add_argument("--count", type=_positive, metavar="N",
+                   help=f"items per family with --family (default {DEFAULT_FAMILY_COUNT})")
+    p.add_argument("--family-seed", type=_non_negative, default=0, metavar="S",
+                   help="the seed the family's items are drawn with (default 0)")
+    p.add_argument("--randomise", action=argparse.BooleanOptionalAction, default=True,
+                   help="domain randomisation per seed: mass, friction, size, modulus, damage limits, colours, "
+                        "lighting, camera noise (default: on; --no-randomise: the object files' own values)")
+
+
+def chosen_items(p: argparse.ArgumentParser, args: argparse.Namespace) -> list[ObjectSpec] | None:
+    """The items --objects-dir or --family name (None: neither, the bench's own choice). A usage
+    mistake ends through `p.error`; a wrong family or object file raises ObjectFileError."""
+    from drivers.sim.catalogue import load_directory
+
+    given = [opt for opt, value in (("--objects", getattr(args, "objects", None)), ("--objects-dir", args.objects_dir),
+                                    ("--family", args.family)) if value]
+    if len(given) > 1:
+        p.error(f"choose one of {', '.join(given)}")
+    if args.count is not None and not args.family:
+        p.error("--count needs --family")
+    if args.objects_dir is not None:
+        return load_directory(args.objects_dir)
+    if args.family:
+        return family_items(args.family, args.count or DEFAULT_FAMILY_COUNT, args.family_seed)
+    return None
+
+
+def family_items(name: str, count: int, seed: int) -> list[ObjectSpec]:
+    """`count` items of the family `name` ('all': of every family) drawn with `seed`."""
+    from drivers.sim.family import family_names, load_family
+    from drivers.sim.generate import generate
+    from vfgrasp_bt.core.errors import Location, ObjectFileError, Problem
+
+    names = family_names() if name == "all" else [name]
+    items: list[ObjectSpec] = []
+    for n in names:
+        try:
+            family = load_family(n)
+        except ObjectFileError as e:
+            first = e.problems[0]
+            if len(e.problems) == 1 and first.location.file == n and not first.location.line:
+                raise ObjectFileError(Problem(Location(f"--family {n}:"), first.message, key="family")) from None
+            raise
+        items += [item.spec for item in generate(family, count, seed)]
+    return items

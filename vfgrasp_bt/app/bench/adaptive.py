@@ -1,5 +1,7 @@
-"""`vfgrasp bench adaptive [--json] [--seeds N] [--objects a,b]`: the generic recipe
-`trees/adaptive.yaml` on every catalogue object of the simulated cell, N seeds each.
+"""`vfgrasp bench adaptive [--json] [--seeds N] [--objects a,b | --objects-dir DIR | --family NAME]`: the
+generic recipe `trees/adaptive.yaml` on every catalogue object of the simulated cell (or the object
+files in DIR, or items drawn from product families), N seeds each, domain-randomised per seed unless
+--no-randomise.
 
 Success = the run succeeded, and by ground truth the item was lifted, placed, not dropped and not
 damaged. Per object: successes / runs, the estimated stiffness (N/mm) and modulus (Pa) with
@@ -14,13 +16,29 @@ import sys
 import tempfile
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from vfgrasp_bt.app.bench._args import add_catalogue_options, catalogue_names, seed_range, sim_bench_parser
+from vfgrasp_bt.app.bench._args import (
+    add_catalogue_options,
+    add_item_options,
+    catalogue_names,
+    chosen_items,
+    seed_range,
+    sim_bench_parser,
+)
+
+if TYPE_CHECKING:
+    from drivers.sim.catalogue import ObjectSpec
 
 
-def run_one(recipe: Any, object_name: str, seed: int, run_dir: Path, timeout_s: float,
-            hand_calibration: Path | None = None, cell_name: str = "sim") -> dict[str, Any]:
+def item_name(item: str | ObjectSpec) -> str:
+    return item if isinstance(item, str) else item.name
+
+
+def run_one(recipe: Any, item: str | ObjectSpec, seed: int, run_dir: Path, timeout_s: float,
+            hand_calibration: Path | None = None, cell_name: str = "sim", randomise: bool = False) -> dict[str, Any]:
+    """One run of `recipe` on `item` (a catalogue name, or a spec); `randomise` draws the item's values
+    and the scene for `seed` (the row then says what was drawn: `randomised`)."""
     import py_trees
 
     from drivers.cell import load_cell_config
@@ -31,7 +49,7 @@ def run_one(recipe: Any, object_name: str, seed: int, run_dir: Path, timeout_s: 
     config = load_cell_config(cell_name)
     if hand_calibration is not None:
         config["force"] = {"hand_calibration": str(hand_calibration)}
-    cell = make_sim_cell(config, object=object_name, seed=seed)
+    cell = make_sim_cell(config, object=item, seed=seed, randomise=randomise)
     t0 = time.perf_counter()
     result = run_recipe(recipe, cell, RunOptions(timeout_s=timeout_s, run_dir=run_dir, frames_every=0,
                                                  quiet=True, handle_signals=False))
@@ -43,13 +61,26 @@ def run_one(recipe: Any, object_name: str, seed: int, run_dir: Path, timeout_s: 
     settled = next((e["values"] for e in s.get("decisions", []) if e["kind"] == "force_settled"), {})
     ok = (result.ok and bool(truth.get("lifted")) and bool(truth.get("placed")) and not truth.get("dropped")
           and not truth.get("damaged"))
-    return {"object": object_name, "seed": seed, "success": ok, "outcome": result.outcome,
+    row = {"object": item_name(item), "seed": seed, "success": ok, "outcome": result.outcome,
             "reason": result.reason, "lifted": truth.get("lifted"), "placed": truth.get("placed"),
             "dropped": truth.get("dropped"), "damaged": truth.get("damaged"), "damage": truth.get("damage"),
             "peak_pad_force_n": truth.get("peak_pad_force_n"), "stiffness_n_per_mm": stiff.get("stiffness_n_per_mm"),
             "measured_n_per_mm": stiff.get("measured_n_per_mm"), "modulus_pa": stiff.get("modulus_pa"),
             "class": stiff.get("klass"), "target_n": target, "settle_time_s": settled.get("settle_time_s"),
             "wall_s": round(time.perf_counter() - t0, 2)}
+    if "randomised" in truth:
+        row["randomised"] = truth["randomised"]
+    return row
+
+
+def by_family(rows: list[dict[str, Any]], families: list[str]) -> list[dict[str, Any]]:
+    """Successes per product family (items are named <family>_s<seed>_<k>)."""
+    out = []
+    for fam in families:
+        mine = [r for r in rows if r["object"].rsplit("_s", 1)[0] == fam]
+        out.append({"family": fam, "items": len({r["object"] for r in mine}), "runs": len(mine),
+                    "successes": sum(r["success"] for r in mine)})
+    return out
 
 
 def calibrate_hand(out: Path) -> Path:
@@ -92,10 +123,11 @@ def main(argv: list[str] | None = None) -> int:
 
     p = sim_bench_parser("adaptive", __doc__, seeds=10, timeout_s=60.0)
     add_catalogue_options(p, "sim", "; sim_848 for deformation: image", "adaptive.yaml")
+    add_item_options(p)
     p.add_argument("--no-calibrate", action="store_true",
                    help="use the cell's stored hand calibration instead of measuring the hand first")
     args = p.parse_args(argv)
-    names = catalogue_names(args)
+    items: list[str | ObjectSpec] = list(chosen_items(p, args) or catalogue_names(args))
     recipe = load_recipe(args.recipe or trees_root() / "adaptive.yaml")
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -103,16 +135,22 @@ def main(argv: list[str] | None = None) -> int:
         hand_cal = None
         if not args.no_calibrate:
             hand_cal = calibrate_hand(Path(tmp) / "sim.hand.yaml")
-        for name in names:
+        for item in items:
+            name = item_name(item)
             for seed in seed_range(args):
-                row = run_one(recipe, name, seed, root / f"{name}-{seed}", args.timeout_s, hand_cal, args.cell)
+                row = run_one(recipe, item, seed, root / f"{name}-{seed}", args.timeout_s, hand_cal, args.cell,
+                              args.randomise)
                 rows.append(row)
                 print(f"{name} seed {seed}: {'ok' if row['success'] else 'FAIL'} ({row['outcome']}"
                       f"{': ' + row['reason'] if row['reason'] else ''}) k={row['stiffness_n_per_mm']} "
                       f"class={row['class']} {row['wall_s']} s", file=sys.stderr, flush=True)
     table = summarise(rows)
+    families = by_family(rows, sorted({item_name(i).rsplit("_s", 1)[0] for i in items})) if args.family else None
     if args.json:
-        json.dump({"objects": table, "runs": rows}, sys.stdout, indent=2, default=str)
+        out: dict[str, Any] = {"objects": table, "runs": rows}
+        if families is not None:
+            out["families"] = families
+        json.dump(out, sys.stdout, indent=2, default=str)
         print()
     else:
         print(f"{'object':18} {'success':>9} {'k N/mm':>9} {'E Pa':>10} {'spread':>7} {'settle s':>10}  class")
@@ -126,6 +164,9 @@ def main(argv: list[str] | None = None) -> int:
                   f"{','.join(t['classes'])}")
     total = sum(t["successes"] for t in table)
     runs = sum(t["runs"] for t in table)
+    if not args.json and families is not None:
+        for f in families:
+            print(f"family {f['family']:16} {f['successes']:>4}/{f['runs']:<4} ({f['items']} items)")
     if not args.json:
         settles = [float(r["settle_time_s"]) for r in rows if r.get("settle_time_s") is not None]
         within = sum(v <= 0.5 for v in settles)

@@ -3,9 +3,13 @@ six objects) on the simulated cell, N seeds each: per run the outcome by ground 
 index that ended the squeeze (the last one, after any regrasp) with its value and threshold, the
 peak pad force against the item's damage limit, regrasps and tightenings, and the wall time.
 
+With --objects-dir DIR or --family NAME every recipe runs on each of those items instead of its own
+(products nobody tuned the recipe on). Every run is domain-randomised per seed unless --no-randomise;
+the limit is then the drawn one, the one ground truth judged with.
+
 Success = the run succeeded and by ground truth the item was lifted, placed, not dropped and not
 damaged. Progress goes to stderr, the table (or JSON) to stdout. Exit 0 when every recipe carries
-its item with the default seed (seed 0), 2 when not.
+its item(s) with the default seed (seed 0), 2 when not.
 """
 
 from __future__ import annotations
@@ -16,8 +20,8 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from vfgrasp_bt.app.bench._args import seed_range, sim_bench_parser
-from vfgrasp_bt.app.bench.adaptive import run_one
+from vfgrasp_bt.app.bench._args import add_item_options, chosen_items, seed_range, sim_bench_parser
+from vfgrasp_bt.app.bench.adaptive import item_name, run_one
 
 PRODUCTS = ("toy_cake", "toy_cupcake", "sausage", "potato_chip", "cream_puff", "hamburger_steak")
 
@@ -35,10 +39,27 @@ def run_details(run_dir: Path) -> dict[str, Any]:
             "tightens": sum(e["kind"] == "tighten" for e in decisions)}
 
 
-def damage_limit_n(object_name: str) -> float:
+def damage_limit_n(item: Any) -> float:
+    """The pad force limit of an item (a catalogue name or a spec) as its file gives it."""
     from drivers.sim.catalogue import load_object
 
-    return load_object(object_name).damage.max_pad_force_n
+    spec = load_object(item) if isinstance(item, str) else item
+    return spec.damage.max_pad_force_n
+
+
+def recipe_row(recipe: str, item: Any, seed: int, run: dict[str, Any], run_dir: Path) -> dict[str, Any]:
+    """One row of the table: the run's outcome, its peak pad force against the limit ground truth
+    judged with (the drawn one when randomised), and the squeeze's decision."""
+    peak = run.get("peak_pad_force_n")
+    peak_n = max(peak.values()) if isinstance(peak, dict) and peak else peak
+    drawn = run.get("randomised")
+    limit = drawn["max_pad_force_n"]["drawn"] if drawn else damage_limit_n(item)
+    row = {"recipe": recipe, "object": item_name(item), "seed": seed, "success": run["success"],
+           "outcome": run["outcome"], "reason": run["reason"], "peak_pad_force_n": peak_n,
+           "limit_n": limit, "wall_s": run["wall_s"], **run_details(run_dir)}
+    if drawn:
+        row["randomised"] = drawn
+    return row
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -47,37 +68,39 @@ def main(argv: list[str] | None = None) -> int:
 
     p = sim_bench_parser("recipes", __doc__, seeds=1, timeout_s=60.0, what="recipe (1: the default seed 0)")
     p.add_argument("--recipes", help=f"comma-separated product recipes (default: {','.join(PRODUCTS)})")
+    add_item_options(p)
     args = p.parse_args(argv)
     names = args.recipes.split(",") if args.recipes else list(PRODUCTS)
+    chosen = chosen_items(p, args)
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         root = args.keep or Path(tmp)
         for name in names:
             recipe = load_recipe(trees_root() / f"{name}.yaml")
-            item = (recipe.object or {}).get("sim") or name
-            limit = damage_limit_n(item)
-            for seed in seed_range(args):
-                run_dir = root / f"{name}-{seed}"
-                run = run_one(recipe, item, seed, run_dir, args.timeout_s)
-                peak = run.get("peak_pad_force_n")
-                peak_n = max(peak.values()) if isinstance(peak, dict) and peak else peak
-                row = {"recipe": name, "object": item, "seed": seed, "success": run["success"],
-                       "outcome": run["outcome"], "reason": run["reason"], "peak_pad_force_n": peak_n,
-                       "limit_n": limit, "wall_s": run["wall_s"], **run_details(run_dir)}
-                rows.append(row)
-                print(f"{name} seed {seed}: {'ok' if row['success'] else 'FAIL'} ({row['outcome']}"
-                      f"{': ' + row['reason'] if row['reason'] else ''}) {row['wall_s']} s",
-                      file=sys.stderr, flush=True)
+            items = chosen if chosen is not None else [(recipe.object or {}).get("sim") or name]
+            for item in items:
+                obj = item_name(item)
+                for seed in seed_range(args):
+                    run_dir = root / (f"{name}-{seed}" if chosen is None else f"{name}-{obj}-{seed}")
+                    run = run_one(recipe, item, seed, run_dir, args.timeout_s, randomise=args.randomise)
+                    rows.append(recipe_row(name, item, seed, run, run_dir))
+                    print(f"{name} {'' if chosen is None else obj + ' '}seed {seed}: "
+                          f"{'ok' if run['success'] else 'FAIL'} ({run['outcome']}"
+                          f"{': ' + run['reason'] if run['reason'] else ''}) {run['wall_s']} s",
+                          file=sys.stderr, flush=True)
     if args.json:
         json.dump({"runs": rows}, sys.stdout, indent=2, default=str)
         print()
     else:
-        print(f"{'recipe':16} {'seed':>4} {'outcome':8} {'ended by':16} {'peak N / limit':>15} {'regr':>4} "
+        width = max([16, *(len(r["object"]) for r in rows)]) if chosen is not None else 0
+        obj_head = f"{'object':{width}} " if width else ""
+        print(f"{'recipe':16} {obj_head}{'seed':>4} {'outcome':8} {'ended by':16} {'peak N / limit':>15} {'regr':>4} "
               f"{'tight':>5} {'wall s':>6}")
         for r in rows:
             ended = (f"{r['index']} {r['index_value']:.3g}/{r['threshold']:g}" if r.get("index") else "-")
-            peak = f"{r['peak_pad_force_n']:.2f} / {r['limit_n']:g}" if r["peak_pad_force_n"] is not None else "-"
-            print(f"{r['recipe']:16} {r['seed']:>4} {'carried' if r['success'] else 'FAILED':8} {ended:16} "
+            peak = f"{r['peak_pad_force_n']:.2f} / {r['limit_n']:.3g}" if r["peak_pad_force_n"] is not None else "-"
+            obj = f"{r['object']:{width}} " if width else ""
+            print(f"{r['recipe']:16} {obj}{r['seed']:>4} {'carried' if r['success'] else 'FAILED':8} {ended:16} "
                   f"{peak:>15} {r.get('regrasps', 0):>4} {r.get('tightens', 0):>5} {r['wall_s']:>6}")
             if not r["success"]:
                 print(f"{'':16}      {r['reason'] or 'ground truth: not carried'}")

@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from vfgrasp_bt.core.errors import CellConfigError
+from vfgrasp_bt.core.errors import CellConfigError, Location, ObjectFileError, Problem
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -17,7 +17,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                                    "on a cell: the simulated cell by default, `--cell lab.yaml` for hardware.")
     p.add_argument("recipe", help="recipe file or built-in name, e.g. sausage or trees/sausage.yaml")
     p.add_argument("--cell", default="sim", help="cell config: a name under drivers/cells/ or a path (default sim)")
-    p.add_argument("--object", help="simulated cell: catalogue object to place (default: the recipe's object.sim)")
+    p.add_argument("--object", metavar="NAME|FILE",
+                   help="simulated cell: the item to place, a catalogue name (`vfgrasp sim objects`) or a path to "
+                        "an object YAML file, e.g. one `vfgrasp sim generate` wrote (default: the recipe's object.sim)")
     p.add_argument("--seed", type=int, help="simulated cell: random seed (placement, noise)")
     p.add_argument("--timeout-s", type=float, default=120.0, help="stop after this much cell time (default 120)")
     p.add_argument("--run-dir", type=Path, help="run folder (default runs/<time>-<recipe>)")
@@ -38,11 +40,27 @@ def resolve_recipe(name: str) -> Path:
     return builtin if builtin.exists() else p
 
 
+def check_object(name: str) -> None:
+    """Load the --object item now, so that a wrong name or a missing file is blamed on the option
+    (a mistake inside an object file keeps its file:line:column)."""
+    from drivers.sim.catalogue import load_object
+
+    try:
+        load_object(name)
+    except ObjectFileError as e:
+        if len(e.problems) == 1 and e.problems[0].location.file == name and not e.problems[0].location.line:
+            raise ObjectFileError(Problem(Location(f"--object {name}:"), e.problems[0].message,
+                                          key="object")) from None
+        raise
+
+
 def cell_config_for(cell: str, recipe: Any, object_name: str | None, seed: int | None) -> dict[str, Any]:
     from drivers.cell import load_cell_config
 
     config = load_cell_config(cell)
     if config.get("kind") == "sim":
+        if object_name:
+            check_object(object_name)
         obj = object_name or (recipe.object or {}).get("sim")
         if obj:
             config["object"] = obj

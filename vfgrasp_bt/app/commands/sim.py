@@ -1,5 +1,7 @@
-"""`vfgrasp sim objects` (the catalogue as a table) and `vfgrasp sim snapshot OBJECT --out DIR`
-(colour PNG, depth colour map, segmentation ground truth of the item between the open fingers)."""
+"""`vfgrasp sim objects [DIR]` (the catalogue, or a folder of object files, as a table), `vfgrasp sim
+families` (the product families), `vfgrasp sim generate FAMILY --count N --seed S --out DIR` (object
+files drawn from a family) and `vfgrasp sim snapshot OBJECT --out DIR` (colour PNG, depth colour
+map, segmentation ground truth of the item between the open fingers)."""
 
 from __future__ import annotations
 
@@ -13,12 +15,24 @@ LABEL_LEGEND = "0 background, 1 table, 2 hand, 3 object, 4 arm"
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("sim", help="the simulated cell: object catalogue, snapshots",
+    p = sub.add_parser("sim", help="the simulated cell: object catalogue, product families, snapshots",
                        description="Tools for the MuJoCo simulated cell.")
     s = p.add_subparsers(dest="sim_command", metavar="SIM_COMMAND")
-    o = s.add_parser("objects", help="list the object catalogue")
+    o = s.add_parser("objects", help="list the object catalogue, or the object files in a folder")
+    o.add_argument("dir", nargs="?", type=Path, help="a folder of object YAML files (default: the catalogue)")
     o.add_argument("--json", action="store_true", help="machine-readable output")
     o.set_defaults(func=run)
+    f = s.add_parser("families", help="list the product families (drivers/sim/families/)")
+    f.add_argument("--json", action="store_true", help="machine-readable output")
+    f.set_defaults(func=run)
+    g = s.add_parser("generate", help="write object files drawn from a product family",
+                     description="Write COUNT object files drawn from a product family, named "
+                                 "<family>_s<seed>_<k>; the same command writes the same bytes.")
+    g.add_argument("family", help="family name (`vfgrasp sim families`) or a family YAML path")
+    g.add_argument("--count", type=positive_int, default=10, help="how many items (default 10)")
+    g.add_argument("--seed", type=non_negative_int, default=0, help="the draw's seed (default 0)")
+    g.add_argument("--out", required=True, type=Path, help="folder for the object files")
+    g.set_defaults(func=run)
     n = s.add_parser("snapshot", help="render one object between the open fingers")
     n.add_argument("object", help="catalogue name or object YAML path")
     n.add_argument("--out", required=True, type=Path, help="folder for the images")
@@ -30,10 +44,28 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=lambda args: (p.print_help(), 1)[1])
 
 
-def _objects(args: argparse.Namespace) -> int:
-    from drivers.sim.catalogue import load_catalogue
+def _whole_number(text: str, least: int) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if n < least:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= {least}, got {n}")
+    return n
 
-    specs = load_catalogue()
+
+def positive_int(text: str) -> int:
+    return _whole_number(text, 1)
+
+
+def non_negative_int(text: str) -> int:
+    return _whole_number(text, 0)
+
+
+def _objects(args: argparse.Namespace) -> int:
+    from drivers.sim.catalogue import load_catalogue, load_directory
+
+    specs = load_directory(args.dir) if args.dir is not None else load_catalogue()
     rows = []
     for s in specs:
         rows.append({
@@ -45,7 +77,8 @@ def _objects(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(rows, indent=2))
         return 0
-    head = (f"{'name':<16} {'shape':<10} {'size mm':<14} {'mass g':>6} {'E Pa':>9} {'mu':>5} "
+    width = max([16, *(len(r["name"]) for r in rows)])
+    head = (f"{'name':<{width}} {'shape':<10} {'size mm':<14} {'mass g':>6} {'E Pa':>9} {'mu':>5} "
             f"{'max N':>6} {'max strain':>10} {'yield':>6}")
     print(head)
     print("-" * len(head))
@@ -54,8 +87,54 @@ def _objects(args: argparse.Namespace) -> int:
         young = f"{r['young_pa']:.3g}" if r["young_pa"] is not None else "rigid"
         strain = f"{r['max_strain']:g}" if r["max_strain"] is not None else "-"
         yld = f"{r['yield_strain']:g}" if r["yield_strain"] is not None else "-"
-        print(f"{r['name']:<16} {r['shape']:<10} {size:<14} {r['mass_g']:>6g} {young:>9} "
+        print(f"{r['name']:<{width}} {r['shape']:<10} {size:<14} {r['mass_g']:>6.4g} {young:>9} "
               f"{r['friction']:>5g} {r['max_pad_force_n']:>6g} {strain:>10} {yld:>6}")
+    return 0
+
+
+def _span(values: list[float] | None, fmt: str = "g") -> str:
+    if values is None:
+        return "-"
+    lo, hi = values
+    return f"{lo:{fmt}}" if lo == hi else f"{lo:{fmt}}-{hi:{fmt}}"
+
+
+def _families(args: argparse.Namespace) -> int:
+    from drivers.sim.family import describe, load_families
+
+    rows = [describe(f) for f in load_families()]
+    if args.json:
+        print(json.dumps(rows, indent=2))
+        return 0
+    head = (f"{'family':<14} {'shapes':<26} {'x mm':>7} {'y mm':>7} {'z mm':>7} {'mass g':>9} {'E Pa':>19} "
+            f"{'mu':>9} {'max N':>7}")
+    print(head)
+    print("-" * len(head))
+    for r in rows:
+        sizes = [_span(r["size_mm"][a], ".0f") for a in "xyz"]
+        young = _span(r["young_pa"], ".2g")
+        young = young if not r["rigid"] else ("rigid" if young == "-" else f"{young}, rigid")
+        print(f"{r['name']:<14} {','.join(r['shapes']):<26} {sizes[0]:>7} {sizes[1]:>7} {sizes[2]:>7} "
+              f"{_span(r['mass_g'], '.0f'):>9} {young:>19} {_span(r['friction'], '.2g'):>9} "
+              f"{_span(r['max_pad_force_n'], '.0f'):>7}")
+        print(f"{'':<14} {r['description']}")
+    return 0
+
+
+def _generate(args: argparse.Namespace) -> int:
+    from drivers.sim.family import load_family
+    from drivers.sim.generate import generate, write_items
+
+    family = load_family(args.family)
+    items = generate(family, args.count, args.seed)
+    paths = write_items(items, args.out)
+    for item, path in zip(items, paths, strict=True):
+        s = item.spec
+        young = f"E {s.young_pa:.3g} Pa" if s.young_pa is not None else "rigid"
+        size = "x".join(f"{v:g}" for v in s.size_mm)
+        print(f"{path}  {s.shape} {size} mm, {s.mass_g:g} g, {young}, mu {s.friction:g}, "
+              f"max {s.damage.max_pad_force_n:g} N")
+    print(f"wrote {len(paths)} objects of the family '{family.name}' (seed {args.seed}) to {args.out}")
     return 0
 
 
@@ -127,6 +206,5 @@ def _snapshot(args: argparse.Namespace) -> int:
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.sim_command == "objects":
-        return _objects(args)
-    return _snapshot(args)
+    commands = {"objects": _objects, "families": _families, "generate": _generate, "snapshot": _snapshot}
+    return commands[args.sim_command](args)

@@ -82,7 +82,7 @@ def test_the_default_sim_cell_has_it_off_with_the_documented_amounts():
     config = load_cell_config("sim")
     assert parse_randomise(config["randomise"], "sim.yaml") == (Randomisation(), [])
     bad = dict(config, randomise={"enabled": "yes"})
-    with pytest.raises(CellConfigError, match="randomise.enabled must be true or false, got 'yes'"):
+    with pytest.raises(CellConfigError, match=r"randomise\.enabled must be true or false, got 'yes'"):
         make_sim_cell(bad)
 
 

@@ -59,3 +59,27 @@ def test_an_unknown_cell_suggests_the_near_miss(capsys):
     code = cli.main(["run", "examples/01_wait", "--cell", "mokc"])
     err = capsys.readouterr().err
     assert code == 1 and "did you mean 'mock'" in err
+
+
+def test_an_object_file_from_outside_the_package(tmp_path, capsys):
+    assert cli.main(["sim", "generate", "baked_fragile", "--count", "1", "--out", str(tmp_path / "objs")]) == 0
+    item = tmp_path / "objs" / "baked_fragile_s0_0.yaml"
+    capsys.readouterr()
+    code = cli.main(["run", "examples/01_wait", "--object", str(item), "--run-dir", str(tmp_path / "r"), "--quiet",
+                     "--json"])
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    assert json.loads(out)["ground_truth"]["object"] == "baked_fragile_s0_0"
+
+
+def test_a_wrong_object_is_blamed_on_the_option_or_on_its_file(tmp_path, capsys):
+    missing = tmp_path / "nothere.yaml"
+    assert cli.main(["run", "examples/01_wait", "--object", str(missing)]) == 1
+    assert f"error: --object {missing}: file not found" in capsys.readouterr().err
+    assert cli.main(["run", "examples/01_wait", "--object", "tofo"]) == 1
+    assert "error: --object tofo: no such object in the catalogue (did you mean 'tofu'?)" in capsys.readouterr().err
+    broken = tmp_path / "broken.yaml"
+    broken.write_text("name: broken\nshape: bxo\n")
+    assert cli.main(["run", "examples/01_wait", "--object", str(broken)]) == 1
+    err = capsys.readouterr().err
+    assert f"{broken}:2:8 shape must be one of" in err and "Traceback" not in err

@@ -423,7 +423,9 @@ def _placement(c: Checker, data: Mapping[str, Any]) -> Placement:
 
 
 def _properties(c: Checker, data: Mapping[str, Any]) -> Properties | None:
-    """The ranges of one variant (`data`: the family's and the variant's keys merged)."""
+    """The ranges of one variant (`data`: the family's and the variant's keys merged); None when
+    they have problems (added to `c`)."""
+    before = len(c.problems)
     spans: dict[str, Span | None] = {}
     rigid = data.get("young_pa") == "rigid"
     if "young_pa" not in data:
@@ -464,7 +466,7 @@ def _properties(c: Checker, data: Mapping[str, Any]) -> Properties | None:
     colours = _colours(c, app, contrasts) if "appearance" in data else ()
     placement = _placement(c, data)
     needed = ("friction", "max_pad_force_n", "mass_g" if "mass_g" in data else "density_g_cm3")
-    if any(spans.get(k) is None for k in needed) or not colours or c.problems:
+    if any(spans.get(k) is None for k in needed) or not colours or len(c.problems) > before:
         return None
     return Properties(friction=spans["friction"], max_pad_force_n=spans["max_pad_force_n"],  # type: ignore[arg-type]
                       colors=colours, placement=placement, mass_g=spans.get("mass_g"),

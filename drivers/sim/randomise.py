@@ -4,14 +4,16 @@ direction, and colour noise on the camera image.
 
 Config (`randomise:` in a sim cell file; off unless `enabled: true`): each amount is the relative
 half-width of a uniform draw around the file's value (`mass: 0.15` draws x [0.85, 1.15]). The draws
-come from streams of their own (`[seed, 0, tag]`), never from the placement's (`[seed, feed]`) or
-the depth noise's (`[seed, frame, tag]`), so with randomisation off every placement, frame and
-result is what it is without this module. Ground truth judges with the drawn values.
+come from streams of their own (the item's: `[seed, crc32(name), tag]`, so that items of one seed
+differ; the scene's and the camera's: `[seed, 0 or frame, tag]`), never from the placement's
+(`[seed, feed]`) or the depth noise's, so with randomisation off every placement, frame and result
+is what it is without this module. Ground truth judges with the drawn values.
 """
 
 from __future__ import annotations
 
 import math
+import zlib
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, replace
 from typing import Any
@@ -108,7 +110,7 @@ def _jitter_colour(rng: np.random.Generator, col: tuple[int, int, int], amount: 
 
 def randomise_object(spec: ObjectSpec, r: Randomisation, seed: int) -> tuple[ObjectSpec, dict[str, Any]]:
     """The item with its values drawn for `seed`, and what was drawn ({key: {file, drawn}})."""
-    rng = np.random.default_rng([seed, 0, OBJECT_TAG])
+    rng = np.random.default_rng([seed, zlib.crc32(spec.name.encode()), OBJECT_TAG])
     f_mass, f_friction, f_young, f_force, f_strain = (_factor(rng, a) for a in
                                                        (r.mass, r.friction, r.young, r.damage, r.damage))
     f_size = [_factor(rng, r.size) for _ in range(3)]

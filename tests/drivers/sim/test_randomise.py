@@ -142,3 +142,9 @@ def test_ground_truth_judges_with_the_drawn_damage_limit():
         assert truth["damaged"] and f"left pad force 5.60 N over the limit {limit:g} N" in truth["damage"]
     finally:
         cell.close()
+
+
+def test_items_of_one_seed_draw_independently():
+    tofu, _ = randomise_object(load_object("tofu"), ON, 3)
+    puff, _ = randomise_object(load_object("cream_puff"), ON, 3)
+    assert tofu.mass_g / load_object("tofu").mass_g != puff.mass_g / load_object("cream_puff").mass_g

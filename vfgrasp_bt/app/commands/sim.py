@@ -38,6 +38,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     n.add_argument("--out", required=True, type=Path, help="folder for the images")
     n.add_argument("--resolution", default="424x240", help="424x240 | 640x480 | 848x480")
     n.add_argument("--seed", type=int, default=0, help="placement seed")
+    n.add_argument("--randomise", action="store_true",
+                   help="domain randomisation for the seed (the cell config's amounts; the draws go to _truth.json)")
     n.add_argument("--z-mm", type=float, default=None,
                    help="grasp height of the TCP above the table (default: the item's mid-height)")
     n.set_defaults(func=run)
@@ -165,7 +167,7 @@ def _snapshot(args: argparse.Namespace) -> int:
     config = load_cell_config("sim")
     config["resolution"] = args.resolution
     try:
-        cell = make_sim_cell(config, object=args.object, seed=args.seed)
+        cell = make_sim_cell(config, object=args.object, seed=args.seed, randomise=args.randomise or None)
     except CellConfigError as e:
         if any(p.key == "resolution" for p in e.problems):
             raise CellConfigError(Problem(Location("--resolution"), next(

@@ -2,7 +2,12 @@
 
 from __future__ import annotations
 
+import json
+
+import pytest
+
 from vfgrasp_bt.app.bench.adaptive import spread, summarise
+from vfgrasp_bt.app.cli import main
 
 
 def _row(obj, seed, success, settle, modulus=None, reason=""):
@@ -25,3 +30,15 @@ def test_summary_counts_successes_and_reports_settle_median_and_max():
 def test_an_object_whose_servo_never_settled_has_no_settle_figures():
     (only,) = summarise([_row("chip", 0, False, None, reason="dropped")])
     assert only["settle_median_s"] is None and only["settle_max_s"] is None
+
+
+def test_a_family_item_runs_randomised_and_its_row_says_what_was_drawn(capsys):
+    code = main(["bench", "adaptive", "--family", "baked_fragile", "--count", "1", "--seeds", "1", "--no-calibrate",
+                 "--timeout-s", "40", "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert code in (0, 2)
+    (run,) = out["runs"]
+    assert run["object"] == "baked_fragile_s0_0" and run["seed"] == 0
+    drawn = run["randomised"]
+    assert drawn["seed"] == 0 and drawn["max_pad_force_n"]["drawn"] != pytest.approx(drawn["max_pad_force_n"]["file"])
+    assert out["families"] == [{"family": "baked_fragile", "items": 1, "runs": 1, "successes": int(run["success"])}]

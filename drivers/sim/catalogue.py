@@ -23,7 +23,9 @@ sources?: ["where the numbers come from"]
 ```
 
 No object may be coloured like the hand (`HAND_APPEARANCE` HSV range): perception would take it
-for a finger.
+for a finger. Object files from outside the package (a path, or a folder through `load_directory`;
+`vfgrasp sim generate` writes them from the product families of `drivers/sim/family.py`) are held
+to the same rules.
 """
 
 from __future__ import annotations

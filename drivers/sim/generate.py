@@ -144,8 +144,8 @@ _Dumper.add_representer(list, _represent_list)
 
 
 def object_text(family: Family, seed: int, k: int, obj: dict[str, Any]) -> str:
-    header = (f"# Drawn from the product family '{family.name}' (drivers/sim/families/), seed {seed}, item {k}:\n"
-              f"# `vfgrasp sim generate {family.name} --seed {seed}` writes it again, byte for byte.\n")
+    header = (f"# Drawn from the product family '{family.name}', seed {seed}, item {k}: `vfgrasp sim generate "
+              f"{family.name} --seed {seed} --count {k + 1}`\n# (or a larger count) writes it again, byte for byte.\n")
     body = yaml.dump(obj, Dumper=_Dumper, sort_keys=False, default_flow_style=False, width=4096, allow_unicode=True)
     return header + body
 

@@ -23,7 +23,9 @@ sources?: ["where the numbers come from"]
 ```
 
 No object may be coloured like the hand (`HAND_APPEARANCE` HSV range): perception would take it
-for a finger.
+for a finger. Object files from outside the package (a path, or a folder through `load_directory`;
+`vfgrasp sim generate` writes them from the product families of `drivers/sim/family.py`) are held
+to the same rules.
 """
 
 from __future__ import annotations
@@ -132,7 +134,7 @@ def dot_color(color_bgr: tuple[int, int, int], contrast: float) -> tuple[int, in
     return tuple(round(c * (1.0 - contrast)) for c in color_bgr)  # type: ignore[return-value]
 
 
-class _Checker:
+class Checker:
     """Collects problems in one file so a user sees all of them at once."""
 
     def __init__(self, file: str):
@@ -209,7 +211,7 @@ class _Checker:
 
 def parse_object(data: Any, file: str) -> ObjectSpec:
     """Validate one loaded object file; raises ObjectFileError listing every problem."""
-    c = _Checker(file)
+    c = Checker(file)
     if not isinstance(data, Mapping):
         raise ObjectFileError.at(file, "an object file must be a mapping")
     c.keys(data, _TOP_KEYS, "")
@@ -372,6 +374,17 @@ def load_object(name: str, directory: Path = OBJECTS_DIR) -> ObjectSpec:
         raise ObjectFileError.at(name, f"no such object in the catalogue{did_you_mean(name, names)}; "
                                        f"objects: {', '.join(names)}")
     return load_object_file(path)
+
+
+def load_directory(directory: str | Path) -> list[ObjectSpec]:
+    """Every object file in a folder of the user's, all checked (like `load_catalogue`); a missing
+    or empty folder is an error too."""
+    path = Path(directory)
+    if not path.is_dir():
+        raise ObjectFileError.at(str(directory), "no such folder")
+    if not object_names(path):
+        raise ObjectFileError.at(str(directory), "no object files (*.yaml) in this folder")
+    return load_catalogue(path)
 
 
 def load_catalogue(directory: Path = OBJECTS_DIR) -> list[ObjectSpec]:

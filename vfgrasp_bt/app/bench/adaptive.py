@@ -26,6 +26,7 @@ from vfgrasp_bt.app.bench._args import (
     seed_range,
     sim_bench_parser,
 )
+from vfgrasp_bt.app.bench._runs import BenchRun, add_executor_options, run_bench
 
 if TYPE_CHECKING:
     from drivers.sim.catalogue import ObjectSpec
@@ -71,6 +72,12 @@ def run_one(recipe: Any, item: str | ObjectSpec, seed: int, run_dir: Path, timeo
     if "randomised" in truth:
         row["randomised"] = truth["randomised"]
     return row
+
+
+def _progress_note(case: BenchRun, row: dict[str, Any]) -> str:
+    return (f"{case.label}: {'ok' if row['success'] else 'FAIL'} ({row['outcome']}"
+            f"{': ' + row['reason'] if row['reason'] else ''}) k={row['stiffness_n_per_mm']} class={row['class']} "
+            f"{row['wall_s']} s")
 
 
 def by_family(rows: list[dict[str, Any]], families: list[str]) -> list[dict[str, Any]]:
@@ -126,28 +133,24 @@ def main(argv: list[str] | None = None) -> int:
     add_item_options(p)
     p.add_argument("--no-calibrate", action="store_true",
                    help="use the cell's stored hand calibration instead of measuring the hand first")
+    add_executor_options(p)
     args = p.parse_args(argv)
     items: list[str | ObjectSpec] = list(chosen_items(p, args) or catalogue_names(args))
-    recipe = load_recipe(args.recipe or trees_root() / "adaptive.yaml")
-    rows = []
+    recipe_path = str(args.recipe or trees_root() / "adaptive.yaml")
+    load_recipe(recipe_path)  # a broken recipe is reported here, once, not by every worker
     with tempfile.TemporaryDirectory() as tmp:
         root = args.keep or Path(tmp)
         hand_cal = None
         if not args.no_calibrate:
-            hand_cal = calibrate_hand(Path(tmp) / "sim.hand.yaml")
-        for item in items:
-            name = item_name(item)
-            for seed in seed_range(args):
-                row = run_one(recipe, item, seed, root / f"{name}-{seed}", args.timeout_s, hand_cal, args.cell,
-                              args.randomise)
-                rows.append(row)
-                print(f"{name} seed {seed}: {'ok' if row['success'] else 'FAIL'} ({row['outcome']}"
-                      f"{': ' + row['reason'] if row['reason'] else ''}) k={row['stiffness_n_per_mm']} "
-                      f"class={row['class']} {row['wall_s']} s", file=sys.stderr, flush=True)
+            hand_cal = str(calibrate_hand(Path(tmp) / "sim.hand.yaml"))
+        cases = [BenchRun(recipe_path, item, seed, str(root / f"{item_name(item)}-{seed}"), args.timeout_s, hand_cal,
+                          args.cell, args.randomise, f"{item_name(item)} seed {seed}")
+                 for item in items for seed in seed_range(args)]
+        rows, timing = run_bench(cases, args, _progress_note)
     table = summarise(rows)
     families = by_family(rows, sorted({item_name(i).rsplit("_s", 1)[0] for i in items})) if args.family else None
     if args.json:
-        out: dict[str, Any] = {"objects": table, "runs": rows}
+        out: dict[str, Any] = {"objects": table, "runs": rows, "executor": timing.as_dict()}
         if families is not None:
             out["families"] = families
         json.dump(out, sys.stdout, indent=2, default=str)

@@ -21,9 +21,15 @@ from pathlib import Path
 from typing import Any
 
 from vfgrasp_bt.app.bench._args import add_item_options, chosen_items, seed_range, sim_bench_parser
-from vfgrasp_bt.app.bench.adaptive import item_name, run_one
+from vfgrasp_bt.app.bench._runs import BenchRun, add_executor_options, run_bench
+from vfgrasp_bt.app.bench.adaptive import item_name
 
 PRODUCTS = ("toy_cake", "toy_cupcake", "sausage", "potato_chip", "cream_puff", "hamburger_steak")
+
+
+def _progress_note(case: BenchRun, run: dict[str, Any]) -> str:
+    return (f"{case.label}: {'ok' if run['success'] else 'FAIL'} ({run['outcome']}"
+            f"{': ' + run['reason'] if run['reason'] else ''}) {run['wall_s']} s")
 
 
 def run_details(run_dir: Path) -> dict[str, Any]:
@@ -69,27 +75,29 @@ def main(argv: list[str] | None = None) -> int:
     p = sim_bench_parser("recipes", __doc__, seeds=1, timeout_s=60.0, what="recipe (1: the default seed 0)")
     p.add_argument("--recipes", help=f"comma-separated product recipes (default: {','.join(PRODUCTS)})")
     add_item_options(p)
+    add_executor_options(p)
     args = p.parse_args(argv)
     names = args.recipes.split(",") if args.recipes else list(PRODUCTS)
     chosen = chosen_items(p, args)
-    rows = []
     with tempfile.TemporaryDirectory() as tmp:
         root = args.keep or Path(tmp)
+        cases = []
         for name in names:
-            recipe = load_recipe(trees_root() / f"{name}.yaml")
+            path = str(trees_root() / f"{name}.yaml")
+            recipe = load_recipe(path)
             items = chosen if chosen is not None else [(recipe.object or {}).get("sim") or name]
             for item in items:
                 obj = item_name(item)
                 for seed in seed_range(args):
                     run_dir = root / (f"{name}-{seed}" if chosen is None else f"{name}-{obj}-{seed}")
-                    run = run_one(recipe, item, seed, run_dir, args.timeout_s, randomise=args.randomise)
-                    rows.append(recipe_row(name, item, seed, run, run_dir))
-                    print(f"{name} {'' if chosen is None else obj + ' '}seed {seed}: "
-                          f"{'ok' if run['success'] else 'FAIL'} ({run['outcome']}"
-                          f"{': ' + run['reason'] if run['reason'] else ''}) {run['wall_s']} s",
-                          file=sys.stderr, flush=True)
+                    label = f"{name} {'' if chosen is None else obj + ' '}seed {seed}"
+                    cases.append(BenchRun(path, item, seed, str(run_dir), args.timeout_s, randomise=args.randomise,
+                                          label=label))
+        runs, timing = run_bench(cases, args, _progress_note)
+        rows = [recipe_row(Path(c.recipe).stem, c.item, c.seed, run, Path(c.run_dir)) for c, run in zip(cases, runs,
+                                                                                                        strict=True)]
     if args.json:
-        json.dump({"runs": rows}, sys.stdout, indent=2, default=str)
+        json.dump({"runs": rows, "executor": timing.as_dict()}, sys.stdout, indent=2, default=str)
         print()
     else:
         width = max([16, *(len(r["object"]) for r in rows)]) if chosen is not None else 0

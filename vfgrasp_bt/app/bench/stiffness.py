@@ -20,7 +20,8 @@ from pathlib import Path
 from typing import Any
 
 from vfgrasp_bt.app.bench._args import add_catalogue_options, catalogue_names, seed_range, sim_bench_parser
-from vfgrasp_bt.app.bench.adaptive import calibrate_hand, run_one, spread
+from vfgrasp_bt.app.bench._runs import BenchRun, add_executor_options, run_bench
+from vfgrasp_bt.app.bench.adaptive import calibrate_hand, spread
 
 MAX_SPREAD = 0.15
 
@@ -89,6 +90,13 @@ def _value(t: dict[str, Any]) -> str:
     return f"{'at least ' if t['bound'] else ''}{t['modulus_pa']:.3g} Pa"
 
 
+def _progress_note(case: BenchRun, run: dict[str, Any]) -> str:
+    row = probe_result(Path(case.run_dir))
+    said = (f"{row.get('klass')} k={row.get('stiffness_n_per_mm')} N/mm E={row.get('modulus_pa')} Pa"
+            if row.get("modulus_pa") else f"refused: {row.get('refused') or run['reason']}")
+    return f"{case.label}: {said} ({run['wall_s']} s)"
+
+
 def main(argv: list[str] | None = None) -> int:
     from vfgrasp_bt.app.recipe.loader import load_recipe
     from vfgrasp_bt.app.recipe.paths import trees_root
@@ -99,24 +107,20 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--plot", type=Path, help="also draw every probe's estimate against the catalogue (PNG)")
     p.add_argument("--calibrate", action="store_true",
                    help="measure the hand first (for deformation: travel) instead of the stored calibration")
+    add_executor_options(p)
     args = p.parse_args(argv)
     names = catalogue_names(args)
-    recipe = load_recipe(args.recipe or trees_root() / "stiffness_probe.yaml")
+    recipe_path = str(args.recipe or trees_root() / "stiffness_probe.yaml")
+    load_recipe(recipe_path)  # a broken recipe is reported here, once, not by every worker
     moduli = true_moduli(names)
-    rows = []
     with tempfile.TemporaryDirectory() as tmp:
         root = args.keep or Path(tmp)
-        hand_cal = calibrate_hand(Path(tmp) / "sim.hand.yaml") if args.calibrate else None
-        for name in names:
-            for seed in seed_range(args):
-                run_dir = root / f"{name}-{seed}"
-                run = run_one(recipe, name, seed, run_dir, args.timeout_s, hand_cal, args.cell)
-                row = {"object": name, "seed": seed, "true_modulus_pa": moduli[name], "wall_s": run["wall_s"],
-                       **probe_result(run_dir)}
-                rows.append(row)
-                said = (f"{row.get('klass')} k={row.get('stiffness_n_per_mm')} N/mm E={row.get('modulus_pa')} Pa"
-                        if row.get("modulus_pa") else f"refused: {row.get('refused') or run['reason']}")
-                print(f"{name} seed {seed}: {said} ({run['wall_s']} s)", file=sys.stderr, flush=True)
+        hand_cal = str(calibrate_hand(Path(tmp) / "sim.hand.yaml")) if args.calibrate else None
+        cases = [BenchRun(recipe_path, name, seed, str(root / f"{name}-{seed}"), args.timeout_s, hand_cal, args.cell,
+                          label=f"{name} seed {seed}") for name in names for seed in seed_range(args)]
+        runs, _timing = run_bench(cases, args, _progress_note)
+        rows = [{"object": c.item, "seed": c.seed, "true_modulus_pa": moduli[str(c.item)], "wall_s": run["wall_s"],
+                 **probe_result(Path(c.run_dir))} for c, run in zip(cases, runs, strict=True)]
     table = summarise(rows)
     order = ranking(table)
     if args.plot:

@@ -16,16 +16,7 @@ import numpy as np
 
 from drivers.cell import Cell, TruthSource, parse_safe_state
 from vfgrasp_bt.core.errors import CellConfigError, DeviceError, DeviceTimeout, Problem
-from vfgrasp_bt.core.types import (
-    FINGERS,
-    ArmMode,
-    ArmState,
-    FingerState,
-    Frame,
-    HandState,
-    Intrinsics,
-    Pose,
-)
+from vfgrasp_bt.core.types import FINGERS, ArmMode, ArmState, FingerState, Frame, HandState, Intrinsics, Pose
 from vfgrasp_bt.core.yamlsafe import check_keys, loc_of
 
 

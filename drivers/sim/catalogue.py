@@ -30,10 +30,10 @@ to the same rules.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -42,6 +42,7 @@ from vfgrasp_bt.core.errors import FileProblem, Location, ObjectFileError, Probl
 from vfgrasp_bt.core.types import HAND_APPEARANCE
 
 OBJECTS_DIR = Path(__file__).parent / "objects"
+T = TypeVar("T")
 SHAPES = ("box", "ellipsoid", "cylinder", "capsule", "disc", "thin_shell")
 SOFT_SHAPES = ("box", "ellipsoid", "cylinder", "disc")
 AXES = ("x", "y", "z")
@@ -387,15 +388,20 @@ def load_directory(directory: str | Path) -> list[ObjectSpec]:
     return load_catalogue(path)
 
 
-def load_catalogue(directory: Path = OBJECTS_DIR) -> list[ObjectSpec]:
-    """Every object, all files checked; problems of all files are raised together."""
-    specs: list[ObjectSpec] = []
+def load_each(paths: Iterable[Path], load: Callable[[Path], T]) -> list[T]:
+    """`load` every file, all of them checked: the problems of every file are raised together."""
+    out: list[T] = []
     problems: list[Problem] = []
-    for name in object_names(directory):
+    for path in paths:
         try:
-            specs.append(load_object_file(directory / f"{name}.yaml"))
+            out.append(load(path))
         except FileProblem as e:
             problems.extend(e.problems)
     if problems:
         raise ObjectFileError(problems)
-    return specs
+    return out
+
+
+def load_catalogue(directory: Path = OBJECTS_DIR) -> list[ObjectSpec]:
+    """Every object, all files checked; problems of all files are raised together."""
+    return load_each((directory / f"{name}.yaml" for name in object_names(directory)), load_object_file)

@@ -50,6 +50,7 @@ from drivers.sim.catalogue import (
     bgr_to_hsv,
     dot_color,
     in_hand_range,
+    load_each,
 )
 from vfgrasp_bt.core import yamlsafe
 from vfgrasp_bt.core.errors import FileProblem, ObjectFileError, Problem, did_you_mean
@@ -608,16 +609,7 @@ def load_family(name: str, directory: Path = FAMILIES_DIR) -> Family:
 
 def load_families(directory: Path = FAMILIES_DIR) -> list[Family]:
     """Every family, all files checked; problems of all files are raised together."""
-    out: list[Family] = []
-    problems: list[Problem] = []
-    for name in family_names(directory):
-        try:
-            out.append(load_family_file(directory / f"{name}.yaml"))
-        except FileProblem as e:
-            problems.extend(e.problems)
-    if problems:
-        raise ObjectFileError(problems)
-    return out
+    return load_each((directory / f"{name}.yaml" for name in family_names(directory)), load_family_file)
 
 
 def describe(family: Family) -> dict[str, Any]:

@@ -18,7 +18,7 @@ import math
 from dataclasses import dataclass
 
 from drivers.sim.catalogue import ObjectSpec, dot_color
-from vfgrasp_bt.core.types import FINGERS, HAND_APPEARANCE
+from vfgrasp_bt.core.types import FINGERS, HAND_APPEARANCE, Intrinsics
 
 PARK_Z_M = -2.0
 """Where the item waits before it is fed: under the (visual-only) floor, out of every view."""
@@ -95,12 +95,7 @@ FLEX_MIN_VERTICES_RANGE = (4, 8)
 
 @dataclass(frozen=True)
 class SceneParams:
-    width: int
-    height: int
-    fx: float
-    fy: float
-    ppx: float
-    ppy: float
+    intrinsics: Intrinsics
     timestep_s: float
     hand: HandGeometry = HandGeometry()
     camera: CameraMount = CameraMount()
@@ -305,11 +300,12 @@ def build_mjcf(scene: SceneParams, obj: ObjectSpec | None) -> str:
     """The whole cell as MJCF text. `obj` None gives an empty table (for tests and snapshots)."""
     h = scene.hand
     cam = scene.camera
-    half_w, half_h = scene.width / 2 - 0.5, scene.height / 2 - 0.5
+    image = scene.intrinsics
+    half_w, half_h = image.width / 2 - 0.5, image.height / 2 - 0.5
     # MuJoCo's principal offset is measured from the image centre, sign opposite to OpenCV's
     # (docs/simulation.md §3; checked by tests/drivers/sim/test_sim_render.py)
-    principal = _f(half_w - scene.ppx, half_h - scene.ppy)
-    offw, offh = max(scene.width, 64), max(scene.height, 64)
+    principal = _f(half_w - image.ppx, half_h - image.ppy)
+    offw, offh = max(image.width, 64), max(image.height, 64)
     fingers = "".join(_finger(n, s, h) for n, s in zip(FINGERS, (-1, 1), strict=True))
     tendons = "\n    ".join(
         f'<fixed name="{n}_tendon"><joint joint="{n}_j1" coef="{-h.r1_m}"/>'
@@ -385,8 +381,8 @@ def build_mjcf(scene: SceneParams, obj: ObjectSpec | None) -> str:
             <geom name="camera_case" type="box" size="0.021 0.012 0.0105"
                   pos="{_f(cam.pos_m[0], cam.pos_m[1] - 0.013, cam.pos_m[2] + 0.005)}" class="grey"/>
             <camera name="d405" pos="{_f(*cam.pos_m)}" xyaxes="{_f(*cam.xyaxes())}"
-                    resolution="{scene.width} {scene.height}" sensorsize="{scene.width} {scene.height}"
-                    focalpixel="{_f(scene.fx, scene.fy)}" principalpixel="{principal}"/>
+                    resolution="{image.width} {image.height}" sensorsize="{image.width} {image.height}"
+                    focalpixel="{_f(image.fx, image.fy)}" principalpixel="{principal}"/>
             {fingers}
           </body>
         </body>

@@ -101,8 +101,7 @@ class SimWorld:
         self.hand_geometry = hand or HandGeometry()
         self.limits = arm_limits or ArmLimits()
         self.servo = servo or ServoModel()
-        i = self.intrinsics
-        self.scene = SceneParams(width, height, i.fx, i.fy, i.ppx, i.ppy, self.timestep_s,
+        self.scene = SceneParams(self.intrinsics, self.timestep_s,
                                  self.hand_geometry, camera or CameraMount(), int(flex_min_vertices),
                                  float(contact_floor_mass_g))
         self.xml = build_mjcf(self.scene, obj)

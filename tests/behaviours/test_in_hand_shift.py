@@ -3,9 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
-from types import SimpleNamespace
 
-import numpy as np
 import py_trees
 import pytest
 from py_trees.common import ParallelPolicy, Status
@@ -14,6 +12,7 @@ from behaviours.force_hold import ForceHold
 from behaviours.in_hand_shift import InHandShift
 from behaviours.sense import Sense
 from tests.behaviours.force_world import accepted_estimate, squeeze_cell
+from tests.core.test_in_hand import MM_PER_PX, fake_frame, fake_object
 from vfgrasp_bt.core import keys as K
 
 BB = py_trees.blackboard.Blackboard
@@ -99,17 +98,6 @@ def test_waits_for_the_grip_force_to_settle():
     assert shift.feedback_message == "the grip force did not settle within 0.5 s"
 
 
-MM_PER_PX = 0.5  # the fake camera: 200 mm deep, fx 400 px
-
-
-def fake_frame(width=320, height=240, depth_mm=200):
-    return SimpleNamespace(depth=np.full((height, width), depth_mm, np.uint16), depth_scale_m=0.001,
-                           intrinsics=SimpleNamespace(fx=400.0, fy=400.0, ppx=width / 2, ppy=height / 2))
-
-
-def fake_object(x_px, seen=True):
-    mask = np.ones((10, 10), np.uint8) if seen else np.zeros((10, 10), np.uint8)
-    return SimpleNamespace(mask=mask, roi=(int(x_px) - 5, 100, int(x_px) + 5, 110), centroid_px=(x_px, 105.0))
 
 
 class Eye(py_trees.behaviour.Behaviour):

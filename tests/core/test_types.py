@@ -7,16 +7,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from vfgrasp_bt.core.types import (
-    FINGERS,
-    ArmMode,
-    ArmState,
-    FingerState,
-    Frame,
-    HandState,
-    Intrinsics,
-    Pose,
-)
+from vfgrasp_bt.core.types import FINGERS, ArmMode, ArmState, FingerState, Frame, HandState, Intrinsics, Pose
 
 INTR = Intrinsics(424, 240, 213.3, 213.3, 211.5, 119.5)
 

@@ -14,7 +14,7 @@ from vfgrasp_bt.core.types import HAND_APPEARANCE
 
 def scene(width=424, height=240, hand=None) -> SceneParams:
     i = d405_intrinsics(width, height)
-    return SceneParams(width, height, i.fx, i.fy, i.ppx, i.ppy, 0.002, hand or HandGeometry())
+    return SceneParams(i, 0.002, hand or HandGeometry())
 
 
 def test_empty_table_compiles_with_camera_sensors_and_tendons():

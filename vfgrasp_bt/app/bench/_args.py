@@ -7,6 +7,8 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from vfgrasp_bt.app.argtypes import non_negative_int, positive_int
+
 if TYPE_CHECKING:
     from drivers.sim.catalogue import ObjectSpec
 
@@ -27,8 +29,8 @@ def sim_bench_parser(name: str, doc: str, seeds: int, timeout_s: float, what: st
     """A parser with --json, --seeds (per `what`), --first-seed, --timeout-s and --keep."""
     p = BenchParser(prog=f"vfgrasp bench {name}", description=doc.splitlines()[0])
     p.add_argument("--json", action="store_true", help="print the results as JSON")
-    p.add_argument("--seeds", type=_positive, default=seeds, help=f"seeds per {what} (default {seeds})")
-    p.add_argument("--first-seed", type=_non_negative, default=0,
+    p.add_argument("--seeds", type=positive_int, default=seeds, help=f"seeds per {what} (default {seeds})")
+    p.add_argument("--first-seed", type=non_negative_int, default=0,
                    help="the first seed (default 0): e.g. 10 with --seeds 10 runs seeds 10-19, placements "
                         "no recipe parameter was chosen on")
     p.add_argument("--timeout-s", type=float, default=timeout_s,
@@ -36,23 +38,6 @@ def sim_bench_parser(name: str, doc: str, seeds: int, timeout_s: float, what: st
     p.add_argument("--keep", type=Path, help=keep_help)
     return p
 
-
-def _count(text: str, least: int) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if n < least:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= {least}, got {n}")
-    return n
-
-
-def _positive(text: str) -> int:
-    return _count(text, 1)
-
-
-def _non_negative(text: str) -> int:
-    return _count(text, 0)
 
 
 def seed_range(args: argparse.Namespace) -> range:
@@ -81,9 +66,9 @@ def add_item_options(p: argparse.ArgumentParser) -> None:
                    help="every object YAML file in DIR (e.g. written by `vfgrasp sim generate`)")
     p.add_argument("--family", metavar="NAME",
                    help="items drawn on the fly from a product family (`vfgrasp sim families`), or 'all'")
-    p.add_argument("--count", type=_positive, metavar="N",
+    p.add_argument("--count", type=positive_int, metavar="N",
                    help=f"items per family with --family (default {DEFAULT_FAMILY_COUNT})")
-    p.add_argument("--family-seed", type=_non_negative, default=0, metavar="S",
+    p.add_argument("--family-seed", type=non_negative_int, default=0, metavar="S",
                    help="the seed the family's items are drawn with (default 0)")
     p.add_argument("--randomise", action=argparse.BooleanOptionalAction, default=True,
                    help="domain randomisation per seed: mass, friction, size, modulus, damage limits, colours, "

@@ -16,6 +16,7 @@ import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import cv2
 import numpy as np
@@ -74,13 +75,35 @@ def _stats(samples_s: list[float]) -> dict[str, float]:
     return {"median_ms": float(np.median(a)), "p95_ms": float(np.percentile(a, 95))}
 
 
+class _Watch:
+    """The grasp indices and the drop and rotation guards a squeeze feeds every frame: the first
+    frame starts them, each later one updates them (timed apart by the caller)."""
+
+    def __init__(self, monitor: Any):
+        self.monitor, self.drop, self.turn = monitor, DropGuard(15.0), RotationGuard(8.0)
+        self.observations: list[Observation] = []
+        self.values: list[Any] = []
+
+    def start(self, frame: Any, obs: Observation) -> None:
+        self.monitor.start(frame, obs)
+        self.drop.start(obs)
+        self.turn.start(obs)
+        self.observations.append(obs)
+
+    def indices(self, frame: Any, obs: Observation) -> None:
+        self.values.append(self.monitor.update(frame, obs))
+        self.observations.append(obs)
+
+    def guards(self, obs: Observation) -> None:
+        self.drop.update(obs)
+        self.turn.update(obs)
+
+
 def run_roi(seq: Sequence, points: int) -> tuple[dict[str, dict[str, float]], list[Observation], list]:
     settings = PerceptionSettings(track_points=points)
     perceiver = Perceiver(settings)
-    monitor = GraspIndexMonitor(BENCH_THRESHOLDS, settings)
-    drop, turn = DropGuard(15.0), RotationGuard(8.0)
+    watch = _Watch(GraspIndexMonitor(BENCH_THRESHOLDS, settings))
     times: dict[str, list[float]] = {k: [] for k in ROI_STAGES}
-    observations, values = [], []
     clock = time.perf_counter
     for i, frame in enumerate(seq.frames):
         t0 = clock()
@@ -92,49 +115,37 @@ def run_roi(seq: Sequence, points: int) -> tuple[dict[str, dict[str, float]], li
         t3 = clock()
         obs = Observation(hand, obj, con, frame.index, frame.timestamp_s)
         if i == 0:
-            monitor.start(frame, obs)
-            drop.start(obs)
-            turn.start(obs)
-            observations.append(obs)
+            watch.start(frame, obs)
             continue
-        values.append(monitor.update(frame, obs))
+        watch.indices(frame, obs)
         t4 = clock()
-        drop.update(obs)
-        turn.update(obs)
+        watch.guards(obs)
         t5 = clock()
         for k, dt in zip(ROI_STAGES, (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4, t5 - t0), strict=True):
             times[k].append(dt)
-        observations.append(obs)
-    return {k: _stats(v) for k, v in times.items()}, observations, values
+    return {k: _stats(v) for k, v in times.items()}, watch.observations, watch.values
 
 
 def run_naive(seq: Sequence, points: int) -> tuple[dict[str, dict[str, float]], list[Observation], list]:
     settings = PerceptionSettings(track_points=points)
     perceiver = NaivePerceiver(settings)
-    monitor = NaiveGraspIndexMonitor(BENCH_THRESHOLDS, settings)
-    drop, turn = DropGuard(15.0), RotationGuard(8.0)
+    watch = _Watch(NaiveGraspIndexMonitor(BENCH_THRESHOLDS, settings))
     times: dict[str, list[float]] = {k: [] for k in NAIVE_STAGES}
-    observations, values = [], []
     clock = time.perf_counter
     for i, frame in enumerate(seq.frames):
         t0 = clock()
         obs = perceiver.observe(frame, seq.model)
         t1 = clock()
         if i == 0:
-            monitor.start(frame, obs)
-            drop.start(obs)
-            turn.start(obs)
-            observations.append(obs)
+            watch.start(frame, obs)
             continue
-        values.append(monitor.update(frame, obs))
+        watch.indices(frame, obs)
         t2 = clock()
-        drop.update(obs)
-        turn.update(obs)
+        watch.guards(obs)
         t3 = clock()
         for k, dt in zip(NAIVE_STAGES, (t1 - t0, t2 - t1, t3 - t2, t3 - t0), strict=True):
             times[k].append(dt)
-        observations.append(obs)
-    return {k: _stats(v) for k, v in times.items()}, observations, values
+    return {k: _stats(v) for k, v in times.items()}, watch.observations, watch.values
 
 
 def agreement(roi: tuple[list[Observation], list], naive: tuple[list[Observation], list]) -> dict[str, float]:

@@ -11,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
+from vfgrasp_bt.app.argtypes import non_negative_int, positive_int
+
 LABEL_LEGEND = "0 background, 1 table, 2 hand, 3 object, 4 arm"
 
 
@@ -45,23 +47,6 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     n.set_defaults(func=run)
     p.set_defaults(func=lambda args: (p.print_help(), 1)[1])
 
-
-def _whole_number(text: str, least: int) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if n < least:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= {least}, got {n}")
-    return n
-
-
-def positive_int(text: str) -> int:
-    return _whole_number(text, 1)
-
-
-def non_negative_int(text: str) -> int:
-    return _whole_number(text, 0)
 
 
 def _objects(args: argparse.Namespace) -> int:

@@ -40,8 +40,19 @@ class EdgeLine:
         return self.slope * y_px + self.intercept_px
 
 
+class _Millimetres:
+    """`gap_mm` from a gap in pixels and the scale at the pads' depth (None without depth)."""
+
+    gap_px: float
+    mm_per_px: float | None
+
+    @property
+    def gap_mm(self) -> float | None:
+        return None if self.mm_per_px is None else self.gap_px * self.mm_per_px
+
+
 @dataclass(frozen=True)
-class PadGap:
+class PadGap(_Millimetres):
     """The distance between the pads' inner edges.
 
     `gap_px` is the mean over the rows used of the per-row distance between the sub-pixel inner
@@ -59,10 +70,6 @@ class PadGap:
     right: EdgeLine
     depth_m: float | None
     mm_per_px: float | None
-
-    @property
-    def gap_mm(self) -> float | None:
-        return None if self.mm_per_px is None else self.gap_px * self.mm_per_px
 
 
 def _edge_subpixel(row_bgr: np.ndarray, x_last: int, step: int) -> float | None:
@@ -163,7 +170,7 @@ def contact_rows(color_bgr: np.ndarray, object_mask: np.ndarray | None, split_x:
 
 
 @dataclass(frozen=True)
-class ContactGap:
+class ContactGap(_Millimetres):
     """The pads' gap where each pad touches the item, in one frame.
 
     `left_rows` / `right_rows` are the rows where the item's pixels reach that pad's inner edge
@@ -179,10 +186,6 @@ class ContactGap:
     right: EdgeLine
     depth_m: float | None
     mm_per_px: float | None
-
-    @property
-    def gap_mm(self) -> float | None:
-        return None if self.mm_per_px is None else self.gap_px * self.mm_per_px
 
 
 def _touching(obj: np.ndarray, ys: np.ndarray, xl: np.ndarray, xr: np.ndarray, touch_px: int

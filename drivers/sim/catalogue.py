@@ -351,30 +351,44 @@ def parse_object(data: Any, file: str) -> ObjectSpec:
         sources=tuple(sources), path=file)
 
 
-def load_object_file(path: str | Path) -> ObjectSpec:
+def read_yaml(path: str | Path) -> Any:
+    """A file's YAML; its problems as an ObjectFileError (file:line:column)."""
     try:
-        data = yamlsafe.load_file(path)
+        return yamlsafe.load_file(path)
     except ObjectFileError:
         raise
     except FileProblem as e:
         raise ObjectFileError(e.problems) from None
-    return parse_object(data, str(path))
+
+
+def yaml_names(directory: Path) -> list[str]:
+    """The stems of a folder's YAML files, sorted."""
+    return sorted(p.stem for p in directory.glob("*.yaml"))
+
+
+def load_named(name: str, directory: Path, load_file: Callable[[str | Path], T], what: str, plural: str) -> T:
+    """A file of `directory` by name, or a path to a YAML file; an unknown name says the near miss
+    and every name there is."""
+    if name.endswith((".yaml", ".yml")):
+        return load_file(name)
+    path = directory / f"{name}.yaml"
+    if not path.exists():
+        names = yaml_names(directory)
+        raise ObjectFileError.at(name, f"no such {what}{did_you_mean(name, names)}; {plural}: {', '.join(names)}")
+    return load_file(path)
+
+
+def load_object_file(path: str | Path) -> ObjectSpec:
+    return parse_object(read_yaml(path), str(path))
 
 
 def object_names(directory: Path = OBJECTS_DIR) -> list[str]:
-    return sorted(p.stem for p in directory.glob("*.yaml"))
+    return yaml_names(directory)
 
 
 def load_object(name: str, directory: Path = OBJECTS_DIR) -> ObjectSpec:
     """A catalogue object by name ('sausage') or a path to an object YAML file."""
-    if name.endswith((".yaml", ".yml")):
-        return load_object_file(name)
-    path = directory / f"{name}.yaml"
-    if not path.exists():
-        names = object_names(directory)
-        raise ObjectFileError.at(name, f"no such object in the catalogue{did_you_mean(name, names)}; "
-                                       f"objects: {', '.join(names)}")
-    return load_object_file(path)
+    return load_named(name, directory, load_object_file, "object in the catalogue", "objects")
 
 
 def load_directory(directory: str | Path) -> list[ObjectSpec]:

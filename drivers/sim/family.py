@@ -51,9 +51,12 @@ from drivers.sim.catalogue import (
     dot_color,
     in_hand_range,
     load_each,
+    load_named,
+    read_yaml,
+    yaml_names,
 )
 from vfgrasp_bt.core import yamlsafe
-from vfgrasp_bt.core.errors import FileProblem, ObjectFileError, Problem, did_you_mean
+from vfgrasp_bt.core.errors import ObjectFileError, Problem, did_you_mean
 from vfgrasp_bt.core.types import HAND_APPEARANCE
 
 FAMILIES_DIR = Path(__file__).parent / "families"
@@ -582,29 +585,16 @@ def parse_family(data: Any, file: str) -> Family:
 
 
 def family_names(directory: Path = FAMILIES_DIR) -> list[str]:
-    return sorted(p.stem for p in directory.glob("*.yaml"))
+    return yaml_names(directory)
 
 
 def load_family_file(path: str | Path) -> Family:
-    try:
-        data = yamlsafe.load_file(path)
-    except ObjectFileError:
-        raise
-    except FileProblem as e:
-        raise ObjectFileError(e.problems) from None
-    return parse_family(data, str(path))
+    return parse_family(read_yaml(path), str(path))
 
 
 def load_family(name: str, directory: Path = FAMILIES_DIR) -> Family:
     """A family by name ('rigid_cups') or a path to a family YAML file."""
-    if name.endswith((".yaml", ".yml")):
-        return load_family_file(name)
-    path = directory / f"{name}.yaml"
-    if not path.exists():
-        names = family_names(directory)
-        raise ObjectFileError.at(name, f"no such product family{did_you_mean(name, names)}; families: "
-                                       f"{', '.join(names)}")
-    return load_family_file(path)
+    return load_named(name, directory, load_family_file, "product family", "families")
 
 
 def load_families(directory: Path = FAMILIES_DIR) -> list[Family]:

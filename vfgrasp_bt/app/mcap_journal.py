@@ -19,11 +19,17 @@ write short when a fatal signal arrives between two pages). On `close()` the fil
 an ordinary indexed, chunked MCAP (into a temporary file, then renamed over it), so a finished run
 seeks fast in Foxglove; if that fails (a full disk), the journal, valid as it is, stays.
 
+The space the next records go to is allocated (`posix_fallocate`) when the free space is
+reserved, so a full disk shows as an `OSError` (ENOSPC) from the call that reserves it, before
+anything is made visible: the file stays valid, and the caller decides what to do. A short write
+(which the kernel reports instead of an error) is raised as ENOSPC too.
+
 Power loss is not covered (the page cache is not synced after every write).
 """
 
 from __future__ import annotations
 
+import errno
 import os
 import struct
 from pathlib import Path
@@ -52,6 +58,13 @@ def _tail() -> bytes:
     b = RecordBuilder()
     Footer(summary_start=0, summary_offset_start=0, summary_crc=0).write(b)
     return b.end() + MAGIC
+
+
+def _pwrite(fd: int, data: bytes, offset: int) -> None:
+    """Write all of `data` at `offset`; a short write (the disk filled up) is raised as ENOSPC."""
+    written = os.pwrite(fd, data, offset)
+    if written != len(data):
+        raise OSError(errno.ENOSPC, f"{os.strerror(errno.ENOSPC)} ({written} of {len(data)} bytes written)")
 
 
 def _safe(offset: int, size: int) -> bool:
@@ -85,7 +98,7 @@ class McapJournal:
         tmp = self.path.with_name(f".{self.path.name}.new")
         fd = os.open(tmp, os.O_RDWR | os.O_CREAT | os.O_TRUNC, 0o644)
         try:
-            os.pwrite(fd, first, 0)
+            _pwrite(fd, first, 0)
             os.link(tmp, self.path)  # refuses an existing file: one run, one log
         except BaseException:
             os.close(fd)
@@ -150,16 +163,18 @@ class McapJournal:
         if nxt + HEADER_LEN > self._footer:
             self._grow(nxt + HEADER_LEN + GROW)
         # 1. invisible: the records and a new pad header inside the current pad's payload
-        os.pwrite(self._fd, data + filler + _pad_header(self._footer - nxt - HEADER_LEN), start)
+        _pwrite(self._fd, data + filler + _pad_header(self._footer - nxt - HEADER_LEN), start)
         # 2. one small write shows them: the old pad now covers nothing
-        os.pwrite(self._fd, struct.pack("<Q", 0), self._pad + 1)
+        _pwrite(self._fd, struct.pack("<Q", 0), self._pad + 1)
         self._pad = nxt
 
     def _grow(self, at_least: int) -> None:
         footer = self._footer_at(at_least)
-        # the new footer first: a linear reader still stops at the old one, which the pad ends at
-        os.pwrite(self._fd, _tail(), footer)
-        os.pwrite(self._fd, struct.pack("<Q", footer - self._pad - HEADER_LEN), self._pad + 1)
+        # the space first (ENOSPC here changes nothing), then the new footer: a linear reader still
+        # stops at the old one, which the pad ends at
+        os.posix_fallocate(self._fd, self._footer, footer + TAIL_LEN - self._footer)
+        _pwrite(self._fd, _tail(), footer)
+        _pwrite(self._fd, struct.pack("<Q", footer - self._pad - HEADER_LEN), self._pad + 1)
         self._footer = footer
 
     # closing -----------------------------------------------------------------------------------

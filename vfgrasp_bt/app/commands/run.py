@@ -25,8 +25,18 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--run-dir", type=Path, help="run folder (default runs/<time>-<recipe>)")
     p.add_argument("--frames-every", type=int, default=1,
                    help="record every Nth camera frame into the run log (0: none; default 1)")
-    p.add_argument("--quiet", action="store_true", help="no progress output")
-    p.add_argument("--json", action="store_true", help="print the run summary as JSON on stdout")
+    p.add_argument("--image-format", choices=("png", "jpeg"), default="png",
+                   help="colour frames in the run log: png (lossless, what a replay needs; default) or jpeg")
+    p.add_argument("--live", nargs="?", type=int, const=8765, metavar="PORT",
+                   help="serve the run's channels to Foxglove over WebSocket on 127.0.0.1:PORT (default 8765) "
+                        "while it goes")
+    p.add_argument("--tree", action="store_true",
+                   help="draw the tree with each node's status in the terminal, again whenever a status changes")
+    p.add_argument("--quiet", action="store_true",
+                   help="no progress and no summary: only the exit code, and one line when a device, the run "
+                        "record or the safe state failed")
+    p.add_argument("--json", action="store_true",
+                   help="print the run summary as JSON on stdout (the text summary then goes to stderr)")
     p.set_defaults(func=run)
 
 
@@ -72,6 +82,31 @@ def cell_config_for(cell: str, recipe: Any, object_name: str | None, seed: int |
     return config
 
 
+ABNORMAL = ("device_error", "record_error", "error")
+"""Outcomes that `--quiet` still reports in one line (a failed safe state too)."""
+
+
+def report(result: Any, quiet: bool, as_json: bool) -> None:
+    """The run's result: the summary on stdout (JSON with --json, the text then on stderr); with
+    --quiet only one line on stderr when something other than the recipe went wrong."""
+    from vfgrasp_bt.app.record import to_jsonable
+    from vfgrasp_bt.app.run_summary import summary_text
+
+    s = result.summary
+    if quiet:
+        problems = (s.get("safe_state") or {}).get("problems") or []
+        if result.outcome in ABNORMAL:
+            kind = "device error" if result.outcome == "device_error" else "error"
+            print(f"{kind}: {result.reason}", file=sys.stderr)
+        if problems:
+            print(f"safe state FAILED: {'; '.join(problems)}", file=sys.stderr)
+    else:
+        print(summary_text(s, result.run_dir), file=sys.stderr if as_json else sys.stdout, flush=True)
+    if as_json:
+        json.dump(to_jsonable(s), sys.stdout, indent=2)
+        print()
+
+
 def run(args: argparse.Namespace) -> int:
     from drivers import make_cell
     from vfgrasp_bt.app.recipe.loader import load_recipe
@@ -80,11 +115,8 @@ def run(args: argparse.Namespace) -> int:
     recipe = load_recipe(resolve_recipe(args.recipe))
     cell = make_cell(cell_config_for(args.cell, recipe, args.object, args.seed))
     options = RunOptions(timeout_s=args.timeout_s, run_dir=args.run_dir, frames_every=args.frames_every,
-                         quiet=args.quiet)
+                         image_format=args.image_format, quiet=args.quiet, live_port=args.live,
+                         tree_view=args.tree)
     result = run_recipe(recipe, cell, options)
-    if args.json:
-        from vfgrasp_bt.app.record import to_jsonable
-
-        json.dump(to_jsonable(result.summary), sys.stdout, indent=2)
-        print()
+    report(result, args.quiet, args.json)
     return 0 if result.ok else 2

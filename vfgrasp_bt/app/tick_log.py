@@ -1,0 +1,81 @@
+"""What the runner logs each control cycle: driver states, closures, forces, transforms, the grasp
+indices and guards, every node's status and the whole declared blackboard (channels.py)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import py_trees
+
+from vfgrasp_bt.app import channels as ch
+from vfgrasp_bt.app.record import RunRecord, to_jsonable
+from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core.camera_mount import CameraInHand
+
+
+def _get(key: str) -> Any:
+    try:
+        return py_trees.blackboard.Blackboard.get(key)
+    except KeyError:
+        return None
+
+
+def node_tag(node: py_trees.behaviour.Behaviour) -> str:
+    """A node's behaviour tag, or its py_trees class for composites and decorators."""
+    return str(getattr(node, "tag", "") or type(node).__name__.lower())
+
+
+def tree_status(root: py_trees.behaviour.Behaviour, tree: py_trees.behaviour.Behaviour) -> dict[str, Any]:
+    tip = tree.tip()
+    return {"status": tree.status.name, "tip": tip.name if tip is not None else "",
+            "nodes": [{"path": n.name, "tag": node_tag(n), "status": n.status.name, "feedback": n.feedback_message}
+                      for n in root.iterate()]}
+
+
+class TickLog:
+    """Publishes one cycle's messages to a run record."""
+
+    def __init__(self, record: RunRecord, root: py_trees.behaviour.Behaviour, tree: py_trees.behaviour.Behaviour,
+                 hand: Any, mount: CameraInHand | None, travel_mm_per_closure: float):
+        self.record, self.root, self.tree, self.hand = record, root, tree, hand
+        self.mount, self.travel = mount, travel_mm_per_closure
+
+    def log(self, tick: int, now_s: float, cycle: dict[str, Any] | None) -> None:
+        r = self.record
+        head = {"tick": tick, "cell_time_s": now_s}
+        frame, hand, arm = _get(K.CAMERA_FRAME), _get(K.HAND_STATE), _get(K.ARM_STATE)
+        if frame is not None:
+            r.frame(frame, tick)
+            obs = _get(K.OBSERVATION)
+            if obs is not None and r.frames_every and frame.index % r.frames_every == 0:
+                ns = r.stamp_ns(frame.timestamp_s)
+                r.publisher.publish("/camera/annotations", ns, ch.annotations(ns, obs))
+        closure = None
+        if hand is not None:
+            r.publish("/hand/state", now_s, {**head, **to_jsonable(hand)})
+            closure = {f: s.closure for f, s in hand.fingers.items()}
+            r.publish("/hand/closure", now_s, {**head, "measured": closure, "commanded": self.hand.commanded})
+        if arm is not None:
+            r.publish("/arm/state", now_s, {**head, **to_jsonable(arm)})
+        r.publish_bytes("/tf", now_s, ch.transforms(r.stamp_ns(now_s), arm.pose if arm is not None else None,
+                                                    self.mount, closure, self.travel))
+        measured, target = _get(K.FORCE_N), _get(K.FORCE_TARGET)
+        if measured is not None or target is not None:
+            r.publish("/force", now_s, {**head, "measured_n": measured, "target_n": target})
+        ifg = _get(K.IFG)
+        if ifg is not None:
+            r.publish("/grasp/ifg", now_s, {**head, **to_jsonable(ifg)})
+        guards = {"detections": _get(K.GUARD_EVENTS), "item_dropped": _get(K.ITEM_DROPPED) or None,
+                  "item_rise_mm": _get(K.ITEM_RISE_MM)}
+        if any(v is not None for v in guards.values()):
+            r.publish("/guards", now_s, {**head, **guards})
+        r.publish("/tree", now_s, {**head, **tree_status(self.root, self.tree)})
+        values = {}
+        for key in K.SCHEMA:
+            v = _get(key)
+            if v is not None:
+                values[key] = v
+        r.publish("/blackboard", now_s, {**head, "values": values})
+        if cycle is not None:
+            r.publish("/runner/cycle", now_s, {**head, **{f"{s}_ms": v for s, v in cycle.items()
+                                                          if s != "overrun"}, "overrun": cycle["overrun"]})

@@ -10,9 +10,9 @@ faithful.
 
 from __future__ import annotations
 
-import base64
 import json
-from collections.abc import Mapping
+import struct
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -26,6 +26,10 @@ from vfgrasp_bt.core.camera_mount import parse_camera_in_hand
 from vfgrasp_bt.core.errors import CellConfigError, DeviceTimeout
 from vfgrasp_bt.core.types import FINGERS, ArmMode, ArmState, FingerState, Frame, HandState, Intrinsics, Pose
 from vfgrasp_bt.core.yamlsafe import check_keys
+
+TOPICS = ("/camera/frame", "/camera/color", "/camera/depth/raw", "/hand/state", "/arm/state", "/force")
+"""What a replay reads from a run log (docs/records.md): the frame's facts, the lossless colour
+and depth images, and the driver states of each cycle."""
 
 
 @dataclass
@@ -49,40 +53,126 @@ def _arm(d: Mapping[str, Any]) -> ArmState:
                     d.get("error"), float(d.get("timestamp_s") or 0.0))
 
 
+# protobuf, as far as a replay needs it: the top-level fields of a message, named from its schema
+def _varint(data: bytes, i: int) -> tuple[int, int]:
+    shift = value = 0
+    while True:
+        b = data[i]
+        i += 1
+        value |= (b & 0x7F) << shift
+        if b < 0x80:
+            return value, i
+        shift += 7
+
+
+def _wire(data: bytes) -> Iterator[tuple[int, Any]]:
+    """(field number, value) of each field: ints for varints, bytes for the rest."""
+    i = 0
+    while i < len(data):
+        key, i = _varint(data, i)
+        wire = key & 7
+        if wire == 0:
+            value, i = _varint(data, i)
+        elif wire == 2:
+            n, i = _varint(data, i)
+            value, i = data[i:i + n], i + n
+        elif wire in (1, 5):
+            n = 8 if wire == 1 else 4
+            value, i = data[i:i + n], i + n
+        else:
+            raise ValueError(f"protobuf wire type {wire} is not supported")
+        yield key >> 3, value
+
+
+def field_numbers(schema_data: bytes, message: str) -> dict[str, tuple[int, int]]:
+    """Field name -> (number, descriptor type) of `message` (e.g. 'foxglove.CompressedImage') in a
+    FileDescriptorSet."""
+    for num, file in _wire(schema_data):
+        if num != 1:
+            continue
+        package = next((v.decode() for n, v in _wire(file) if n == 2), "")
+        for n, desc in _wire(file):
+            if n != 4:
+                continue
+            name = next((v.decode() for m, v in _wire(desc) if m == 1), "")
+            if f"{package}.{name}".lstrip(".") == message:
+                fields = [dict(_wire(f)) for m, f in _wire(desc) if m == 2]
+                return {f[1].decode(): (int(f[3]), int(f.get(5, 0))) for f in fields if 1 in f and 3 in f}
+    raise ValueError(f"schema has no message {message}")
+
+
+_SCALARS = {1: "<d", 2: "<f", 6: "<Q", 7: "<I", 15: "<i", 16: "<q"}  # double, float, (s)fixed32/64
+
+
+def decode_fields(schema_name: str, schema_data: bytes, data: bytes) -> dict[str, Any]:
+    """A protobuf message's top-level fields by name: numbers (a packed repeated field as a list),
+    text, bytes (nested messages as their bytes; a field repeated unpacked keeps its last value)."""
+    fields = {num: (name, kind) for name, (num, kind) in field_numbers(schema_data, schema_name).items()}
+    out: dict[str, Any] = {}
+    for n, v in _wire(data):
+        if n not in fields:
+            continue
+        name, kind = fields[n]
+        if kind in _SCALARS and isinstance(v, bytes):
+            values = [x[0] for x in struct.iter_unpack(_SCALARS[kind], v)]  # packed when repeated
+            v = values[0] if len(v) == struct.calcsize(_SCALARS[kind]) else values
+        elif kind == 9:
+            v = v.decode()
+        out[name] = v
+    return out
+
+
 def load_ticks(log: Path) -> list[Tick]:
-    """Group a run log's messages by cell time into ticks (frame + states)."""
+    """The recorded cycles that have a whole frame (facts, colour and depth), in order, each with
+    the driver states of its cycle. A truncated or corrupted log raises CellConfigError."""
+    try:
+        return _load_ticks(log)
+    except CellConfigError:
+        raise
+    except Exception as e:  # noqa: BLE001 - whatever a damaged file raises, refuse it in one line
+        raise CellConfigError.at(str(log), f"truncated or corrupted run log ({type(e).__name__}: {e})") from None
+
+
+def _load_ticks(log: Path) -> list[Tick]:
     from mcap.reader import make_reader
 
-    by_time: dict[int, Tick] = {}
-    colour: dict[int, np.ndarray] = {}
+    facts: dict[int, dict[str, Any]] = {}  # by tick
+    images: dict[str, dict[int, np.ndarray]] = {"/camera/color": {}, "/camera/depth/raw": {}}  # by log time
+    frame_ns: dict[int, int] = {}
+    states: dict[str, dict[int, Any]] = {"/hand/state": {}, "/arm/state": {}, "/force": {}}
     with open(log, "rb") as f:
-        for _schema, channel, message in make_reader(f).iter_messages():
+        for schema, channel, message in make_reader(f).iter_messages(topics=list(TOPICS)):
             topic = channel.topic
-            if topic not in ("/camera/color", "/camera/depth", "/hand/state", "/arm/state", "/force"):
+            if topic in images:
+                png = decode_fields(schema.name, schema.data, message.data)["data"]
+                img = cv2.imdecode(np.frombuffer(png, np.uint8),
+                                   cv2.IMREAD_COLOR if topic == "/camera/color" else cv2.IMREAD_UNCHANGED)
+                if img is None:
+                    raise CellConfigError.at(str(log), f"a {topic} image at {message.log_time} ns does not decode")
+                images[topic][message.log_time] = img
                 continue
-            tick = by_time.setdefault(message.log_time, Tick(message.log_time / 1e9))
             data = json.loads(message.data)
-            if data is None:
-                continue
-            if topic == "/camera/color":
-                raw = np.frombuffer(base64.b64decode(data["data"]), np.uint8)
-                colour[message.log_time] = cv2.imdecode(raw, cv2.IMREAD_COLOR)
-            elif topic == "/camera/depth":
-                raw = np.frombuffer(base64.b64decode(data["data"]), np.uint8)
-                depth = cv2.imdecode(raw, cv2.IMREAD_UNCHANGED)
-                w, h, fx, fy, ppx, ppy = data["intrinsics"]
-                index = int(str(data["frame_id"]).rpartition(":")[2])
-                img = colour.get(message.log_time)
-                if img is not None:
-                    tick.frame = Frame(img, depth.astype(np.uint16), float(data["depth_scale_m"]),
-                                       Intrinsics(int(w), int(h), fx, fy, ppx, ppy), tick.time_s, index)
-            elif topic == "/hand/state":
-                tick.hand = _hand(data)
-            elif topic == "/arm/state":
-                tick.arm = _arm(data)
+            if topic == "/camera/frame":
+                facts[int(data["tick"])] = data
+                frame_ns[int(data["tick"])] = message.log_time
             else:
-                tick.force = {k: float(v) for k, v in data.items()}
-    return [by_time[t] for t in sorted(by_time) if by_time[t].frame is not None]
+                states[topic].setdefault(int(data["tick"]), data)  # the first: a later one is the safe state's
+    ticks = []
+    for n in sorted(facts):
+        d, ns = facts[n], frame_ns[n]
+        colour, depth = images["/camera/color"].get(ns), images["/camera/depth/raw"].get(ns)
+        if colour is None or depth is None:
+            continue  # the run stopped before this frame's images were written
+        intr = Intrinsics(int(d["width"]), int(d["height"]), float(d["fx"]), float(d["fy"]), float(d["ppx"]),
+                          float(d["ppy"]), tuple(float(c) for c in d.get("coeffs", ())))
+        t = float(d["timestamp_s"])
+        hand, arm, force = (states[k].get(n) for k in ("/hand/state", "/arm/state", "/force"))
+        measured = (force or {}).get("measured_n")
+        ticks.append(Tick(t, Frame(colour, depth.astype(np.uint16), float(d["depth_scale_m"]), intr, t,
+                                   int(d["index"])),
+                          _hand(hand) if hand else None, _arm(arm) if arm else None,
+                          {k: float(v) for k, v in measured.items()} if measured else None))
+    return ticks
 
 
 class ReplayClock:

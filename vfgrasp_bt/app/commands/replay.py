@@ -24,7 +24,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def decisions(summary: dict[str, Any]) -> list[tuple[float, str, str, str]]:
     return [(round(float(e["time_s"]), 3), e["stage"], e["kind"], e.get("message", ""))
-            for e in summary.get("decisions", []) + summary.get("failures", [])]
+            for e in summary.get("decisions", []) + summary.get("failures", [])
+            if isinstance(e, dict) and {"time_s", "stage", "kind"} <= e.keys()]
 
 
 def run(args: argparse.Namespace) -> int:
@@ -37,12 +38,18 @@ def run(args: argparse.Namespace) -> int:
     original_summary = args.run / "summary.json"
     if not original_summary.is_file():
         raise FileProblem.at(str(args.run), "not a run folder (no summary.json)")
+    try:
+        before = json.loads(original_summary.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
+        raise FileProblem.at(str(original_summary), f"not a readable run summary ({e})") from None
+    if not isinstance(before, dict) or not isinstance(before.get("decisions", []), list) \
+            or not isinstance(before.get("failures", []), list):
+        raise FileProblem.at(str(original_summary), "not a run summary (expected a JSON object with decisions)")
     recipe_path = resolve_recipe(args.recipe) if args.recipe else args.run / "recipe.resolved.yaml"
     recipe = load_recipe(recipe_path)
     cell = make_cell({"kind": "replay", "run": str(args.run), "_path": str(args.run)})
     result = run_recipe(recipe, cell, RunOptions(run_dir=args.run_dir, quiet=args.quiet, frames_every=0,
                                                  runs_root=Path("runs")))
-    before = json.loads(original_summary.read_text())
     report = {"original": {"outcome": before.get("outcome"), "decisions": decisions(before)},
               "replay": {"outcome": result.outcome, "decisions": decisions(result.summary),
                          "run_dir": str(result.run_dir)}}

@@ -2,7 +2,7 @@
 
 Acceptance of issue 7: the servo settles within 10 % of its target in under 0.5 s and holds it
 through the lift disturbance; its plot is in the run folder. Everything is read back from what the
-runner recorded (log.mcap: /force per tick and /force/target_n on /blackboard; summary.json: the
+runner recorded (log.mcap: /force per tick, measured and target; summary.json: the
 stages' times and the plots), so this also checks that a run folder carries that evidence. Whether
 the pick and place worked is judged by the sim's ground truth.
 """
@@ -28,16 +28,9 @@ def force_series(log: Path) -> list[tuple[float, dict[str, float], dict[str, flo
     """(time s, measured N per finger, target N per finger or None) for every tick of a run."""
     from mcap.reader import make_reader
 
-    ticks: dict[int, dict[str, dict]] = {}
     with log.open("rb") as f:
-        for _schema, channel, msg in make_reader(f).iter_messages(topics=["/force", "/blackboard"]):
-            ticks.setdefault(msg.log_time, {})[channel.topic] = json.loads(msg.data)
-    out = []
-    for t_ns in sorted(ticks):
-        row = ticks[t_ns]
-        if "/force" in row:
-            out.append((t_ns / 1e9, row["/force"], (row.get("/blackboard") or {}).get("/force/target_n")))
-    return out
+        rows = [json.loads(msg.data) for _s, _c, msg in make_reader(f).iter_messages(topics=["/force"])]
+    return [(r["cell_time_s"], r["measured_n"], r["target_n"]) for r in rows if r["measured_n"] is not None]
 
 
 def within(measured: dict[str, float], target: dict[str, float], share: float) -> bool:

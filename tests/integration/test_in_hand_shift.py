@@ -5,7 +5,7 @@ Acceptance of issue 7: an in-hand shift of 10 mm lands within 2 mm, the grip for
 (grasp, stiffness probe, force hold, lift 30 mm, then the shift beside the force servo): 0 mm,
 +10 mm and -10 mm. The landing is judged by the sim's ground truth (object position relative to
 the TCP at the end, against the 0 mm run); the force from what the runner logged (log.mcap:
-/force per tick, /force/target_n on /blackboard) over the shift stage's ticks.
+/force per tick, measured and target) over the shift stage's ticks.
 """
 
 from __future__ import annotations
@@ -63,12 +63,9 @@ def force_series(log: Path) -> list[tuple[float, dict[str, float], dict[str, flo
     """(time s, measured N per finger, target N per finger or None) for every tick of a run."""
     from mcap.reader import make_reader
 
-    ticks: dict[int, dict[str, dict]] = {}
     with log.open("rb") as f:
-        for _schema, channel, msg in make_reader(f).iter_messages(topics=["/force", "/blackboard"]):
-            ticks.setdefault(msg.log_time, {})[channel.topic] = json.loads(msg.data)
-    return [(t / 1e9, row["/force"], (row.get("/blackboard") or {}).get("/force/target_n"))
-            for t, row in sorted(ticks.items()) if "/force" in row]
+        rows = [json.loads(msg.data) for _s, _c, msg in make_reader(f).iter_messages(topics=["/force"])]
+    return [(r["cell_time_s"], r["measured_n"], r["target_n"]) for r in rows if r["measured_n"] is not None]
 
 
 def relative_mm(truth: dict) -> float:

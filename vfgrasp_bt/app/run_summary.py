@@ -57,6 +57,9 @@ def summary_text(s: dict[str, Any], run_dir: Path) -> str:
         keys = [k for k in ("lifted", "dropped", "placed", "damaged", "peak_pad_force_n") if k in truth]
         if keys:
             lines.append("   ground truth: " + ", ".join(f"{k}={fmt(truth[k])}" for k in keys))
+    safe = s.get("safe_state") or {}
+    if safe.get("problems"):
+        lines.append("   SAFE STATE FAILED: " + "; ".join(safe["problems"]))
     if s.get("ground_truth_disagrees"):
         lines.append("   WARNING: the tree succeeded but ground truth says "
                      + " and ".join(s["ground_truth_disagrees"]) + " (the behaviours cannot see ground truth)")

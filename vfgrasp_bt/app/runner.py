@@ -32,6 +32,7 @@ from py_trees.common import Status
 from drivers.cell import Cell
 from drivers.guard import GuardedArm, GuardedHand
 from vfgrasp_bt.app.cycle_timing import CycleTimes, StepVisitor, TimedCamera
+from vfgrasp_bt.app.live import LiveError, LiveSink
 from vfgrasp_bt.app.record import RecordError, RunRecord, claim_run_dir, create_run_dir, to_jsonable
 from vfgrasp_bt.app.run_info import run_metadata
 from vfgrasp_bt.app.run_summary import (
@@ -140,6 +141,7 @@ class Runner:
         self._t0: float | None = None
         self.ticks = 0
         self.run_dir: Path | None = None
+        self.live: Any = None
 
     # output ----------------------------------------------------------------------------------
     def say(self, text: str) -> None:
@@ -282,19 +284,16 @@ class Runner:
         except BaseException:
             self.cell.close()
             raise
-        live = None
         outcome, reason, error_text = "error", "", ""
         wall0 = time.perf_counter()
         safe_problems: list[str] = []
         with self._signals():
             try:
                 if opts.live_port is not None:
-                    from vfgrasp_bt.app.live import LiveSink
-
-                    live = LiveSink(opts.live_port)
-                    record.publisher.add_sink(live)
-                    self.say(f"live: open Foxglove, 'Open connection', ws://127.0.0.1:{live.port} "
-                             f"(layout: {live.layout_path()})")
+                    self.live = LiveSink(opts.live_port)
+                    record.publisher.add_sink(self.live)
+                    log.info("live: in Foxglove, Open connection -> Foxglove WebSocket -> ws://127.0.0.1:%d "
+                             "(layout: %s)", self.live.port, self.live.layout_path())
                 # values left by an earlier run in this process (the py_trees blackboard is global)
                 # must not leak into this one; the clients this tree registered stay
                 py_trees.blackboard.Blackboard.storage.clear()
@@ -339,6 +338,8 @@ class Runner:
                 outcome, reason = "device_error", str(e)
             except RecordError as e:
                 outcome, reason = "record_error", str(e)
+            except LiveError as e:
+                outcome, reason = "error", str(e)
             except Exception as e:  # noqa: BLE001 - any bug must still end in the safe state
                 outcome, reason = "error", f"{type(e).__name__}: {e}"
                 error_text = traceback.format_exc()
@@ -357,9 +358,9 @@ class Runner:
                     summary["plots"] = self._plots(record)
                 except Exception as e:  # noqa: BLE001 - a plot must never lose the record
                     summary["plots_error"] = str(e)
-                if live is not None:
-                    record.publisher.remove_sink(live)
-                    live.close()
+                if self.live is not None:
+                    record.publisher.remove_sink(self.live)
+                    self.live.close()
                 record.close(summary)
                 if record.failure and outcome != "record_error":
                     log.warning("run record: %s", record.failure)

@@ -112,7 +112,7 @@ JSON_SCHEMAS: dict[str, dict[str, Any]] = {
         "status": {"type": "string", "enum": ["RUNNING", "SUCCESS", "FAILURE", "INVALID"],
                    "description": "the recipe tree's status"},
         "tip": text("the deepest running node's path"),
-        "nodes": {"type": "array", "description": "every node, depth first", "items": {
+        "nodes": {"type": "array", "description": "every node, each before its children", "items": {
             "type": "object", "properties": {
                 "path": text("node path (the recipe's structure)"), "tag": text("behaviour tag or composite kind"),
                 "status": text("RUNNING, SUCCESS, FAILURE or INVALID"),

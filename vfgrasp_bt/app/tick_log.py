@@ -3,6 +3,7 @@ indices and guards, every node's status and the whole declared blackboard (chann
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from typing import Any
 
 import py_trees
@@ -25,11 +26,18 @@ def node_tag(node: py_trees.behaviour.Behaviour) -> str:
     return str(getattr(node, "tag", "") or type(node).__name__.lower())
 
 
+def preorder(node: py_trees.behaviour.Behaviour) -> Iterator[py_trees.behaviour.Behaviour]:
+    """A node, then its children's subtrees in order (the order a recipe reads)."""
+    yield node
+    for child in node.children:
+        yield from preorder(child)
+
+
 def tree_status(root: py_trees.behaviour.Behaviour, tree: py_trees.behaviour.Behaviour) -> dict[str, Any]:
     tip = tree.tip()
     return {"status": tree.status.name, "tip": tip.name if tip is not None else "",
             "nodes": [{"path": n.name, "tag": node_tag(n), "status": n.status.name, "feedback": n.feedback_message}
-                      for n in root.iterate()]}
+                      for n in preorder(root)]}
 
 
 class TickLog:

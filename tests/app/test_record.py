@@ -246,7 +246,7 @@ def test_run_folders_are_created_exclusively(tmp_path):
 
 def test_a_run_folder_that_cannot_be_made_or_holds_a_run(tmp_path):
     (tmp_path / "file").write_text("")
-    with pytest.raises(RecordError, match="cannot create the run folder under .*file/runs"):
+    with pytest.raises(RecordError, match=r"cannot create the run folder under .*file/runs"):
         create_run_dir(tmp_path / "file" / "runs", "x")
     rec = RunRecord(claim_run_dir(tmp_path / "mine"))
     rec.close({})

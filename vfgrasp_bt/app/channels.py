@@ -165,8 +165,8 @@ def annotations(ns: int, obs: Any) -> bytes:
     return fm.ImageAnnotations(circles=circles, points=points).encode()
 
 
-def _quaternion(m: np.ndarray) -> fm.Quaternion:
-    """A rotation matrix's unit quaternion (Shepperd's method: stable for every rotation)."""
+def quaternion(m: np.ndarray) -> tuple[float, float, float, float]:
+    """A rotation matrix's unit quaternion (x, y, z, w) (Shepperd's method: stable for every rotation)."""
     t = float(np.trace(m))
     if t > 0:
         s = math.sqrt(t + 1.0) * 2
@@ -180,14 +180,15 @@ def _quaternion(m: np.ndarray) -> fm.Quaternion:
     else:
         s = math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1]) * 2
         w, x, y, z = (m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s
-    return fm.Quaternion(x=float(x), y=float(y), z=float(z), w=float(w))
+    return float(x), float(y), float(z), float(w)
 
 
 def _transform(ns: int, parent: str, child: str, xyz_m: Sequence[float],
-               rotation: fm.Quaternion | None = None) -> fm.FrameTransform:
+               xyzw: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)) -> fm.FrameTransform:
+    x, y, z, w = xyzw
     return fm.FrameTransform(timestamp=stamp(ns), parent_frame_id=parent, child_frame_id=child,
                              translation=fm.Vector3(x=float(xyz_m[0]), y=float(xyz_m[1]), z=float(xyz_m[2])),
-                             rotation=rotation or fm.Quaternion(x=0.0, y=0.0, z=0.0, w=1.0))
+                             rotation=fm.Quaternion(x=x, y=y, z=z, w=w))
 
 
 def transforms(ns: int, pose: Pose | None, mount: CameraInHand | None, closure: Mapping[str, float] | None,
@@ -199,10 +200,10 @@ def transforms(ns: int, pose: Pose | None, mount: CameraInHand | None, closure: 
     if pose is not None:
         half = math.radians(pose.r_deg) / 2
         out.append(_transform(ns, WORLD, ARM, (pose.x_mm / 1000, pose.y_mm / 1000, pose.z_mm / 1000),
-                              fm.Quaternion(x=0.0, y=0.0, z=math.sin(half), w=math.cos(half))))
+                              (0.0, 0.0, math.sin(half), math.cos(half))))
     out.append(_transform(ns, ARM, HAND, (0.0, 0.0, 0.0)))
     if mount is not None:
-        out.append(_transform(ns, HAND, CAMERA, [v / 1000 for v in mount.position_mm], _quaternion(mount.rotation())))
+        out.append(_transform(ns, HAND, CAMERA, [v / 1000 for v in mount.position_mm], quaternion(mount.rotation())))
     if closure is not None:
         for f, sign in zip(FINGERS, (-1.0, 1.0), strict=True):
             c = min(1.0, max(0.0, float(closure.get(f, 0.0))))

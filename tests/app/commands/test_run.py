@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import json
+import subprocess
+
+import pytest
 
 from vfgrasp_bt.app import cli
 from vfgrasp_bt.app.recipe.paths import trees_root
@@ -83,3 +86,103 @@ def test_a_wrong_object_is_blamed_on_the_option_or_on_its_file(tmp_path, capsys)
     assert cli.main(["run", "examples/01_wait", "--object", str(broken)]) == 1
     err = capsys.readouterr().err
     assert f"{broken}:2:8 shape must be one of" in err and "Traceback" not in err
+
+
+def test_a_hostile_recipe_name_stays_inside_runs(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    recipe = tmp_path / "evil.yaml"
+    recipe.write_text('recipe: "x/../../../../somewhere"\nversion: 1\ntree:\n  wait: {duration_s: 0.1}\n')
+    assert cli.main(["run", str(recipe), "--cell", "mock", "--quiet"]) == 0
+    (run,) = (tmp_path / "runs").iterdir()
+    assert run.name.endswith("-x_._._._._somewhere") and (run / "summary.json").is_file()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["evil.yaml", "runs"]
+
+
+def test_an_unwritable_run_root_is_one_line_and_exit_2(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "runs").write_text("a file where the runs folder should be")
+    assert cli.main(["run", "examples/01_wait", "--cell", "mock"]) == 2
+    out, err = capsys.readouterr()
+    assert err == "error: cannot create the run folder under runs: File exists\n" and out == ""
+
+
+def mount_tmpfs(path, options: str) -> bool:
+    path.mkdir()
+    done = subprocess.run(["mount", "-t", "tmpfs", "-o", options, "tmpfs", str(path)], capture_output=True)
+    return done.returncode == 0
+
+
+@pytest.fixture
+def small_disk(tmp_path):
+    disk = tmp_path / "disk"
+    if not mount_tmpfs(disk, "size=3m"):
+        pytest.skip("cannot mount a tmpfs here (the record tests inject ENOSPC instead)")
+    yield disk
+    subprocess.run(["umount", str(disk)], check=True)
+
+
+def test_a_full_disk_stops_the_run_safely_with_one_line(small_disk, tmp_path, capsys):
+    recipe = tmp_path / "long.yaml"
+    recipe.write_text("recipe: long\nversion: 1\ntree:\n  move: {to: {x_mm: 0, y_mm: 300, z_mm: 100}, "
+                      "speed_mm_s: 1}\n")
+    run_dir = small_disk / "run"
+    code = cli.main(["run", str(recipe), "--cell", "mock", "--run-dir", str(run_dir), "--quiet"])
+    out, err = capsys.readouterr()
+    assert code == 2 and out == ""
+    assert err.startswith("error: disk full: writing ") and err.endswith("No space left on device\n")
+    assert len(err.splitlines()) == 1
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert summary["outcome"] == "record_error" and summary["failure_reason"].startswith("disk full: ")
+    assert summary["safe_state"]["applied"] is True
+
+
+def test_a_read_only_run_root_is_one_line_and_exit_2(tmp_path, capsys):
+    ro = tmp_path / "ro"
+    if not mount_tmpfs(ro, "size=1m,ro"):
+        pytest.skip("cannot mount a tmpfs here")
+    try:
+        assert cli.main(["run", "examples/01_wait", "--cell", "mock", "--run-dir", str(ro / "r")]) == 2
+        err = capsys.readouterr().err
+        assert err == f"error: cannot create the run folder {ro / 'r'}: Read-only file system\n"
+    finally:
+        subprocess.run(["umount", str(ro)], check=True)
+
+
+def test_a_failure_is_said_once_summary_on_stdout_progress_on_stderr(tmp_path, capsys):
+    recipe = tmp_path / "slow.yaml"
+    recipe.write_text("recipe: slow\nversion: 1\ntree:\n  move: {to: {x_mm: 0, y_mm: 300, z_mm: 100}, "
+                      "speed_mm_s: 5, timeout_s: 0.2}\n")
+    assert cli.main(["run", str(recipe), "--cell", "mock", "--run-dir", str(tmp_path / "r")]) == 2
+    out, err = capsys.readouterr()
+    assert (out + err).count("arm did not arrive within 0.2 s") == 1
+    assert out.startswith("== slow on mock: FAILURE (move: arm did not arrive within 0.2 s)")
+    assert "running slow on cell mock" in err and "==" not in err
+    assert cli.main(["-q", "run", str(recipe), "--cell", "mock", "--run-dir", str(tmp_path / "q")]) == 2
+    out, err = capsys.readouterr()
+    assert out.startswith("== slow on mock: FAILURE") and err == ""
+
+
+def test_quiet_still_says_a_device_error_and_a_failed_safe_state(tmp_path, capsys):
+    from vfgrasp_bt.app.commands.run import report
+    from vfgrasp_bt.app.runner import RunResult
+
+    summary = {"safe_state": {"problems": ["could not hold the hand: no answer"]}}
+    report(RunResult("device_error", "hand/left: overload", tmp_path, summary), quiet=True, as_json=False)
+    out, err = capsys.readouterr()
+    assert out == "" and err == ("device error: hand/left: overload\n"
+                                 "safe state FAILED: could not hold the hand: no answer\n")
+    report(RunResult("failure", "move: late", tmp_path, {"safe_state": {"problems": []}}), quiet=True,
+           as_json=False)
+    assert capsys.readouterr() == ("", "")
+
+
+def test_verbose_keeps_other_libraries_quiet(tmp_path, capsys):
+    import logging
+
+    assert cli.main(["-v", "run", "examples/01_wait", "--cell", "mock", "--run-dir", str(tmp_path / "r")]) == 0
+    assert logging.getLogger("vfgrasp").getEffectiveLevel() == logging.DEBUG
+    assert logging.getLogger("drivers.cell").getEffectiveLevel() == logging.DEBUG
+    for noisy in ("matplotlib", "matplotlib.font_manager", "pydot", "PIL"):
+        assert logging.getLogger(noisy).getEffectiveLevel() == logging.WARNING
+    logging.getLogger("matplotlib").debug("font cache noise")
+    assert "font cache noise" not in capsys.readouterr().err

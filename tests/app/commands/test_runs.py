@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import os
+import socket
 
 from vfgrasp_bt.app import cli
 from vfgrasp_bt.app.recipe.paths import trees_root
@@ -40,3 +42,34 @@ def test_html_pages_and_a_missing_folder(tmp_path, capsys):
     assert (root / "a" / "report.html").is_file()
     assert cli.main(["runs", str(tmp_path / "nope")]) == 1
     assert "no such folder of runs" in capsys.readouterr().err
+
+
+def test_incomplete_and_unreadable_runs_are_listed(tmp_path, capsys):
+    root = make_runs(tmp_path)
+    (root / "list").mkdir()
+    (root / "list" / "summary.json").write_text("[]")
+    (root / "broken").mkdir()
+    (root / "broken" / "summary.json").write_text('{"outcome": ')
+    (root / "nosummary").mkdir()
+    (root / "nosummary" / "log.mcap").write_bytes(b"")
+    (root / "dead").mkdir()
+    (root / "dead" / "summary.json").write_text(json.dumps({
+        "recipe": "x", "outcome": "running", "pid": 2**22 + 12345, "host": socket.gethostname(),
+        "cell_time_s": 1.5, "started_at_unix_s": 1.0}))
+    (root / "alive").mkdir()
+    (root / "alive" / "summary.json").write_text(json.dumps({
+        "recipe": "x", "outcome": "running", "pid": os.getpid(), "host": socket.gethostname()}))
+    (root / "not_a_run").mkdir()
+    capsys.readouterr()
+    assert cli.main(["runs", str(root), "--json"]) == 0
+    rows = {r["run"]: r for r in json.loads(capsys.readouterr().out)}
+    assert set(rows) == {"a", "b", "list", "broken", "nosummary", "dead", "alive"}
+    assert rows["list"]["outcome"] == rows["broken"]["outcome"] == "unreadable"
+    assert "holds a list" in rows["list"]["reason"]
+    assert rows["nosummary"]["outcome"] == rows["dead"]["outcome"] == "incomplete"
+    assert "after 1.5 s of cell time" in rows["dead"]["reason"]
+    assert rows["alive"]["outcome"] == "running"
+    out, err = capsys.readouterr()
+    assert cli.main(["runs", str(root)]) == 0
+    out, err = capsys.readouterr()
+    assert "Traceback" not in err and "unreadable" in out and "incomplete" in out

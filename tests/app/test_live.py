@@ -99,3 +99,17 @@ def test_a_foxglove_client_receives_an_image_and_the_tree(tmp_path):
     status = json.loads(client.got["/tree"])
     assert {"tick", "cell_time_s", "status", "tip", "nodes"} <= set(status)
     assert any(n["path"] == "tree/move" for n in status["nodes"])
+
+
+def test_the_layout_shows_channels_the_log_has():
+    from vfgrasp_bt.app.channels import channel_specs
+    from vfgrasp_bt.app.live import LAYOUT
+
+    layout = json.loads(LAYOUT.read_text())
+    topics = {s.topic for s in channel_specs()}
+    text = json.dumps(layout["configById"])
+    shown = {t for t in topics if f'"{t}' in text}
+    assert {"/camera/color", "/camera/annotations", "/camera/calibration", "/grasp/ifg", "/force", "/tree",
+            "/events", "/hand/closure"} <= shown
+    panels = {k.split("!")[0] for k in layout["configById"]}
+    assert {"Image", "Plot", "3D", "RawMessages"} <= panels

@@ -3,6 +3,9 @@ indices and guards, every node's status and the whole declared blackboard (chann
 
 from __future__ import annotations
 
+import dataclasses
+import enum
+import json
 from collections.abc import Iterator
 from typing import Any
 
@@ -12,6 +15,7 @@ from vfgrasp_bt.app import channels as ch
 from vfgrasp_bt.app.record import RunRecord, to_jsonable
 from vfgrasp_bt.core import keys as K
 from vfgrasp_bt.core.camera_mount import CameraInHand
+from vfgrasp_bt.core.types import PerFinger
 
 
 def _get(key: str) -> Any:
@@ -40,6 +44,15 @@ def tree_status(root: py_trees.behaviour.Behaviour, tree: py_trees.behaviour.Beh
                       for n in preorder(root)]}
 
 
+def immutable(value: Any) -> bool:
+    """Whether a value cannot change in place (so its JSON can be reused while it is the same object)."""
+    if isinstance(value, (str, int, float, bool, enum.Enum, PerFinger, type(None))):
+        return True
+    if isinstance(value, tuple):
+        return all(immutable(v) for v in value)
+    return dataclasses.is_dataclass(value) and not isinstance(value, type) and value.__dataclass_params__.frozen
+
+
 class TickLog:
     """Publishes one cycle's messages to a run record."""
 
@@ -47,6 +60,25 @@ class TickLog:
                  hand: Any, mount: CameraInHand | None, travel_mm_per_closure: float):
         self.record, self.root, self.tree, self.hand = record, root, tree, hand
         self.mount, self.travel = mount, travel_mm_per_closure
+        self._json: dict[str, tuple[Any, str]] = {}  # key -> (its last value, that value's JSON)
+
+    def _value_json(self, key: str, value: Any) -> str:
+        """A blackboard value as JSON; most keys keep their value for many cycles (the background,
+        the colour model, settings), and a frozen value's JSON is written once."""
+        cached = self._json.get(key)
+        if cached is not None and cached[0] is value:
+            return cached[1]
+        text = json.dumps(to_jsonable(value), separators=(",", ":"))
+        if immutable(value):
+            self._json[key] = (value, text)
+        return text
+
+    def blackboard(self, tick: int, now_s: float) -> bytes:
+        """The /blackboard message: every declared key that has a value (None included)."""
+        storage = py_trees.blackboard.Blackboard.storage
+        values = ",".join(f"{json.dumps(k)}:{self._value_json(k, storage[k])}" for k in K.SCHEMA if k in storage)
+        head = json.dumps({"tick": tick, "cell_time_s": to_jsonable(now_s)}, separators=(",", ":"))
+        return f'{head[:-1]},"values":{{{values}}}}}'.encode()
 
     def log(self, tick: int, now_s: float, cycle: dict[str, Any] | None) -> None:
         r = self.record
@@ -78,12 +110,7 @@ class TickLog:
         if any(v is not None for v in guards.values()):
             r.publish("/guards", now_s, {**head, **guards})
         r.publish("/tree", now_s, {**head, **tree_status(self.root, self.tree)})
-        values = {}
-        for key in K.SCHEMA:
-            v = _get(key)
-            if v is not None:
-                values[key] = v
-        r.publish("/blackboard", now_s, {**head, "values": values})
+        r.publish_bytes("/blackboard", now_s, self.blackboard(tick, now_s))
         if cycle is not None:
             r.publish("/runner/cycle", now_s, {**head, **{f"{s}_ms": v for s, v in cycle.items()
                                                           if s != "overrun"}, "overrun": cycle["overrun"]})

@@ -20,8 +20,8 @@ class ListSink:
     def add_channel(self, spec):
         self.channels.append(spec.topic)
 
-    def write(self, topic, ns, data):
-        self.messages.append((topic, ns, data))
+    def write(self, messages):
+        self.messages.extend(messages)
 
     def close(self):
         pass
@@ -35,9 +35,9 @@ def test_one_publisher_many_sinks():
     pub.add_sink(b)
     pub.publish("/tree", 6, b"{}")
     pub.remove_sink(a)
-    pub.publish("/tree", 7, b"{}")
+    pub.publish_many([("/tree", 7, b"{}"), ("/events", 8, b"")])
     assert a.channels == b.channels and "/camera/color" in a.channels
-    assert [m[1] for m in a.messages] == [5, 6] and [m[1] for m in b.messages] == [6, 7]
+    assert [m[1] for m in a.messages] == [5, 6] and [m[1] for m in b.messages] == [6, 7, 8]
     with pytest.raises(KeyError, match="no channel '/nope'"):
         pub.publish("/nope", 0, b"")
 

@@ -139,3 +139,29 @@ def test_a_process_killed_while_writing_leaves_a_readable_log(tmp_path, after_li
     msgs, _meta, _atts = read_all(path)
     assert len(msgs) >= after_lines * 50
     assert all(m[1] == i for i, m in enumerate(msgs))
+
+
+def test_a_batch_shows_at_once_and_a_full_disk_leaves_the_file_valid(tmp_path, monkeypatch):
+    import errno
+
+    path = tmp_path / "log.mcap"
+    j = J.McapJournal(path)
+    cid = j.register_channel("/x", "octets", j.register_schema("x", "", b""))
+    j.add_messages([(cid, i, payload(i), None, i) for i in range(5)])
+    assert [m[2] for m in read_all(path)[0]] == [payload(i) for i in range(5)] and j.messages == 5
+
+    def full(fd, offset, length):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(J.os, "posix_fallocate", full)
+    with pytest.raises(OSError, match="No space left"):
+        j.add_message(cid, 99, bytes(J.GROW + 1))
+    assert len(read_all(path)[0]) == 5, "nothing of the refused message is visible"
+    monkeypatch.undo()
+    real = os.pwrite
+    monkeypatch.setattr(J.os, "pwrite", lambda fd, data, offset: real(fd, data[: len(data) // 2], offset))
+    with pytest.raises(OSError, match=r"No space left on device \(\d+ of \d+ bytes written\)"):
+        j.add_message(cid, 100, b"x" * 100)
+    monkeypatch.undo()
+    assert len(read_all(path)[0]) == 5
+    j.close(compact=False)

@@ -76,7 +76,8 @@ class Sink(Protocol):
     """Where published messages go (the run's journal, the live server)."""
 
     def add_channel(self, spec: ChannelSpec) -> None: ...
-    def write(self, topic: str, log_time_ns: int, data: bytes) -> None: ...
+    def write(self, messages: Sequence[tuple[str, int, bytes]]) -> None:
+        """Messages (topic, log time ns, data), in order."""
     def close(self) -> None: ...
 
 
@@ -100,11 +101,17 @@ class Publisher:
             self.sinks = [s for s in self.sinks if s is not sink]
 
     def publish(self, topic: str, log_time_ns: int, data: bytes) -> None:
-        if topic not in self.specs:
-            raise KeyError(f"no channel {topic!r}")
+        self.publish_many([(topic, log_time_ns, data)])
+
+    def publish_many(self, messages: Sequence[tuple[str, int, bytes]]) -> None:
+        """Messages (topic, log time ns, data) that belong together (one cycle's, one frame's): a
+        sink may write them at once (the journal shows them in one step)."""
+        for topic, _ns, _data in messages:
+            if topic not in self.specs:
+                raise KeyError(f"no channel {topic!r}")
         with self._lock:
             for sink in self.sinks:
-                sink.write(topic, log_time_ns, data)
+                sink.write(messages)
 
 
 # protobuf messages -------------------------------------------------------------------------------

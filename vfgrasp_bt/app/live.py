@@ -9,6 +9,7 @@ The server listens on the loopback interface only.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import foxglove
@@ -45,8 +46,9 @@ class LiveSink:
         self._channels[spec.topic] = foxglove.Channel(spec.topic, schema=schema, message_encoding=spec.message_encoding,
                                                       context=self.context)
 
-    def write(self, topic: str, log_time_ns: int, data: bytes) -> None:
-        self._channels[topic].log(data, log_time=log_time_ns)
+    def write(self, messages: Sequence[tuple[str, int, bytes]]) -> None:
+        for topic, log_time_ns, data in messages:
+            self._channels[topic].log(data, log_time=log_time_ns)
 
     def close(self) -> None:
         for c in self._channels.values():

@@ -132,11 +132,20 @@ class McapJournal:
 
     def add_message(self, channel_id: int, log_time_ns: int, data: bytes, publish_time_ns: int | None = None,
                     sequence: int = 0) -> None:
-        if channel_id not in self._channels:
-            raise KeyError(f"unknown channel id {channel_id}")
-        self._append(Message(channel_id=channel_id, sequence=sequence, log_time=log_time_ns,
-                             publish_time=log_time_ns if publish_time_ns is None else publish_time_ns, data=data))
-        self.messages += 1
+        self.add_messages([(channel_id, log_time_ns, data, publish_time_ns, sequence)])
+
+    def add_messages(self, messages: list[tuple[int, int, bytes, int | None, int]]) -> None:
+        """Several messages (channel id, log time ns, data, publish time ns or None, sequence) made
+        visible together: one write of the records and one of the length that shows them."""
+        records = []
+        for channel_id, log_time_ns, data, publish_time_ns, sequence in messages:
+            if channel_id not in self._channels:
+                raise KeyError(f"unknown channel id {channel_id}")
+            records.append(Message(channel_id=channel_id, sequence=sequence, log_time=log_time_ns,
+                                   publish_time=log_time_ns if publish_time_ns is None else publish_time_ns,
+                                   data=data))
+        self._append(*records)
+        self.messages += len(records)
 
     def add_metadata(self, name: str, data: dict[str, str]) -> None:
         self._append(Metadata(name=name, metadata=dict(data)))
@@ -145,11 +154,12 @@ class McapJournal:
         self._append(Attachment(log_time=log_time_ns, create_time=log_time_ns, name=name,
                                 media_type=media_type, data=data))
 
-    def _append(self, record: Schema | Channel | Message | Metadata | Attachment) -> None:
+    def _append(self, *records: Schema | Channel | Message | Metadata | Attachment) -> None:
         if self._fd is None:
             raise ValueError(f"{self.path}: the MCAP journal is closed")
         b = RecordBuilder()
-        record.write(b)
+        for record in records:
+            record.write(b)
         data = b.end()
         # where the next pad header goes: its length field must not cross a page
         start = self._pad + HEADER_LEN

@@ -31,7 +31,7 @@ import os
 import re
 import threading
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
@@ -151,12 +151,15 @@ class JournalSink:
                                                                    self._schemas[key])
         self._seq[spec.topic] = 0
 
-    def write(self, topic: str, log_time_ns: int, data: bytes) -> None:
+    def write(self, messages: Sequence[tuple[str, int, bytes]]) -> None:
         if self.failed:
             return
-        self._seq[topic] += 1
+        batch = []
+        for topic, log_time_ns, data in messages:
+            self._seq[topic] += 1
+            batch.append((self._channels[topic], log_time_ns, data, log_time_ns, self._seq[topic]))
         try:
-            self.journal.add_message(self._channels[topic], log_time_ns, data, log_time_ns, self._seq[topic])
+            self.journal.add_messages(batch)
         except OSError as e:
             self.failed = True
             self.on_error("log.mcap", e)
@@ -251,9 +254,6 @@ class RunRecord:
         """A JSON channel's message at cell time `t_s`."""
         self.publisher.publish(topic, self.stamp_ns(t_s), dumps(payload))
 
-    def publish_bytes(self, topic: str, t_s: float, data: bytes) -> None:
-        self.publisher.publish(topic, self.stamp_ns(t_s), data)
-
     def frame(self, frame: Frame, tick: int) -> None:
         """Record a camera frame: its facts now, its images encoded on a worker thread (cv2 releases
         the GIL), overlapping the next control cycle. At most `MAX_PENDING_FRAMES` wait."""
@@ -282,13 +282,14 @@ class RunRecord:
                        else (".jpg", [cv2.IMWRITE_JPEG_QUALITY, 90]))
         ok_c, color = cv2.imencode(ext, frame.color_bgr, params)
         ok_d, depth = cv2.imencode(".png", frame.depth, [cv2.IMWRITE_PNG_COMPRESSION, 1])
-        pub = self.publisher.publish
+        out = []
         if ok_c:
-            pub("/camera/color", ns, ch.compressed_image(ns, color.tobytes(), self.image_format))
-        pub("/camera/depth", ns, ch.raw_depth_image(ns, frame))
+            out.append(("/camera/color", ns, ch.compressed_image(ns, color.tobytes(), self.image_format)))
+        out.append(("/camera/depth", ns, ch.raw_depth_image(ns, frame)))
         if ok_d:
-            pub("/camera/depth/raw", ns, ch.compressed_image(ns, depth.tobytes(), "png"))
-        pub("/camera/calibration", ns, ch.calibration(ns, frame))
+            out.append(("/camera/depth/raw", ns, ch.compressed_image(ns, depth.tobytes(), "png")))
+        out.append(("/camera/calibration", ns, ch.calibration(ns, frame)))
+        self.publisher.publish_many(out)
 
     def event(self, payload: dict[str, Any], level: str = "info") -> None:
         """An event: a line of events.jsonl and a Log message on /events."""

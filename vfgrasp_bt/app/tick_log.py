@@ -12,7 +12,7 @@ from typing import Any
 import py_trees
 
 from vfgrasp_bt.app import channels as ch
-from vfgrasp_bt.app.record import RunRecord, to_jsonable
+from vfgrasp_bt.app.record import RunRecord, dumps, to_jsonable
 from vfgrasp_bt.core import keys as K
 from vfgrasp_bt.core.camera_mount import CameraInHand
 from vfgrasp_bt.core.types import PerFinger
@@ -81,36 +81,44 @@ class TickLog:
         return f'{head[:-1]},"values":{{{values}}}}}'.encode()
 
     def log(self, tick: int, now_s: float, cycle: dict[str, Any] | None) -> None:
+        """This cycle's messages, written together (the frame's images follow from the encoder)."""
         r = self.record
+        ns = r.stamp_ns(now_s)
         head = {"tick": tick, "cell_time_s": now_s}
+        out: list[tuple[str, int, bytes]] = []
+
+        def add(topic: str, payload: dict[str, Any]) -> None:
+            out.append((topic, ns, dumps(payload)))
+
         frame, hand, arm = _get(K.CAMERA_FRAME), _get(K.HAND_STATE), _get(K.ARM_STATE)
         if frame is not None:
             r.frame(frame, tick)
             obs = _get(K.OBSERVATION)
             if obs is not None and r.frames_every and frame.index % r.frames_every == 0:
-                ns = r.stamp_ns(frame.timestamp_s)
-                r.publisher.publish("/camera/annotations", ns, ch.annotations(ns, obs))
+                frame_ns = r.stamp_ns(frame.timestamp_s)
+                out.append(("/camera/annotations", frame_ns, ch.annotations(frame_ns, obs)))
         closure = None
         if hand is not None:
-            r.publish("/hand/state", now_s, {**head, **to_jsonable(hand)})
-            closure = {f: s.closure for f, s in hand.fingers.items()}
-            r.publish("/hand/closure", now_s, {**head, "measured": closure, "commanded": self.hand.commanded})
+            add("/hand/state", {**head, **to_jsonable(hand)})
+            closure = {f: st.closure for f, st in hand.fingers.items()}
+            add("/hand/closure", {**head, "measured": closure, "commanded": self.hand.commanded})
         if arm is not None:
-            r.publish("/arm/state", now_s, {**head, **to_jsonable(arm)})
-        r.publish_bytes("/tf", now_s, ch.transforms(r.stamp_ns(now_s), arm.pose if arm is not None else None,
-                                                    self.mount, closure, self.travel))
+            add("/arm/state", {**head, **to_jsonable(arm)})
+        out.append(("/tf", ns, ch.transforms(ns, arm.pose if arm is not None else None, self.mount, closure,
+                                             self.travel)))
         measured, target = _get(K.FORCE_N), _get(K.FORCE_TARGET)
         if measured is not None or target is not None:
-            r.publish("/force", now_s, {**head, "measured_n": measured, "target_n": target})
+            add("/force", {**head, "measured_n": measured, "target_n": target})
         ifg = _get(K.IFG)
         if ifg is not None:
-            r.publish("/grasp/ifg", now_s, {**head, **to_jsonable(ifg)})
+            add("/grasp/ifg", {**head, **to_jsonable(ifg)})
         guards = {"detections": _get(K.GUARD_EVENTS), "item_dropped": _get(K.ITEM_DROPPED) or None,
                   "item_rise_mm": _get(K.ITEM_RISE_MM)}
         if any(v is not None for v in guards.values()):
-            r.publish("/guards", now_s, {**head, **guards})
-        r.publish("/tree", now_s, {**head, **tree_status(self.root, self.tree)})
-        r.publish_bytes("/blackboard", now_s, self.blackboard(tick, now_s))
+            add("/guards", {**head, **guards})
+        add("/tree", {**head, **tree_status(self.root, self.tree)})
+        out.append(("/blackboard", ns, self.blackboard(tick, now_s)))
         if cycle is not None:
-            r.publish("/runner/cycle", now_s, {**head, **{f"{s}_ms": v for s, v in cycle.items()
-                                                          if s != "overrun"}, "overrun": cycle["overrun"]})
+            add("/runner/cycle", {**head, **{f"{s}_ms": v for s, v in cycle.items() if s != "overrun"},
+                                  "overrun": cycle["overrun"]})
+        r.publisher.publish_many(out)

@@ -165,11 +165,11 @@ def _load_ticks(log: Path) -> list[Tick]:
             continue  # the run stopped before this frame's images were written
         intr = Intrinsics(int(d["width"]), int(d["height"]), float(d["fx"]), float(d["fy"]), float(d["ppx"]),
                           float(d["ppy"]), tuple(float(c) for c in d.get("coeffs", ())))
-        t = float(d["timestamp_s"])
+        t = float(d["cell_time_s"])
         hand, arm, force = (states[k].get(n) for k in ("/hand/state", "/arm/state", "/force"))
         measured = (force or {}).get("measured_n")
-        ticks.append(Tick(t, Frame(colour, depth.astype(np.uint16), float(d["depth_scale_m"]), intr, t,
-                                   int(d["index"])),
+        ticks.append(Tick(t, Frame(colour, depth.astype(np.uint16), float(d["depth_scale_m"]), intr,
+                                   float(d["timestamp_s"]), int(d["index"])),
                           _hand(hand) if hand else None, _arm(arm) if arm else None,
                           {k: float(v) for k, v in measured.items()} if measured else None))
     return ticks

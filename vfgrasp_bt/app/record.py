@@ -254,21 +254,23 @@ class RunRecord:
         """A JSON channel's message at cell time `t_s`."""
         self.publisher.publish(topic, self.stamp_ns(t_s), dumps(payload))
 
-    def frame(self, frame: Frame, tick: int) -> None:
-        """Record a camera frame: its facts now, its images encoded on a worker thread (cv2 releases
-        the GIL), overlapping the next control cycle. At most `MAX_PENDING_FRAMES` wait."""
+    def frame(self, frame: Frame, tick: int, t_s: float | None = None) -> None:
+        """Record a camera frame that arrived at cell time `t_s` (default: its own timestamp, which a
+        real camera takes on its own clock): its facts now, its images encoded on a worker thread
+        (cv2 releases the GIL), overlapping the next control cycle. At most `MAX_PENDING_FRAMES` wait."""
         if not self.frames_every or frame.index % self.frames_every:
             return
+        t = frame.timestamp_s if t_s is None else t_s
         i = frame.intrinsics
-        self.publish("/camera/frame", frame.timestamp_s, {
-            "tick": tick, "cell_time_s": frame.timestamp_s, "index": frame.index, "timestamp_s": frame.timestamp_s,
+        self.publish("/camera/frame", t, {
+            "tick": tick, "cell_time_s": t, "index": frame.index, "timestamp_s": frame.timestamp_s,
             "depth_scale_m": frame.depth_scale_m, "width": i.width, "height": i.height, "fx": i.fx, "fy": i.fy,
             "ppx": i.ppx, "ppy": i.ppy, "coeffs": list(i.coeffs)})
         if not (frame.color_bgr.flags.owndata and frame.depth.flags.owndata):
             frame = Frame(frame.color_bgr.copy(), frame.depth.copy(), frame.depth_scale_m, frame.intrinsics,
                           frame.timestamp_s, frame.index)  # a driver's buffer may be reused
         self._pending.acquire()
-        future = self._pool.submit(self._write_frame, frame)
+        future = self._pool.submit(self._write_frame, frame, self.stamp_ns(t))
         future.add_done_callback(self._frame_done)
 
     def _frame_done(self, future: Future) -> None:
@@ -276,8 +278,7 @@ class RunRecord:
         if future.exception() is not None:
             self.frame_errors.append(repr(future.exception()))
 
-    def _write_frame(self, frame: Frame) -> None:
-        ns = self.stamp_ns(frame.timestamp_s)
+    def _write_frame(self, frame: Frame, ns: int) -> None:
         ext, params = ((".png", [cv2.IMWRITE_PNG_COMPRESSION, 1]) if self.image_format == "png"
                        else (".jpg", [cv2.IMWRITE_JPEG_QUALITY, 90]))
         ok_c, color = cv2.imencode(ext, frame.color_bgr, params)

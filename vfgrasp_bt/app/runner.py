@@ -274,7 +274,9 @@ class Runner:
         metadata, attachments = run_metadata(self.info, self.cell, self.resolved_yaml)
         record.start(metadata, attachments)
         record.write_summary(self._summary("running", "", "", clock))
-        record.check()
+        if record.failure:  # the disk is full already: nothing has moved
+            record.close(self._summary("record_error", record.failure, "", clock))
+            record.check()
         return record
 
     def run(self) -> RunResult:

@@ -62,7 +62,7 @@ STEP_DOCS = {"read": "rest of sense after the camera frame arrived: hand, arm an
 JSON_SCHEMAS: dict[str, dict[str, Any]] = {
     "/camera/frame": channel_schema("vfgrasp.CameraFrame", "a recorded camera frame: the facts a replay needs", {
         "index": {"type": "integer", "description": "the camera's frame number"},
-        "timestamp_s": number("capture time on the cell clock (s)"),
+        "timestamp_s": number("the camera's own capture time (s; the simulated camera's is cell time)"),
         "depth_scale_m": number("metres per depth unit of /camera/depth/raw (m)"),
         "width": {"type": "integer", "description": "image width (px)"},
         "height": {"type": "integer", "description": "image height (px)"},

@@ -92,10 +92,12 @@ class TickLog:
 
         frame, hand, arm = _get(K.CAMERA_FRAME), _get(K.HAND_STATE), _get(K.ARM_STATE)
         if frame is not None:
-            r.frame(frame, tick)
+            arrived = _get(K.CLOCK_S)  # the cell clock when sense had the frame
+            arrived = now_s if arrived is None else arrived
+            r.frame(frame, tick, arrived)
             obs = _get(K.OBSERVATION)
             if obs is not None and r.frames_every and frame.index % r.frames_every == 0:
-                frame_ns = r.stamp_ns(frame.timestamp_s)
+                frame_ns = r.stamp_ns(arrived)
                 out.append(("/camera/annotations", frame_ns, ch.annotations(frame_ns, obs)))
         closure = None
         if hand is not None:

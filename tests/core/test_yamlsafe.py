@@ -111,14 +111,68 @@ def test_object_tags_refused(tag):
     assert msg.endswith("(only plain data is accepted)")
 
 
-def test_billion_laughs_refused():
+def test_billion_laughs_refused_from_its_expanded_size():
     lines = ['a: &a ["lol","lol","lol","lol","lol","lol","lol","lol","lol"]']
     for prev, name in zip("abcdefgh", "bcdefghi", strict=True):
         lines.append(f"{name}: &{name} [{', '.join(['*' + prev] * 9)}]")
     msg = problem_of("\n".join(lines) + "\n")
-    assert re.fullmatch(r"t\.yaml:\d+:\d+ more than 64 YAML aliases: refused \(alias expansion can exhaust "
-                        r"memory\)", msg), msg
-    assert msg.startswith("t.yaml:9:")  # the 65th alias is on the eighth level
+    # 9 ** 5 lists of lol on line 6 pass the node bound at the third alias of the sixth level
+    assert msg == ("t.yaml:6:16 f[2]: more than 250000 YAML nodes with the aliases expanded: refused "
+                   "(alias expansion can exhaust memory)")
+
+
+def test_a_bomb_under_the_alias_count_is_refused_by_its_size():
+    lines = ["a: &a [lol, lol, lol, lol, lol, lol, lol]"]
+    for prev, name in zip("abcdefg", "bcdefgh", strict=True):
+        lines.append(f"{name}: &{name} [{', '.join(['*' + prev] * 7)}]")
+    text = "\n".join(lines) + "\n"
+    assert text.count("*") == 49 < yamlsafe.MAX_ALIASES
+    assert problem_of(text).startswith("t.yaml:7:8 g[0]: more than 250000 YAML nodes with the aliases expanded")
+
+
+def test_text_bomb_refused_from_its_expanded_characters():
+    text = f"a: &a {'x' * 40_000}\nb: [{', '.join(['*a'] * 60)}]\n"
+    msg = problem_of(text)
+    assert msg.startswith("t.yaml:2:") and "b[48]: more than 2.0 MB of text with the aliases expanded: refused" in msg
+
+
+def test_nesting_through_an_alias_is_bounded():
+    deep = "[" * 60 + "]" * 60
+    msg = problem_of(f"a: &a {deep}\nb: {'[' * 50}*a{']' * 50}\n")
+    assert msg.startswith("t.yaml:2:54 b[0]") and "nesting deeper than 100 levels with alias *a expanded" in msg
+
+
+def test_recursive_alias_refused():
+    assert problem_of("a: &a [1, *a]\n") == ("t.yaml:1:11 a[1]: alias *a inside the node it refers to: refused "
+                                            "(a recursive structure)")
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    ("version: !!int 1.5", "t.yaml:1:10 version: YAML tag !!int does not fit the value '1.5'"),
+    ("version: !!float abc", "t.yaml:1:10 version: YAML tag !!float does not fit the value 'abc'"),
+    ("version: !!bool hello", "t.yaml:1:10 version: YAML tag !!bool does not fit the value 'hello'"),
+    ("a: {b: !!map abc}", "t.yaml:1:8 a.b: YAML tag !!map does not fit the value 'abc'"),
+    ("a: [1, !!map [a, b]]", "t.yaml:1:8 a[1]: YAML tag !!map does not fit a list"),
+    ("a: !!seq abc", "t.yaml:1:4 a: YAML tag !!seq does not fit the value 'abc'"),
+    ("a: !!seq {x: 1}", "t.yaml:1:4 a: YAML tag !!seq does not fit a mapping"),
+    ("a: !!str {x: 1}", "t.yaml:1:4 a: YAML tag !!str does not fit a mapping"),
+    ("a: !!timestamp soon", "t.yaml:1:4 a: YAML tag !!timestamp does not fit the value 'soon'"),
+    ("a: !!int [1]", "t.yaml:1:4 a: YAML tag !!int does not fit a list"),
+])
+def test_a_tag_on_the_wrong_value_is_refused_at_the_value(text, expected):
+    assert problem_of(text) == expected
+
+
+def test_an_integer_python_cannot_read_is_refused_at_the_value():
+    msg = problem_of("a:\n  b: " + "9" * 5000 + "\n")
+    assert msg.startswith("t.yaml:2:6 a.b: cannot read the value '99999")
+    assert "as int (Exceeds the limit" in msg
+
+
+def test_merge_problems_and_a_bare_merge_sign():
+    assert problem_of("a: {<<: 5}") == ("t.yaml:1:9 YAML error: while constructing a mapping expected a mapping "
+                                        "or list of mappings for merging, but found scalar")
+    assert load_text("a: <<\n") == {"a": "<<"}
 
 
 def test_alias_limit_is_configurable_and_small_use_is_fine():
@@ -146,9 +200,12 @@ def test_unprintable_character_is_one_line_with_position():
                                               "special characters are not allowed")
 
 
-def test_deep_nesting_refused():
+def test_deep_nesting_refused_at_the_level_past_the_bound():
     msg = problem_of("[" * 5000 + "]" * 5000)
-    assert msg == "t.yaml YAML nesting too deep"
+    assert msg.startswith("t.yaml:1:101 [0][0]") and msg.endswith("nesting deeper than 100 levels: refused")
+    block = "".join(f"{'  ' * i}k{i}:\n" for i in range(120)) + "  " * 120 + "leaf\n"
+    assert problem_of(block).startswith("t.yaml:101:201 k0.k1.k2")
+    assert load_text("[" * 99 + "]" * 99) is not None
 
 
 def test_load_file_positions_use_display_name(tmp_path):
@@ -187,7 +244,29 @@ def test_non_utf8(tmp_path):
     p.write_bytes("name: caf\u00e9\n".encode("latin-1"))
     with pytest.raises(FileProblem) as e:
         load_file(p, display="latin1.yaml")
-    assert str(e.value) == "latin1.yaml not UTF-8 text"
+    assert str(e.value) == "latin1.yaml:1:10 not UTF-8 text: byte 0xe9 at byte offset 9 (save the file as UTF-8)"
+
+
+def test_non_utf8_column_counts_characters_before_it(tmp_path):
+    p = tmp_path / "mixed.yaml"
+    p.write_bytes("a: caf\u00e9\nb: d\u00e9j\u00e0 \xff".encode("utf-8").replace(b"\xc3\xbf", b"\xff"))
+    with pytest.raises(FileProblem) as e:
+        load_file(p, display="mixed.yaml")
+    assert str(e.value) == "mixed.yaml:2:9 not UTF-8 text: byte 0xff at byte offset 19 (save the file as UTF-8)"
+
+
+def test_a_path_the_file_system_refuses_is_a_one_line_problem(tmp_path):
+    with pytest.raises(FileProblem) as e:
+        load_file(tmp_path / "a\0b.yaml", display="nul.yaml")
+    assert str(e.value) == "nul.yaml cannot read: the path contains a NUL byte"
+    with pytest.raises(FileProblem) as e:
+        load_file(tmp_path / ("x" * 300 + ".yaml"), display="long.yaml")
+    assert str(e.value) == "long.yaml cannot read: File name too long"
+    loop = tmp_path / "loop.yaml"
+    loop.symlink_to(loop)
+    with pytest.raises(FileProblem) as e:
+        load_file(loop, display="loop.yaml")
+    assert str(e.value) == "loop.yaml cannot read: Too many levels of symbolic links"
 
 
 def test_utf8_with_bom_and_non_ascii(tmp_path):

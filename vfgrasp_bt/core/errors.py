@@ -15,6 +15,14 @@ class VfgraspError(Exception):
     """Base of every error this package raises on purpose."""
 
 
+_CONTROL = {c: f"\\x{c:02x}" for c in (*range(32), 127)} | {10: "\\n", 13: "\\r", 9: "\\t"}
+
+
+def one_line(text: str) -> str:
+    """`text` with control characters escaped, so a message stays on one line whatever it quotes."""
+    return text.translate(_CONTROL)
+
+
 @dataclass(frozen=True)
 class Location:
     """A place in a user's file; line and column are 1-based, 0 when unknown."""
@@ -41,22 +49,30 @@ class Problem:
     def __str__(self) -> str:
         where = f"{self.location} "
         node = f"{self.node_path}: " if self.node_path else ""
-        return f"{where}{node}{self.message}"
+        return one_line(f"{where}{node}{self.message}")
+
+
+MAX_SHOWN = 50
+"""Problems one error lists; the rest are counted in a last line (a file of 100,000 mistakes
+must not print 100,000 lines)."""
 
 
 class FileProblem(VfgraspError):
     """A problem the user fixes in a file (recipe, cell config, object file)."""
 
-    def __init__(self, problems: Sequence[Problem] | Problem):
+    def __init__(self, problems: Sequence[Problem] | Problem, shown: int | None = MAX_SHOWN):
         if isinstance(problems, Problem):
             problems = [problems]
-        self.problems: list[Problem] = sorted(
-            problems, key=lambda p: (p.location.file, p.location.line, p.location.column)
-        )
+        ordered = sorted(problems, key=lambda p: (p.location.file, p.location.line, p.location.column))
+        if shown is not None and len(ordered) > shown:
+            rest = len(ordered) - shown
+            ordered = [*ordered[:shown], Problem(ordered[shown].location, f"... and {rest} more problems from here "
+                                                 f"on, not shown (fix the {shown} above first)")]
+        self.problems: list[Problem] = ordered
         super().__init__("\n".join(str(p) for p in self.problems))
 
     def __reduce__(self) -> tuple:  # picklable across processes (e.g. a spawn pool's worker)
-        return (type(self), (self.problems,))
+        return (type(self), (self.problems, None))
 
     @classmethod
     def at(cls, file: str, message: str, line: int = 0, column: int = 0, node_path: str = "",
@@ -86,6 +102,11 @@ class ParameterError(VfgraspError):
 
     def __reduce__(self) -> tuple:
         return (type(self), (self.key, self.message))
+
+
+class ArgumentError(ParameterError):
+    """A command-line option has a wrong value; `key` names the option and the value given
+    (`--seed -1`), so the message blames what the user typed."""
 
 
 class DeviceError(VfgraspError):

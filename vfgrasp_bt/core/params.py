@@ -94,7 +94,15 @@ def _in(unit: str) -> str:
     return f" in {unit}" if unit and unit != "1" else ""
 
 
+LARGEST_INTEGER = 2**53
+"""Integers beyond this are refused: no parameter needs one, and a float cannot hold it exactly."""
+
+
 def _number(value: Any, key: str, unit: str, integer: bool) -> float | int:
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) > LARGEST_INTEGER:
+        digits = len(str(abs(value)))
+        raise ParameterError(key, f"expected a number{_in(unit)}, got a {digits}-digit integer "
+                                  f"(largest allowed {LARGEST_INTEGER:.3g})")
     if isinstance(value, bool):
         raise ParameterError(key, f"expected a number{_in(unit)}, got {value!r}")
     if isinstance(value, str):

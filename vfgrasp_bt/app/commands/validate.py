@@ -40,7 +40,10 @@ def expand(patterns: list[str]) -> tuple[list[Path], list[str]]:
     seen: set[Path] = set()
     unique = []
     for f in files:
-        key = f.resolve()
+        try:
+            key = f.resolve()
+        except (OSError, RuntimeError, ValueError):  # a symlink loop, a NUL byte: the loader says so
+            key = f
         if key not in seen:
             seen.add(key)
             unique.append(f)

@@ -17,7 +17,7 @@ from typing import Any
 
 from behaviours.registry import Registry, default_registry
 from vfgrasp_bt.app.recipe import sections
-from vfgrasp_bt.app.recipe.context import Context
+from vfgrasp_bt.app.recipe.context import Context, shown
 from vfgrasp_bt.app.recipe.dataflow import check_data_flow
 from vfgrasp_bt.app.recipe.merge import History, deep_merge, leaves
 from vfgrasp_bt.app.recipe.nodes import SUBTREE_KEYS, check_subtree_keys, parse_node, subtree_scope
@@ -25,7 +25,7 @@ from vfgrasp_bt.app.recipe.paths import default_root
 from vfgrasp_bt.app.recipe.refs import Scope
 from vfgrasp_bt.app.recipe.spec import NodeSpec, Origin, Recipe, Setting
 from vfgrasp_bt.app.recipe.unused import check_unused_params
-from vfgrasp_bt.core.errors import Location, RecipeError, did_you_mean
+from vfgrasp_bt.core.errors import Location, Problem, RecipeError, did_you_mean
 from vfgrasp_bt.core.params import params_of
 from vfgrasp_bt.core.yamlsafe import LocDict
 
@@ -33,6 +33,7 @@ TOP_LEVEL_KEYS = ("recipe", "version", "description", "extends", "object", "limi
                   "params", "tree")
 MERGED = ("object", "limits", "perception", "params")
 VERSIONS = (1,)
+MAX_NAME_CHARS = 100
 
 
 @dataclass
@@ -52,12 +53,30 @@ def _check_top(data: LocDict, ctx: Context) -> None:
     _check_version(data, ctx)
     for k in ("recipe", "description"):
         if k in data and not isinstance(data[k], str):
-            ctx.add(data.value_loc(k), f"'{k}' must be text, got {data[k]!r}", key=k)
+            ctx.add(data.value_loc(k), f"'{k}' must be text, got {shown(data[k])}", key=k)
+    if isinstance(data.get("recipe"), str) and name_problem(data["recipe"]):
+        ctx.add(data.value_loc("recipe"), f"recipe name {shown(data['recipe'])} {name_problem(data['recipe'])} "
+                                          "(it names the run folder)", key="recipe")
+
+
+def name_problem(name: str) -> str:
+    """Why `name` cannot be a recipe's name ('' when it can): it goes into a run folder's path."""
+    if not name.strip():
+        return "is empty"
+    if len(name) > MAX_NAME_CHARS:
+        return f"is {len(name)} characters long (at most {MAX_NAME_CHARS})"
+    if any(ord(c) < 32 or ord(c) == 127 for c in name):
+        return "contains a control character"
+    if "/" in name or "\\" in name:
+        return "contains a path separator"
+    if ".." in name:
+        return "contains '..'"
+    return ""
 
 
 def _check_version(data: LocDict, ctx: Context) -> None:
     if "version" in data and (data["version"] not in VERSIONS or isinstance(data["version"], bool)):
-        ctx.add(data.value_loc("version"), f"unsupported recipe version {data['version']!r} "
+        ctx.add(data.value_loc("version"), f"unsupported recipe version {shown(data['version'])} "
                                            f"(this vfgrasp-bt reads version {', '.join(map(str, VERSIONS))})",
                 key="version")
 
@@ -75,7 +94,7 @@ def _chain(path: Path, ctx: Context) -> list[_Layer]:
             break
         seen.append(current)
         data = ctx.load(current, loc)
-        if data is None:
+        if data is None:  # reported by the load (unreadable, YAML, empty)
             break
         if not isinstance(data, LocDict):
             ctx.add(Location(ctx.name(current), 1, 1), "a recipe must be a mapping of top-level keys "
@@ -86,7 +105,7 @@ def _chain(path: Path, ctx: Context) -> list[_Layer]:
         if "extends" not in data:
             break
         loc = data.value_loc("extends")
-        current = ctx.resolve(data["extends"], current, loc, "extends", key="extends")
+        current = ctx.find(data["extends"], current, loc, "extends", key="extends")
     return layers[::-1]
 
 
@@ -135,23 +154,40 @@ def _declared(section: Any) -> tuple[dict[str, Any], dict[str, str]]:
 
 def _context(path: Path, registry: Registry | None, root: str | os.PathLike[str] | None) -> Context:
     reg = registry if registry is not None else default_registry()
-    base = Path(root).resolve() if root is not None else default_root(path)
+    try:
+        base = Path(root).resolve() if root is not None else default_root(path)
+    except (OSError, RuntimeError, ValueError):  # a path that cannot be followed: reported when read
+        base = Path(os.path.abspath(path)).parent
     return Context(reg, base)
+
+
+def _given(path: str | os.PathLike[str]) -> tuple[Path, bool]:
+    """The file named on the command line, resolved, and whether there is one to read; a path the
+    file system refuses (too long, a NUL byte, a symlink loop) counts as one, so that reading it
+    reports why."""
+    p = Path(path)
+    try:
+        p.stat()
+        return p.resolve(), True
+    except (FileNotFoundError, NotADirectoryError):
+        return p, False
+    except (OSError, RuntimeError, ValueError):
+        return p, True
 
 
 def load_recipe(path: str | os.PathLike[str], registry: Registry | None = None,
                 root: str | os.PathLike[str] | None = None) -> Recipe:
     """Load, merge and validate a recipe; raises RecipeError listing every problem found."""
-    p = Path(path).resolve() if Path(path).exists() else Path(path)
+    p, exists = _given(path)
     ctx = _context(p, registry, root)
-    recipe = _load(p, ctx, require_tree=True)
+    recipe = _load(p, ctx, require_tree=True, exists=exists)
     if ctx.problems or recipe is None:
-        raise RecipeError(ctx.problems or [])
+        raise RecipeError(ctx.problems or [Problem(Location(ctx.name(p)), "no recipe to run in this file")])
     return recipe
 
 
-def _load(path: Path, ctx: Context, require_tree: bool) -> Recipe | None:
-    if not Path(path).exists():
+def _load(path: Path, ctx: Context, require_tree: bool, exists: bool = True) -> Recipe | None:
+    if not exists:
         ctx.add(Location(str(path)), "recipe file not found")
         return None
     layers = _chain(path, ctx)
@@ -170,7 +206,7 @@ def _load(path: Path, ctx: Context, require_tree: bool) -> Recipe | None:
     tree_layer = next((layer for layer in reversed(layers) if "tree" in layer.data), None)
     tree: NodeSpec | None = None
     if tree_layer is None:
-        if require_tree:
+        if require_tree and "extends" not in layers[0].data:  # else the broken extends is the problem
             ctx.add(top.data.loc, "the recipe has no 'tree:' (and extends none that has one)", key="tree")
     else:
         origins = {k: Origin(loc) for k, (v, loc) in
@@ -217,10 +253,10 @@ def validate_file(path: str | os.PathLike[str], registry: Registry | None = None
                   root: str | os.PathLike[str] | None = None) -> Validation:
     """Validate any file under trees/: a recipe, a base (no tree, for `extends`) or a subtree
     (checked with its parameter defaults; the data flow is checked where it is included)."""
-    p = Path(path).resolve() if Path(path).exists() else Path(path)
+    p, exists = _given(path)
     ctx = _context(p, registry, root)
-    data = ctx.load(p) if p.exists() else None
-    if not p.exists():
+    data = ctx.load(p) if exists else None
+    if not exists:
         ctx.add(Location(str(path)), "file not found")
     if isinstance(data, LocDict) and "subtree" in data and "recipe" not in data:
         node = _validate_subtree(p, data, ctx)

@@ -19,13 +19,13 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
-from vfgrasp_bt.app.recipe.context import BROKEN, UNSET, Context, has_sentinel
+from vfgrasp_bt.app.recipe.context import BROKEN, UNSET, Context, has_sentinel, shown
 from vfgrasp_bt.app.recipe.controls import CONTROLS, INCLUDE, RESERVED_PARAMS
-from vfgrasp_bt.app.recipe.refs import Scope, Unset, find_refs, substitute, unescape
+from vfgrasp_bt.app.recipe.refs import Scope, Unset, depth, find_refs, substitute, unescape
 from vfgrasp_bt.app.recipe.spec import NodeSpec, Origin
 from vfgrasp_bt.core.errors import Location, ParameterError, did_you_mean
 from vfgrasp_bt.core.params import Param
-from vfgrasp_bt.core.yamlsafe import LocDict, LocList
+from vfgrasp_bt.core.yamlsafe import MAX_DEPTH, LocDict, LocList, loc_of
 
 SUBTREE_KEYS = ("subtree", "version", "description", "params", "tree")
 _LABEL = re.compile(r"^[A-Za-z][A-Za-z0-9_.-]*$")
@@ -127,6 +127,14 @@ def parse_node(raw: Any, loc: Location, prefix: str, scope: Scope, ctx: Context,
     """One node (and its subtree); None when it is too broken to describe."""
     if not ctx.count_node(loc):
         return None
+    ctx.depth += 1
+    try:
+        return _parse_node(raw, loc, prefix, scope, ctx, file)
+    finally:
+        ctx.depth -= 1
+
+
+def _parse_node(raw: Any, loc: Location, prefix: str, scope: Scope, ctx: Context, file: Path) -> NodeSpec | None:
     if not isinstance(raw, LocDict):
         what = "a list" if isinstance(raw, list) else repr(raw)
         ctx.add(loc, f"a node must be a mapping 'tag: {{parameters}}', got {what}", prefix.rstrip("/"))
@@ -218,10 +226,12 @@ def _parse_control(tag: str, body: LocDict, loc: Location, path: str, label: str
 
 
 def subtree_scope(data: LocDict, file_name: str, given: LocDict | None, outer: Scope, ctx: Context,
-                  path: str, standalone: bool = False, at: Location | None = None) -> Scope:
+                  path: str, standalone: bool = False, at: Location | None = None,
+                  given_at: Location | None = None) -> Scope:
     """The parameters of an included subtree: its declared values, overridden by `with:` (a null
-    entry leaves the declared value). One declared null and not given stays unset: the stages'
-    defaults, reported at `at` (the include) where a stage has none."""
+    entry leaves the declared value; `given_at` is where the `with:` value was written). One
+    declared null and not given stays unset: the stages' defaults, reported at `at` (the include)
+    where a stage has none."""
     declared = data.get("params") or LocDict()
     name = str(data.get("subtree", ""))
     values: dict[str, Any] = {}
@@ -239,8 +249,8 @@ def subtree_scope(data: LocDict, file_name: str, given: LocDict | None, outer: S
         values[str(k)] = unescape(v)
         origins[str(k)] = Origin(declared.value_loc(k), f"default in {file_name}")
     if given is not None and not isinstance(given, LocDict):
-        ctx.add(given.loc if hasattr(given, "loc") else Location(file_name),
-                "'with' must be a mapping of subtree parameters", path, "with")
+        ctx.add(given_at or loc_of(given), f"'with' must be a mapping of subtree parameters, got "
+                                           f"{shown(given)}", path, "with")
         given = None
     for k in given or {}:
         assert given is not None
@@ -252,6 +262,10 @@ def subtree_scope(data: LocDict, file_name: str, given: LocDict | None, outer: S
         refs: list[str] = []
         loc = given.value_loc(k)
         value = substitute(given[k], outer, ctx, loc, path, f"with.{k}", refs)
+        if refs and depth(value) > MAX_DEPTH:
+            ctx.add(loc, f"with.{k}: nested deeper than {MAX_DEPTH} levels once its references are "
+                         "substituted: refused", path, f"with.{k}")
+            value = BROKEN
         whole_ref = len(refs) == 1 and given[k] == f"${refs[0]}"
         head = refs[0].split(".")[0] if whole_ref else ""
         if not whole_ref and any(r.split(".")[0] in outer.unset for r in refs):
@@ -302,7 +316,7 @@ def parse_include(raw: LocDict, prefix: str, scope: Scope, ctx: Context, file: P
         if k not in (INCLUDE, "with"):
             ctx.add(raw.key_loc(k), f"unknown key '{k}' beside 'include' (an include takes 'include' and "
                                     "'with')", path, str(k))
-    target = ctx.resolve(raw[INCLUDE], file, raw.value_loc(INCLUDE), "include", path, INCLUDE)
+    target = ctx.find(raw[INCLUDE], file, raw.value_loc(INCLUDE), "include", path, INCLUDE)
     if target is None:
         return None
     if target in ctx.include_stack:
@@ -320,7 +334,7 @@ def parse_include(raw: LocDict, prefix: str, scope: Scope, ctx: Context, file: P
         return None
     name = str(data.get("subtree") or target.stem)
     sub_scope = subtree_scope(data, ctx.name(target), raw.get("with"), scope, ctx, path,
-                              at=raw.value_loc(INCLUDE))
+                              at=raw.value_loc(INCLUDE), given_at=raw.value_loc("with"))
     ctx.include_stack.append(target)
     try:
         node = parse_node(data["tree"], data.value_loc("tree"), f"{prefix}{name}/", sub_scope, ctx, target)

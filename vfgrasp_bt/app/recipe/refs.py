@@ -109,6 +109,17 @@ def _lookup(text: str, scope: Scope, ctx: Context, loc: Location, node_path: str
     return value
 
 
+def depth(value: Any) -> int:
+    """Levels of mappings and lists in `value` (0 for a scalar), counted without recursion."""
+    deepest, stack = 0, [(value, 0)]
+    while stack:
+        v, d = stack.pop()
+        if isinstance(v, (dict, list)):
+            deepest = max(deepest, d + 1)
+            stack.extend((x, d + 1) for x in (v.values() if isinstance(v, dict) else v))
+    return deepest
+
+
 def find_refs(value: Any) -> list[str]:
     """Every `$name` inside a raw value (to refuse references where none are allowed)."""
     if is_ref(value):

@@ -9,4 +9,4 @@ g: &g [*f,*f,*f,*f,*f,*f,*f,*f,*f]
 h: &h [*g,*g,*g,*g,*g,*g,*g,*g,*g]
 i: &i [*h,*h,*h,*h,*h,*h,*h,*h,*h]
 tree: {scripted: {}}
-# expect: 10:11 more than 64 YAML aliases: refused (alias expansion can exhaust memory)
+# expect: 7:14 f[2]: more than 250000 YAML nodes with the aliases expanded: refused (alias expansion can exhaust memory)

@@ -108,3 +108,33 @@ def test_errors_survive_pickling_across_processes():
     assert type(d) is DeviceTimeout and d.device == "camera" and str(d) == "camera: no frame within 1 s"
     p = pickle.loads(pickle.dumps(ParameterError("speed", "below the minimum")))
     assert (p.key, p.message) == ("speed", "below the minimum")
+
+
+def test_a_file_problem_lists_fifty_and_counts_the_rest_in_a_located_line():
+    e = RecipeError([Problem(Location("a.yaml", i + 1, 1), f"mistake {i}") for i in range(120)])
+    assert len(e.problems) == 51
+    assert e.problems[49].message == "mistake 49"
+    assert str(e.problems[50]) == ("a.yaml:51:1 ... and 70 more problems from here on, not shown "
+                                   "(fix the 50 above first)")
+    assert len(RecipeError([Problem(Location("a.yaml", 1), "m")] * 50).problems) == 50
+
+
+def test_a_capped_file_problem_survives_pickling_unchanged():
+    import pickle
+
+    e = RecipeError([Problem(Location("a.yaml", i + 1, 1), f"mistake {i}") for i in range(60)])
+    back = pickle.loads(pickle.dumps(e))
+    assert back.problems == e.problems and str(back) == str(e)
+
+
+def test_a_message_stays_on_one_line_whatever_it_quotes():
+    p = Problem(Location("a.yaml", 2, 1), "unknown key 'x\ny\rz\x00'")
+    assert str(p) == "a.yaml:2:1 unknown key 'x\\ny\\rz\\x00'"
+    assert "\n" not in str(RecipeError(p))
+
+
+def test_an_argument_error_blames_the_option_and_is_a_parameter_error():
+    from vfgrasp_bt.core.errors import ArgumentError
+
+    e = ArgumentError("--seed -1", "must be >= 0")
+    assert str(e) == "--seed -1: must be >= 0" and isinstance(e, ParameterError)

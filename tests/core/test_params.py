@@ -50,6 +50,15 @@ def test_numbers_units_and_ranges():
     assert err(2.5, Param("n", int, 1)) == "n: expected an integer, got 2.5"
 
 
+def test_an_integer_too_large_for_a_float_is_refused_not_an_overflow():
+    huge = int("9" * 400)
+    assert err(huge, Param("t_s", float, 1.0, "s", (0, 2))) == \
+        "t_s: expected a number in s, got a 400-digit integer (too large to hold exactly)"
+    assert err(-huge, Param("n", int, 1)) == \
+        "n: expected an integer, got a 400-digit integer (too large to hold exactly)"
+    assert Param("n", int, 1).coerce(2**53) == 2**53
+
+
 def test_choices_pose_and_lists():
     assert err("frim", Param("m", str, "soft", choices=("soft", "firm"))) == \
         "m: 'frim' is not one of soft, firm (did you mean 'firm'?)"

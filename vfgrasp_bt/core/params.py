@@ -100,9 +100,8 @@ LARGEST_INTEGER = 2**53
 
 def _number(value: Any, key: str, unit: str, integer: bool) -> float | int:
     if isinstance(value, int) and not isinstance(value, bool) and abs(value) > LARGEST_INTEGER:
-        digits = len(str(abs(value)))
-        raise ParameterError(key, f"expected a number{_in(unit)}, got a {digits}-digit integer "
-                                  f"(largest allowed {LARGEST_INTEGER:.3g})")
+        raise ParameterError(key, f"expected {'an integer' if integer else f'a number{_in(unit)}'}, got a "
+                                  f"{len(str(abs(value)))}-digit integer (too large to hold exactly)")
     if isinstance(value, bool):
         raise ParameterError(key, f"expected a number{_in(unit)}, got {value!r}")
     if isinstance(value, str):

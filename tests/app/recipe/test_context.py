@@ -160,3 +160,65 @@ def test_sentinels_are_found_anywhere_in_a_value():
     assert has_sentinel({"a": [1, {"b": BROKEN}]})
     assert not has_sentinel({"a": [1, {"b": None}]})
     assert repr(UNSET) == "UNSET" and repr(BROKEN) == "BROKEN"
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    ("sub/a\0b.yaml", "include path 'sub/a\\x00b.yaml' contains the control character '\\x00'"),
+    ("sub/a\nb.yaml", "include path 'sub/a\\nb.yaml' contains the control character '\\n'"),
+    ("x" * 300 + ".yaml", "include path 'xxxxxxxxxxxxxxxxxxxxxxxxxxxxx...xxxxxxxxxxxxxxxxxxxxx.yaml' has a name of "
+                          "305 bytes (a file or folder name has at most 255)"),
+    ("a/" * 600 + "x.yaml", "include path 'a/a/a/a/a/a/a/a/a/a/a/a/a/a/a...a/a/a/a/a/a/a/a/a/a/x.yaml' is 1206 "
+                            "characters long (at most 1024)"),
+])
+def test_a_path_text_that_cannot_name_a_file_is_refused_where_written(reg, tree, text, expected):
+    ctx = Context(reg, tree)
+    assert ctx.find(text, tree / "main.yaml", LOC, "include", "tree/include", "include") is None
+    assert [(p.location, p.message, p.key) for p in ctx.problems] == [(LOC, expected, "include")]
+
+
+def test_a_symlink_loop_is_refused_where_written(reg, tree):
+    (tree / "loop_a.yaml").symlink_to("loop_b.yaml")
+    (tree / "loop_b.yaml").symlink_to("loop_a.yaml")
+    ctx = Context(reg, tree)
+    assert ctx.find("loop_a.yaml", tree / "main.yaml", LOC, "extends", key="extends") is None
+    assert [(p.location, p.message) for p in ctx.problems] == [
+        (LOC, "extends path 'loop_a.yaml' cannot be followed: a symlink loop")]
+
+
+def test_find_is_resolve_for_a_good_path(reg, tree):
+    ctx = Context(reg, tree)
+    assert ctx.find("sub/part.yaml", tree / "main.yaml", LOC, "include") == (tree / "sub" / "part.yaml").resolve()
+    assert ctx.problems == []
+
+
+@pytest.mark.parametrize(("text", "where", "message"), [
+    ("", "trees/empty.yaml", "the file is empty: a recipe, base or subtree is a mapping of top-level keys"),
+    ("# only a comment\n\n", "trees/empty.yaml:1:1",
+     "the file is empty apart from comments: a recipe, base or subtree is a mapping of top-level keys"),
+    ("~\n", "trees/empty.yaml:1:1",
+     "the file is empty apart from comments: a recipe, base or subtree is a mapping of top-level keys"),
+])
+def test_an_empty_file_is_a_problem_once(reg, tree, text, where, message):
+    (tree / "empty.yaml").write_text(text)
+    ctx = Context(reg, tree)
+    path = (tree / "empty.yaml").resolve()
+    assert ctx.load(path) is None and ctx.load(path) is None
+    assert [(str(p.location), p.message) for p in ctx.problems] == [(where, message)]
+
+
+def test_tree_depth_is_bounded_and_reported_once(reg, tree, monkeypatch):
+    monkeypatch.setattr(context_module, "MAX_TREE_DEPTH", 2)
+    ctx = Context(reg, tree)
+    got = []
+    for depth in (1, 2, 3, 3):
+        ctx.depth = depth
+        got.append(ctx.count_node(LOC))
+    assert got == [True, True, False, False]
+    assert [p.message for p in ctx.problems] == ["the tree is nested deeper than 2 levels (includes counted): refused"]
+
+
+def test_shown_quotes_escapes_and_cuts():
+    assert context_module.shown("a\tb") == "'a\\tb'"
+    assert context_module.shown(5) == "5"
+    long = context_module.shown("x" * 200)
+    assert len(long) <= 60 and long.startswith("'xxx") and "..." in long

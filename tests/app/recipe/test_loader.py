@@ -187,3 +187,78 @@ def test_too_many_nodes_are_refused(reg, write):
     kids = ", ".join(["{scripted: {}}"] * 5001)
     p = write("trees/r.yaml", f"recipe: r\ntree: {{sequence: {{memory: true, children: [{kids}]}}}}\n")
     assert problems(p, reg)[0].endswith("more than 5000 tree nodes: refused")
+
+
+@pytest.mark.parametrize("text", ["", "# nothing here\n"])
+def test_an_empty_recipe_is_refused_by_run_and_validate(reg, write, text):
+    p = write("trees/empty.yaml", text)
+    for load in (load_recipe, validate_file):
+        with pytest.raises(RecipeError) as e:
+            load(p, registry=reg)
+        assert [pr.message.split(":")[0] for pr in e.value.problems] == [
+            "the file is empty" + (" apart from comments" if text else "")]
+
+
+def test_an_empty_subtree_is_refused_at_its_file(reg, write):
+    write("trees/subtrees/blank.yaml", "# to do\n")
+    p = write("trees/r.yaml", "recipe: r\ntree:\n  include: subtrees/blank.yaml\n")
+    with pytest.raises(RecipeError) as e:
+        load_recipe(p, registry=reg)
+    assert [(pr.location.file.endswith("subtrees/blank.yaml"), pr.location.line, pr.message.split(":")[0])
+            for pr in e.value.problems] == [(True, 1, "the file is empty apart from comments")]
+
+
+def test_a_file_of_many_mistakes_lists_fifty_and_counts_the_rest(reg, write):
+    keys = "".join(f"k{i}: 1\n" for i in range(1000))
+    p = write("trees/many.yaml", "recipe: many\ntree: {scripted: {}}\n" + keys)
+    with pytest.raises(RecipeError) as e:
+        load_recipe(p, registry=reg)
+    lines = str(e.value).splitlines()
+    assert len(lines) == 51
+    assert lines[0].endswith("many.yaml:3:1 unknown top-level key 'k0'")
+    assert lines[-1].endswith("many.yaml:53:1 ... and 950 more problems from here on, not shown (fix the 50 above "
+                              "first)")
+
+
+def test_includes_nested_past_the_tree_depth_are_refused_not_a_recursion_error(reg, write):
+    for i in range(80):
+        write(f"trees/subtrees/s{i}.yaml", f"subtree: s{i}\ntree:\n  include: s{i + 1}.yaml\n")
+    write("trees/subtrees/s80.yaml", "subtree: s80\ntree: {scripted: {}}\n")
+    p = write("trees/deep.yaml", "recipe: deep\ntree:\n  include: subtrees/s0.yaml\n")
+    with pytest.raises(RecipeError) as e:
+        load_recipe(p, registry=reg)
+    assert [(Path(pr.location.file).name, pr.location.line, pr.message) for pr in e.value.problems] == [
+        ("s64.yaml", 3, "the tree is nested deeper than 64 levels (includes counted): refused")]
+
+
+def test_a_with_value_nested_too_deep_once_substituted_is_refused(reg, write):
+    write("trees/subtrees/sub.yaml", "subtree: sub\nparams: {script: S}\ntree: {scripted: {script: $script}}\n")
+    p = write("trees/r.yaml", "recipe: r\nparams:\n  p: " + "[" * 60 + "]" * 60 + "\ntree:\n"
+              "  include: subtrees/sub.yaml\n  with: {script: " + "[" * 50 + "$p" + "]" * 50 + "}\n")
+    with pytest.raises(RecipeError) as e:
+        load_recipe(p, registry=reg)
+    assert [(pr.location.line, pr.message) for pr in e.value.problems] == [
+        (6, "with.script: nested deeper than 100 levels once its references are substituted: refused")]
+
+
+def test_a_recipe_that_is_not_utf8_is_refused_at_the_byte(reg, tmp_path):
+    p = tmp_path / "trees" / "latin.yaml"
+    p.parent.mkdir()
+    p.write_bytes(b"recipe: caf\xe9\ntree: {scripted: {}}\n")
+    with pytest.raises(RecipeError) as e:
+        load_recipe(p, registry=reg)
+    assert [(pr.location.line, pr.location.column, pr.message) for pr in e.value.problems] == [
+        (1, 12, "not UTF-8 text: byte 0xe9 at byte offset 11 (save the file as UTF-8)")]
+
+
+def test_a_recipe_path_the_file_system_refuses_is_one_line(reg, tmp_path):
+    loop = tmp_path / "trees" / "loop.yaml"
+    loop.parent.mkdir()
+    loop.symlink_to(loop)
+    for path, message in ((loop, "cannot read: Too many levels of symbolic links"),
+                          (tmp_path / ("x" * 300 + ".yaml"), "cannot read: File name too long"),
+                          (tmp_path / "a\0b.yaml", "cannot read: the path contains a NUL byte")):
+        for load in (load_recipe, validate_file):
+            with pytest.raises(RecipeError) as e:
+                load(path, registry=reg)
+            assert [pr.message for pr in e.value.problems] == [message]

@@ -1,0 +1,4 @@
+recipe: long-include
+tree:
+  include: subtrees/aaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaaa.yaml
+# expect: 3:12 tree/include: include path 'subtrees/aaaaaaaaaaaaaaaaaaaa...aaaaaaaaaaaaaaaaaaaaa.yaml' has a name of 305 bytes (a file or folder name has at most 255)

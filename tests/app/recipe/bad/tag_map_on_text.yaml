@@ -1,0 +1,4 @@
+recipe: tag
+limits: !!map abc
+tree: {scripted: {}}
+# expect: 2:9 limits: YAML tag !!map does not fit the value 'abc'

@@ -3,9 +3,26 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
+import pytest
+
+from drivers.cell import CELLS_DIR
 from vfgrasp_bt.app import cli
+from vfgrasp_bt.app.commands.run import cell_config_for
+from vfgrasp_bt.app.recipe.loader import load_recipe
 from vfgrasp_bt.app.recipe.paths import trees_root
+
+
+@pytest.fixture
+def write(tmp_path: Path):
+    """write('trees/x.yaml', text) -> the path, folders created."""
+    def _write(rel: str, text: str) -> Path:
+        p = tmp_path / rel
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.write_text(text, encoding="utf-8")
+        return p
+    return _write
 
 
 def test_run_an_example_on_the_mock_cell(tmp_path, capsys):
@@ -83,3 +100,56 @@ def test_a_wrong_object_is_blamed_on_the_option_or_on_its_file(tmp_path, capsys)
     assert cli.main(["run", "examples/01_wait", "--object", str(broken)]) == 1
     err = capsys.readouterr().err
     assert f"{broken}:2:8 shape must be one of" in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize(("argv", "expected"), [
+    (["--timeout-s", "nan"], "error: --timeout-s nan: must be a finite number of seconds above 0"),
+    (["--timeout-s", "inf"], "error: --timeout-s inf: must be a finite number of seconds above 0"),
+    (["--timeout-s", "0"], "error: --timeout-s 0: must be a finite number of seconds above 0"),
+    (["--seed", "-1"], "error: --seed -1: must be >= 0"),
+    (["--frames-every", "-2"], "error: --frames-every -2: must be >= 0 (0: no frames)"),
+])
+def test_an_option_value_that_cannot_mean_what_it_says_is_blamed_on_the_option(argv, expected, capsys):
+    assert cli.main(["run", "examples/01_wait", *argv]) == 1
+    err = capsys.readouterr().err
+    assert err.strip() == expected
+
+
+def test_a_wrong_object_sim_is_blamed_on_the_recipe(write, capsys):
+    recipe = write("trees/r.yaml", "recipe: r\nobject: {sim: tofo}\ntree: {wait: {duration_s: 0.1}}\n")
+    assert cli.main(["run", str(recipe)]) == 1
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"error: {recipe}:2:15 object.sim 'tofo': no such object in the catalogue "
+                          "(did you mean 'tofu'?)")
+
+
+def cell_file(write, name: str, extra: str) -> str:
+    return str(write(name, f"extends: {CELLS_DIR / 'sim.yaml'}\n{extra}"))
+
+
+def test_which_object_is_placed_and_why(write):
+    recipe = load_recipe(write("trees/r.yaml", "recipe: r\nobject: {sim: tofu}\ntree: {wait: {}}\n"))
+    plain = load_recipe(write("trees/p.yaml", "recipe: p\ntree: {wait: {}}\n"))
+    own = cell_file(write, "own.yaml", "object: egg\n")
+    other = cell_file(write, "other.yaml", "seed: 3\n")
+
+    def chosen(cell: str, rec, flag: str | None = None) -> tuple[str, str]:
+        config = cell_config_for(cell, rec, flag, None)
+        return config["object"], config["_object_from"]
+
+    assert chosen(own, recipe, "strawberry") == ("strawberry", "--object")
+    obj, why = chosen(own, recipe)
+    assert obj == "egg" and why.startswith(f"the cell file's object: at {own}:2:9")
+    obj, why = chosen(other, recipe)
+    assert obj == "tofu" and why.startswith("the recipe's object.sim at ") and why.endswith("r.yaml:2:15")
+    obj, why = chosen("sim", plain)
+    assert obj == "sausage" and why.startswith("the default of the cell file ") and why.endswith("sim.yaml:8:9")
+
+
+def test_the_progress_output_says_which_object_and_why(write, tmp_path, capsys):
+    own = cell_file(write, "own.yaml", "object: egg\n")
+    code = cli.main(["run", "examples/01_wait", "--cell", own, "--run-dir", str(tmp_path / "r")])
+    err = capsys.readouterr().err
+    assert code == 0, err
+    assert err.splitlines()[0] == (f"placing egg (the cell file's object: at {own}:2:9, which comes before the "
+                                   "recipe's object.sim)")

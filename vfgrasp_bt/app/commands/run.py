@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 from typing import Any
 
-from vfgrasp_bt.core.errors import CellConfigError, Location, ObjectFileError, Problem
+from vfgrasp_bt.core.errors import ArgumentError, Location, ObjectFileError, Problem
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -19,7 +20,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--cell", default="sim", help="cell config: a name under drivers/cells/ or a path (default sim)")
     p.add_argument("--object", metavar="NAME|FILE",
                    help="simulated cell: the item to place, a catalogue name (`vfgrasp sim objects`) or a path to "
-                        "an object YAML file, e.g. one `vfgrasp sim generate` wrote (default: the recipe's object.sim)")
+                        "an object YAML file, e.g. one `vfgrasp sim generate` wrote (default: a cell file's own "
+                        "object:, else the recipe's object.sim, else the cell's default)")
     p.add_argument("--seed", type=int, help="simulated cell: random seed (placement, noise)")
     p.add_argument("--timeout-s", type=float, default=120.0, help="stop after this much cell time (default 120)")
     p.add_argument("--run-dir", type=Path, help="run folder (default runs/<time>-<recipe>)")
@@ -32,43 +34,99 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def resolve_recipe(name: str) -> Path:
     p = Path(name)
-    if p.exists() or p.suffix in (".yaml", ".yml"):
+    try:
+        if p.exists() or p.suffix in (".yaml", ".yml"):
+            return p
+    except OSError:  # a name the file system refuses (too long): the loader says why
         return p
     from vfgrasp_bt.app.recipe.paths import trees_root
 
     builtin = trees_root() / f"{name}.yaml"
-    return builtin if builtin.exists() else p
+    try:
+        return builtin if builtin.exists() else p
+    except OSError:
+        return p
 
 
-def check_object(name: str) -> None:
-    """Load the --object item now, so that a wrong name or a missing file is blamed on the option
-    (a mistake inside an object file keeps its file:line:column)."""
+def check_args(args: argparse.Namespace) -> None:
+    """Refuse option values that cannot mean what they say, naming the option and the value."""
+    timeout = args.timeout_s
+    if not math.isfinite(timeout) or timeout <= 0:
+        raise ArgumentError(f"--timeout-s {timeout:g}", "must be a finite number of seconds above 0")
+    if args.seed is not None and args.seed < 0:
+        raise ArgumentError(f"--seed {args.seed}", "must be >= 0")
+    if args.frames_every < 0:
+        raise ArgumentError(f"--frames-every {args.frames_every}", "must be >= 0 (0: no frames)")
+
+
+def check_object(name: str, label: Location, prefix: str = "") -> None:
+    """Load the object to be placed now, so that a wrong name or a missing file is blamed on the
+    place that named it (`label`: the option, or the recipe's object.sim, with `prefix` naming the
+    key); a mistake inside an object file keeps its file:line:column."""
     from drivers.sim.catalogue import load_object
 
     try:
         load_object(name)
     except ObjectFileError as e:
         if len(e.problems) == 1 and e.problems[0].location.file == name and not e.problems[0].location.line:
-            raise ObjectFileError(Problem(Location(f"--object {name}:"), e.problems[0].message,
-                                          key="object")) from None
+            raise ObjectFileError(Problem(label, prefix + e.problems[0].message, key="object")) from None
         raise
+    except (OSError, ValueError) as e:  # a name the file system refuses (too long, a NUL byte)
+        reason = e.strerror if isinstance(e, OSError) and e.strerror else str(e)
+        raise ObjectFileError(Problem(label, f"{prefix}cannot read: {reason}", key="object")) from None
+
+
+def _built_in(loc: Location) -> bool:
+    """Whether a cell config value was set by one of the built-in cell files (drivers/cells/)."""
+    from drivers.cell import CELLS_DIR
+
+    try:
+        return Path(loc.file).resolve().is_relative_to(CELLS_DIR.resolve())
+    except (OSError, RuntimeError, ValueError):
+        return False
+
+
+def choose_object(config: Any, recipe: Any, object_name: str | None) -> tuple[str | None, str]:
+    """The item the simulated cell places and why: `--object`, else a user cell file's own
+    `object:`, else the recipe's `object.sim`, else the built-in cell's default (None: keep it).
+    Each is checked now and a wrong one blamed where it was written."""
+    from vfgrasp_bt.core.yamlsafe import LocDict
+
+    if object_name:
+        check_object(object_name, Location(f"--object {object_name}:"))
+        return object_name, "--object"
+    at = config.value_loc("object") if isinstance(config, LocDict) and "object" in config else None
+    if at is not None and not _built_in(at):
+        return None, f"the cell file's object: at {at}, which comes before the recipe's object.sim"
+    obj = (recipe.object or {}).get("sim")
+    if obj is not None:
+        where = next((st.origin.location for st in recipe.settings if st.key == "object.sim"), None)
+        label = Location(where.file, where.line, where.column) if where is not None else Location(str(recipe.path))
+        if not isinstance(obj, str):
+            raise ObjectFileError(Problem(label, f"object.sim must be a catalogue name or an object file, "
+                                                 f"got {obj!r}", key="object.sim"))
+        check_object(obj, label, f"object.sim {obj!r}: ")
+        return obj, f"the recipe's object.sim at {label}"
+    return None, f"the default of the cell file {at}" if at is not None else "the simulated cell's default"
 
 
 def cell_config_for(cell: str, recipe: Any, object_name: str | None, seed: int | None) -> dict[str, Any]:
+    """The cell config a run uses: the cell file with `--seed` and the chosen object in place; the
+    reason for the object is under `_object_from` (for the progress output)."""
     from drivers.cell import load_cell_config
 
     config = load_cell_config(cell)
     if config.get("kind") == "sim":
-        if object_name:
-            check_object(object_name)
-        obj = object_name or (recipe.object or {}).get("sim")
+        obj, why = choose_object(config, recipe, object_name)
         if obj:
             config["object"] = obj
+        config["_object_from"] = why
         if seed is not None:
             config["seed"] = seed
     elif object_name or seed is not None:
-        raise CellConfigError.at(str(config.get("_path", cell)),
-                                 "--object and --seed apply to the simulated cell only")
+        flag = f"--object {object_name}" if object_name else f"--seed {seed}"
+        raise ArgumentError(flag, f"--object and --seed apply to the simulated cell only (the cell "
+                                  f"{config.get('_path', cell)} is kind {config.get('kind')})")
     return config
 
 
@@ -77,8 +135,12 @@ def run(args: argparse.Namespace) -> int:
     from vfgrasp_bt.app.recipe.loader import load_recipe
     from vfgrasp_bt.app.runner import RunOptions, run_recipe
 
+    check_args(args)
     recipe = load_recipe(resolve_recipe(args.recipe))
-    cell = make_cell(cell_config_for(args.cell, recipe, args.object, args.seed))
+    config = cell_config_for(args.cell, recipe, args.object, args.seed)
+    cell = make_cell(config)
+    if "_object_from" in config and not args.quiet:
+        print(f"placing {cell.config.get('object')} ({config['_object_from']})", file=sys.stderr)
     options = RunOptions(timeout_s=args.timeout_s, run_dir=args.run_dir, frames_every=args.frames_every,
                          quiet=args.quiet)
     result = run_recipe(recipe, cell, options)

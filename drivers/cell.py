@@ -76,17 +76,25 @@ class Cell:
         """Send the latest commands (the act step of the control cycle)."""
         self.hand.flush()
 
-    def make_safe(self) -> list[str]:
-        """Stop the arm and put the hand in the safe state; returns what could not be done.
+    def safe_current_ma(self, max_current_ma: float | None = None) -> float:
+        """The current the safe state holds: the cell's, or the recipe's limit when that is lower."""
+        if max_current_ma is None:
+            return self.safe_state.current_ma
+        return min(self.safe_state.current_ma, max_current_ma)
+
+    def make_safe(self, max_current_ma: float | None = None) -> list[str]:
+        """Stop the arm and put the hand in the safe state, at the lower of the cell's safe current
+        and `max_current_ma` (the recipe's limit); returns what could not be done. A run calls it
+        on the guarded view of the cell, so the hand's steps are clamped to the limits too.
 
         Every step is attempted even when an earlier one fails: a dead arm link must not leave the
         hand squeezing.
         """
+        current = self.safe_current_ma(max_current_ma)
         problems: list[str] = []
         steps: list[tuple[str, Callable[[], None]]] = [
             ("stop the arm", self.arm.stop),
-            (f"limit hand current to {self.safe_state.current_ma:g} mA",
-             lambda: self.hand.set_current_limit_ma(self.safe_state.current_ma)),
+            (f"limit hand current to {current:g} mA", lambda: self.hand.set_current_limit_ma(current)),
             (f"{self.safe_state.hand} the hand", lambda: getattr(self.hand, self.safe_state.hand)()),
             ("send the hand command", self.hand.flush),
         ]

@@ -3,10 +3,12 @@
 Setup pings each servo and checks its model, then (torque off) writes Return Delay Time, the
 operating mode (current-based position by default), the Current Limit and an indirect-address map
 so that ONE sync read of 9 bytes per servo returns hardware error status, moving, present current,
-present position and temperature; torque goes on last. Each control cycle is then one sync read
-(`state`) and one sync write of both goal positions (`flush`). The protocol layer (control table,
-error codes, servo models, the SDK's packet handler) is `drivers.dynamixel_protocol`. Facts:
-docs/hardware.md §1, §2, §5.
+present position and temperature; the Goal Current goes below the Current Limit and torque goes
+on last. The Current Limit is the lower of the cell config's and a cap set before connecting
+(`cap_current_ma`: the recipe's limit), so the servo itself never holds more, from torque on.
+Each control cycle is then one sync read (`state`) and one sync write of both goal positions
+(`flush`). The protocol layer (control table, error codes, servo models, the SDK's packet handler)
+is `drivers.dynamixel_protocol`. Facts: docs/hardware.md §1, §2, §5.
 
 Timeouts and corrupt status packets are retried a bounded number of times and counted
 (`retry_count`); a hardware error alert becomes a `DeviceFault` naming the servo and the bit.
@@ -15,6 +17,7 @@ Timeouts and corrupt status packets are retried a bounded number of times and co
 from __future__ import annotations
 
 import logging
+import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -142,6 +145,8 @@ class DynamixelHand:
         self._hot: set[str] = set()
         self._torque_wanted = False
         self._torque_on = False
+        self._cap_ma = settings.current_limit_ma
+        self._goal_ma = settings.default_current_ma
 
     def _device(self, finger: str | None = None) -> str:
         if finger is None:
@@ -279,7 +284,7 @@ class DynamixelHand:
         self._write(finger, ADDR_TORQUE_ENABLE, 1, 0, "torque off for setup", alert_ok=True)
         self._write(finger, ADDR_RETURN_DELAY, 1, s.return_delay_us // 2, "write Return Delay Time")
         self._write(finger, ADDR_OPERATING_MODE, 1, OPERATING_MODES[s.operating_mode], "write Operating Mode")
-        self._write(finger, ADDR_CURRENT_LIMIT, 2, self._current_lsb(s.current_limit_ma), "write Current Limit")
+        self._write(finger, ADDR_CURRENT_LIMIT, 2, self._current_lsb(self._cap_ma), "write Current Limit")
         n = 0
         for _, addr, size in STATE_LAYOUT:
             for k in range(size):
@@ -292,7 +297,9 @@ class DynamixelHand:
                               "reboot the servo (DynamixelHand.reboot)")
 
     def _current_lsb(self, current_ma: float) -> int:
-        return max(0, min(self.model.max_current_lsb, round(current_ma / self.model.current_ma_per_lsb)))
+        """Register units for a current, rounded down: a limit is never exceeded by rounding."""
+        lsb = math.floor(current_ma / self.model.current_ma_per_lsb + 1e-9)
+        return max(0, min(self.model.max_current_lsb, lsb))
 
     def _sync_write(self, addr: int, size: int, values: Mapping[str, int]) -> None:
         gsw = self._sdk.GroupSyncWrite(self._port, self._ph, addr, size)
@@ -383,9 +390,19 @@ class DynamixelHand:
             self._sync_write(ADDR_GOAL_POSITION, 4, self._targets)
 
     def set_current_limit_ma(self, current_ma: float) -> None:
-        """Goal Current for both servos (caps the force in current-based position mode)."""
-        ma = min(current_ma, self.settings.current_limit_ma)
-        self._sync_write(ADDR_GOAL_CURRENT, 2, {f: self._current_lsb(ma) for f in self.fingers})
+        """Goal Current for both servos (caps the force in current-based position mode), at most the
+        Current Limit."""
+        self._goal_ma = min(current_ma, self._cap_ma)
+        self._sync_write(ADDR_GOAL_CURRENT, 2, {f: self._current_lsb(self._goal_ma) for f in self.fingers})
+
+    def cap_current_ma(self, current_ma: float) -> None:
+        """The most current the servos may hold (the lower of this and the cell config's
+        `current_limit_ma`), until the next cap. Before `connect` it becomes the Current Limit
+        register (EEPROM, written with torque off), so the servos start under it; once connected the
+        Goal Current is lowered to it now and the register follows at the next connect or reboot."""
+        self._cap_ma = min(float(current_ma), self.settings.current_limit_ma)
+        if self._sync_read is not None and self._goal_ma > self._cap_ma:
+            self.set_current_limit_ma(self._cap_ma)
 
     def hold(self) -> None:
         """Target the present positions (read now when the bus answers, else the last reading)."""

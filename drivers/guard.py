@@ -3,6 +3,11 @@
 run summary can say that a limit was hit. A value that is not a finite number (NaN, inf) or a
 non-positive speed is a bug upstream, not something to clamp: it raises ValueError, which stops
 the run through the safe-state path.
+
+The limits hold from connect to close, not only from the first command: `GuardedHand.connect`
+puts the limits the hand can hold as state on it before it connects (`apply_limits`), and the
+safe state goes through the guards too (a safe-state current above the limit is lowered to it, an
+`open` stops at `min_closure`).
 """
 
 from __future__ import annotations
@@ -10,11 +15,19 @@ from __future__ import annotations
 import math
 from collections import Counter
 from collections.abc import Mapping
-from typing import Any
+from typing import Any, Protocol, runtime_checkable
 
 from drivers.protocols import Arm, Clock, Hand, Motion
 from vfgrasp_bt.core.limits import Limits
 from vfgrasp_bt.core.types import ArmState, HandState, Pose
+
+
+@runtime_checkable
+class CurrentCap(Protocol):
+    """A hand that can hold a current ceiling of its own (the simulated hand; the Dynamixel hand's
+    Current Limit register)."""
+
+    def cap_current_ma(self, current_ma: float) -> None: ...
 
 
 class GuardedHand:
@@ -34,7 +47,22 @@ class GuardedHand:
         self._base_t: float = 0.0
 
     def connect(self) -> None:
+        """Connect with the limits already in place, so the hand holds none above them from its
+        first frame."""
+        self.apply_limits()
         self.inner.connect()
+        self._last = None
+
+    def apply_limits(self) -> None:
+        """Put on the hand, as its state, the limits it holds between commands rather than per
+        command: its current. A hand with a ceiling of its own (`CurrentCap`) starts at the lower of
+        its own current and the limit; any other hand is set to the limit. Closure and closure
+        rate are per-command limits, clamped in `command` (from the measured closure after connect)
+        and `open`. A further limit the hand holds as state adds its step here."""
+        if isinstance(self.inner, CurrentCap):
+            self.inner.cap_current_ma(self.limits.max_current_ma)
+        else:
+            self.inner.set_current_limit_ma(self.limits.max_current_ma)
 
     def command(self, closure: Mapping[str, float]) -> None:
         lim = self.limits
@@ -98,8 +126,14 @@ class GuardedHand:
         self.inner.hold()
 
     def open(self) -> None:
+        """Open as far as the limits allow: to `min_closure` when it is above 0. One final command
+        (the safe state's), not rate-limited: the rate limit shapes commands over cycles."""
         self._last = None
-        self.inner.open()
+        if self.limits.min_closure > 0:
+            self.clamps["min_closure"] += 1
+            self.inner.command({f: self.limits.min_closure for f in self.fingers})
+        else:
+            self.inner.open()
 
     def relax(self) -> None:
         self._last = None

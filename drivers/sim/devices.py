@@ -69,7 +69,9 @@ class SimCamera:
 
 class SimHand:
     """T-42-like hand: closure 0 (open) .. 1 (closed) per finger drives the tendon target; the
-    current limit caps the tendon force (ServoModel); state comes from the tendon and actuator."""
+    current limit caps the tendon force (ServoModel); state comes from the tendon and actuator.
+    A cap (`cap_current_ma`, the recipe's limit) bounds the current limit like a servo's Current
+    Limit register bounds its Goal Current."""
 
     fingers: tuple[str, ...] = FINGERS
 
@@ -79,6 +81,7 @@ class SimHand:
         self._pending_limit: float | None = None
         self._pending_torque: bool | None = None
         self._connected = False
+        self._cap_ma = world.servo.max_limit_ma
 
     def connect(self) -> None:
         self._connected = True
@@ -93,7 +96,18 @@ class SimHand:
     def set_current_limit_ma(self, current_ma: float) -> None:
         if not current_ma > 0:
             raise DeviceError("sim hand", f"current limit {current_ma} mA must be positive")
-        self._pending_limit = min(float(current_ma), self.world.servo.max_limit_ma)
+        self._pending_limit = min(float(current_ma), self._cap_ma)
+
+    def cap_current_ma(self, current_ma: float) -> None:
+        """The most current the hand may hold from now on: the present limit (the servo's default
+        before any is set) is lowered to it at once, not at the next flush, so a cap set before
+        `connect` holds from the first frame; later limits are capped at it."""
+        if not current_ma > 0:
+            raise DeviceError("sim hand", f"current cap {current_ma} mA must be positive")
+        self._cap_ma = min(float(current_ma), self.world.servo.max_limit_ma)
+        self.world.current_limit_ma = min(self.world.current_limit_ma, self._cap_ma)
+        if self._pending_limit is not None:
+            self._pending_limit = min(self._pending_limit, self._cap_ma)
 
     def flush(self) -> None:
         w = self.world

@@ -10,6 +10,10 @@ per SYNC READ when `auto_step` is on, so tests never depend on wall-clock time.
 Scripted faults: `drop(id, n)` (no reply: the SDK times out), `corrupt(id, n)` (a reply with a
 bad CRC), `alert(id, bits)` (hardware error status; torque shuts down until REBOOT), temperature
 and obstacles (a finger blocked at a position, pushing with its goal current).
+
+Every write that reaches Current Limit, Goal Current or Torque Enable is logged per servo
+(`Servo.current_log`), so a test can replay the current a servo held over a whole run
+(`Servo.held_currents`).
 """
 
 from __future__ import annotations
@@ -94,6 +98,18 @@ def packet(servo_id: int, body: bytes) -> bytes:
     return msg + crc16(msg).to_bytes(2, "little")
 
 
+@dataclass(frozen=True)
+class RegisterWrite:
+    """A write that reached Current Limit, Goal Current or Torque Enable: the register and its value
+    as stored (a Goal Current above the Current Limit is stored clamped)."""
+
+    register: int
+    value: int
+
+
+CURRENT_REGISTERS = (CURRENT_LIMIT, GOAL_CURRENT, TORQUE_ENABLE)
+
+
 @dataclass
 class Servo:
     """One emulated servo: a control table plus a first-order model of the finger."""
@@ -106,10 +122,30 @@ class Servo:
     obstacle_counts: int | None = None  # position at which the finger meets the object
     table: bytearray = field(default_factory=lambda: bytearray(TABLE_SIZE))
     received: list[int] = field(default_factory=list)  # instruction codes addressed to it
+    current_log: list[RegisterWrite] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         self.reset_eeprom()
         self.reset_ram(present_position=2048)
+        self.power_on = (self.get(CURRENT_LIMIT, 2), self.get(GOAL_CURRENT, 2))
+
+    def held_currents(self) -> list[int]:
+        """The current cap (LSB) the servo held with torque on after each logged write, replayed
+        from power-on: the Goal Current in current-based position mode, else the Current Limit."""
+        limit, goal = self.power_on
+        torque = False
+        held = []
+        for w in self.current_log:
+            if w.register == CURRENT_LIMIT:
+                limit = w.value
+                goal = min(goal, limit)
+            elif w.register == GOAL_CURRENT:
+                goal = w.value
+            else:
+                torque = bool(w.value)
+            if torque:
+                held.append(min(goal, limit) if self.table[OPERATING_MODE] == 5 else limit)
+        return held
 
     def reset_eeprom(self) -> None:
         self.put(MODEL_NUMBER, 2, self.model_number)
@@ -165,6 +201,10 @@ class Servo:
             goal = self.get(GOAL_CURRENT, 2, signed=True)
             if abs(goal) > limit:
                 self.put(GOAL_CURRENT, 2, max(-limit, min(limit, goal)))
+        for register in CURRENT_REGISTERS:
+            if register in targets:
+                size = 1 if register == TORQUE_ENABLE else 2
+                self.current_log.append(RegisterWrite(register, self.get(register, size)))
         return 0
 
     @property
@@ -214,9 +254,11 @@ class Servo:
         """Raise hardware error status bits (e.g. 1 << 5 overload): torque shuts down."""
         self.table[HARDWARE_ERROR] |= bits
         self.table[TORQUE_ENABLE] = 0
+        self.current_log.append(RegisterWrite(TORQUE_ENABLE, 0))
 
     def reboot(self) -> None:
         self.reset_ram(present_position=self.position)
+        self.current_log += [RegisterWrite(TORQUE_ENABLE, 0), RegisterWrite(GOAL_CURRENT, self.goal_current)]
 
 
 @dataclass

@@ -2,15 +2,18 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
 
 from drivers import cell as cellmod
 from drivers.cell import CELLS_DIR, Cell, SafeState, load_cell_config, make_cell, parse_safe_state
+from drivers.guard import GuardedHand
 from drivers.mock import ManualClock, MockArm, MockCamera, MockHand, cell_from_rig, make_rig
 from vfgrasp_bt.core import yamlsafe
 from vfgrasp_bt.core.errors import CellConfigError, Location
+from vfgrasp_bt.core.limits import Limits
 from vfgrasp_bt.core.yamlsafe import check_keys
 
 KINDS = ", ".join(cellmod.KINDS)
@@ -327,3 +330,22 @@ def test_connect_and_close_every_device_even_when_one_fails():
 def test_kinds_table():
     assert {"mock", "sim", "hardware"} <= set(cellmod.KINDS)
     assert cellmod.SAFE_HAND_ACTIONS == ("hold", "open", "relax")
+
+
+def test_make_safe_never_raises_the_current_above_the_recipe_limit():
+    cell, log = recorder_cell(set(), SafeState("hold", 150.0))
+    assert cell.make_safe(max_current_ma=100.0) == []
+    assert log == ["arm.stop", "hand.limit 100", "hand.hold", "hand.flush"]
+    assert cell.safe_current_ma(100.0) == 100.0 and cell.safe_current_ma(700.0) == 150.0
+    assert cell.safe_current_ma() == 150.0
+
+
+def test_make_safe_on_the_guarded_view_is_clamped_by_the_guard_too():
+    rig = make_rig()
+    cell = cell_from_rig(rig)
+    guarded = GuardedHand(cell.hand, Limits(max_current_ma=120.0, min_closure=0.2), cell.clock)
+    view = replace(cell, hand=guarded, safe_state=SafeState("open", 150.0))
+    view.connect()
+    assert view.make_safe() == []
+    assert rig.hand.current_limit_ma == 120.0 and guarded.clamps == {"max_current_ma": 1, "min_closure": 1}
+    assert rig.hand.target == {"left": 0.2, "right": 0.2}, "the safe open stops at min_closure"

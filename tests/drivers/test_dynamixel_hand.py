@@ -30,7 +30,7 @@ from vfgrasp_bt.core.errors import ConnectionLost, DeviceFault, DeviceTimeout
 
 pytest_plugins = ["tests.emulators.fixtures"]
 
-SAFE_LSB = round(150 / 2.69)  # the cell's safe-state current limit in Goal Current units
+SAFE_LSB = int(150 // 2.69)  # the cell's safe-state current limit in Goal Current units (rounded down)
 
 
 def test_emulator_crc_and_stuffing_match_the_protocol():
@@ -48,8 +48,8 @@ def test_connect_pings_and_configures_both_servos(bus, hand):
         s = bus.servos[sid]
         assert bus.wait_until(lambda s=s: s.table[TORQUE_ENABLE] == 1)
         assert s.table[OPERATING_MODE] == 5  # current-based position
-        assert s.get(CURRENT_LIMIT, 2) == round(1000 / 2.69)
-        assert s.goal_current == round(300 / 2.69)
+        assert s.get(CURRENT_LIMIT, 2) == 1000 // 2.69
+        assert s.goal_current == 300 // 2.69
         assert s.table[RETURN_DELAY] == 0
         assert s.table[TORQUE_ENABLE] == 1
         assert s.goal_position == s.position  # no jump at connect
@@ -111,7 +111,7 @@ def test_contact_shows_as_positive_current_and_stops_the_finger(bus, hand):
     st = hand.state()
     left = st.fingers["left"]
     assert left.closure == pytest.approx((1500 - 205) / 2866, abs=1e-3)
-    assert left.current_ma == pytest.approx(round(300 / 2.69) * 2.69)  # capped by Goal Current
+    assert left.current_ma == pytest.approx(300 // 2.69 * 2.69)  # capped by Goal Current
     assert not left.moving and st.fingers["right"].current_ma == 0.0
 
 
@@ -228,7 +228,7 @@ def test_relax_turns_torque_off_and_a_command_turns_it_on(bus, hand):
 
 def test_set_current_limit_is_capped_by_the_configured_limit(bus, hand):
     hand.set_current_limit_ma(5000)
-    assert bus.wait_until(lambda: bus.servos[1].goal_current == round(1000 / 2.69))
+    assert bus.wait_until(lambda: bus.servos[1].goal_current == 1000 // 2.69)
     assert bus.servos[1].get(GOAL_POSITION, 4) == bus.servos[1].position
     assert bus.servos[1].get(GOAL_CURRENT, 2) <= bus.servos[1].get(CURRENT_LIMIT, 2)
 
@@ -281,3 +281,26 @@ def test_a_retried_transaction_drops_the_timed_out_trys_late_reply(bus, hand, ca
     finally:
         hand._port = real_port
     assert fake.late == late and fake.cleared == 0, "no retry: nothing to drain"
+
+
+def test_a_cap_before_connect_is_the_current_limit_register_from_torque_on(bus):
+    hand = DynamixelHand(hand_settings(bus.port))
+    hand.cap_current_ma(200.0)
+    hand.connect()
+    try:
+        for s in bus.servos.values():
+            assert bus.wait_until(lambda s=s: s.table[TORQUE_ENABLE] == 1)
+            assert s.get(CURRENT_LIMIT, 2) == 200 // 2.69 and s.goal_current == 200 // 2.69
+            assert max(s.held_currents()) == 200 // 2.69
+        hand.set_current_limit_ma(900.0)
+        assert bus.wait_until(lambda: bus.servos[2].goal_current == 200 // 2.69)
+    finally:
+        hand.close()
+
+
+def test_a_cap_once_connected_lowers_the_goal_current_now(bus, hand):
+    hand.cap_current_ma(120.0)
+    assert bus.wait_until(lambda: all(s.goal_current == 120 // 2.69 for s in bus.servos.values()))
+    hand.cap_current_ma(250.0)  # above the present goal: nothing to lower
+    hand.set_current_limit_ma(400.0)
+    assert bus.wait_until(lambda: all(s.goal_current == 250 // 2.69 for s in bus.servos.values()))

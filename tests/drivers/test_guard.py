@@ -8,7 +8,7 @@ from collections.abc import Mapping
 import numpy as np
 import pytest
 
-from drivers.guard import GuardedArm, GuardedHand
+from drivers.guard import CurrentCap, GuardedArm, GuardedHand
 from drivers.mock import ManualClock, MockArm, MockHand
 from vfgrasp_bt.core.limits import Limits
 from vfgrasp_bt.core.types import HandState, Pose
@@ -290,3 +290,49 @@ def test_property_no_arm_move_reaching_the_driver_exceeds_the_limits(seed):
             assert lo <= v <= hi
         assert sent.r_deg == pose.r_deg
     assert sum(g.clamps.values()) > 0
+
+
+class CappedHand(RecordingHand):
+    """A mock hand with a current ceiling of its own (like the sim and Dynamixel hands): it starts
+    at the lower of its own current and the cap."""
+
+    def __init__(self, clock: ManualClock):
+        super().__init__(clock)
+        self.calls: list[str] = []
+
+    def cap_current_ma(self, current_ma: float) -> None:
+        self.calls.append(f"cap {current_ma:g}")
+        self.current_limit_ma = min(self.current_limit_ma, current_ma)
+
+    def connect(self) -> None:
+        self.calls.append("connect")
+        super().connect()
+
+
+def test_connect_caps_a_capped_hand_before_it_connects():
+    clock = ManualClock()
+    inner = CappedHand(clock)
+    assert isinstance(inner, CurrentCap) and not isinstance(RecordingHand(clock), CurrentCap)
+    g = GuardedHand(inner, Limits(max_current_ma=350.0), clock)
+    g.connect()
+    assert inner.calls == ["cap 350", "connect"]
+    assert inner.current_limit_ma == 350.0 and inner.current_limits == []
+    g2 = GuardedHand(CappedHand(clock), Limits(max_current_ma=900.0), clock)
+    g2.connect()
+    assert g2.inner.current_limit_ma == 600.0, "a cap above the hand's own current keeps its own"
+
+
+def test_connect_sets_a_hand_without_a_ceiling_to_the_limit():
+    g, inner, _ = guarded_hand()
+    g.connect()
+    assert [c for _, c in inner.current_limits] == [400.0] and inner.connected
+    assert g.clamps == {}
+
+
+def test_open_stops_at_min_closure_and_counts_it():
+    g, inner, _ = guarded_hand()
+    g.open()
+    assert inner.received == [(0.0, {"left": 0.1, "right": 0.1})] and g.clamps == {"min_closure": 1}
+    g2, inner2, _ = guarded_hand(Limits(min_closure=0.0))
+    g2.open()
+    assert inner2.mode == "open" and inner2.received == [] and g2.clamps == {}

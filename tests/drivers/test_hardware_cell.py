@@ -92,4 +92,4 @@ def test_a_cell_on_the_emulators_passes_conformance_and_goes_safe(bus, robot, ce
     assert cell.make_safe() == []
     assert "ResetRobot()" in robot.log
     for s in bus.servos.values():
-        assert bus.wait_until(lambda s=s: s.goal_current == round(150 / 2.69))
+        assert bus.wait_until(lambda s=s: s.goal_current == 150 // 2.69)

@@ -65,7 +65,7 @@ def test_older_firmware_six_value_pose_is_accepted():
         assert a.probe().pose == Pose(300, 0, 100, 0)
 
 
-def _assert_safe(bus, robot, safe_lsb: int = round(150 / 2.69)):
+def _assert_safe(bus, robot, safe_lsb: int = int(150 // 2.69)):
     assert robot.queue == [] and robot.mode != 7 and "ResetRobot()" in robot.log
     for s in bus.servos.values():
         assert bus.wait_until(lambda s=s: s.goal_current == safe_lsb and s.goal_position == s.position)

@@ -89,7 +89,7 @@ def test_a_paused_stream_is_a_frame_timeout_then_the_safe_state(bus, robot, cell
     assert cell.make_safe() == []
     assert robot.queue == [] and "ResetRobot()" in robot.log
     for s in bus.servos.values():
-        assert bus.wait_until(lambda s=s: s.goal_current == round(150 / 2.69) and s.goal_position == s.position)
+        assert bus.wait_until(lambda s=s: s.goal_current == 150 // 2.69 and s.goal_position == s.position)
 
 
 def test_record_frames_refuses_other_formats(tmp_path):

@@ -247,7 +247,7 @@ class Runner:
                 # values left by an earlier run in this process (the py_trees blackboard is global)
                 # must not leak into this one; the clients this tree registered stay
                 py_trees.blackboard.Blackboard.storage.clear()
-                self.cell.connect()
+                self.view.connect()  # through the guards: the limits hold from connect
                 t0 = self.cell.clock.now()
                 for node in self.root.iterate():
                     node.setup(cell=self.view)
@@ -285,7 +285,7 @@ class Runner:
                 error_text = traceback.format_exc()
             finally:
                 interrupted = self._interrupt_tree()
-                safe_problems = self.cell.make_safe()
+                safe_problems = self.view.make_safe(self.limits.max_current_ma)
                 now = self.cell.clock.now()
                 try:
                     self._visit(now, record)
@@ -351,7 +351,8 @@ class Runner:
             "limit_clamps": {"hand": dict(self.hand.clamps), "arm": dict(self.arm.clamps)},
             "interrupted_behaviours": interrupted,
             "safe_state": {"applied": not safe_problems, "problems": safe_problems,
-                           "hand": self.cell.safe_state.hand, "current_ma": self.cell.safe_state.current_ma},
+                           "hand": self.cell.safe_state.hand,
+                           "current_ma": self.cell.safe_current_ma(self.limits.max_current_ma)},
             "ground_truth": truth,
             "ground_truth_disagrees": truth_disagrees(outcome, truth,
                                                       placed=any(e["kind"] == "placed" for e in decisions)),

@@ -44,3 +44,27 @@ def test_arm_targets_outside_the_reach_are_refused_not_clamped(cell):
     assert m.done() and "outside" in m.error
     m = cell.arm.move_to(Pose(300.0, 0.0, 100.0), -1.0)
     assert "must be positive" in m.error
+
+
+def test_the_hand_current_cap_holds_from_the_first_frame():
+    c = make_sim_cell(load_cell_config("sim"), object="toy_cake", seed=0)
+    try:
+        world = c.truth.world
+        assert world.current_limit_ma == world.servo.default_limit_ma == 500.0
+        c.hand.cap_current_ma(900.0)
+        assert world.current_limit_ma == 500.0, "a cap above the servo's own current keeps its own"
+        c.hand.set_current_limit_ma(800.0)
+        c.hand.cap_current_ma(300.0)  # lowers a pending limit too
+        assert world.current_limit_ma == 300.0, "at once, not at the next flush"
+        c.hand.flush()
+        assert world.current_limit_ma == 300.0
+        c.hand.set_current_limit_ma(1000.0)
+        c.hand.flush()
+        assert world.current_limit_ma == 300.0, "a later limit is capped"
+        c.hand.set_current_limit_ma(120.0)
+        c.hand.flush()
+        assert world.current_limit_ma == 120.0
+        with pytest.raises(DeviceError, match="current cap 0.0 mA must be positive"):
+            c.hand.cap_current_ma(0.0)
+    finally:
+        c.close()

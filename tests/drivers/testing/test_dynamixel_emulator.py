@@ -244,3 +244,27 @@ def test_goal_current_is_clamped_to_the_current_limit():
     s = Servo(1)
     assert s.write_bytes(dx.GOAL_CURRENT, (2000).to_bytes(2, "little")) == 0
     assert s.goal_current == 1193
+
+
+def test_current_register_writes_are_logged_and_the_held_current_replayed():
+    s = Servo(1)
+    s.table[dx.OPERATING_MODE] = 5
+    assert s.write_bytes(dx.CURRENT_LIMIT, (400).to_bytes(2, "little")) == 0
+    assert s.write_bytes(dx.GOAL_CURRENT, (900).to_bytes(2, "little")) == 0  # stored clamped to 400
+    assert s.write_bytes(dx.TORQUE_ENABLE, bytes([1])) == 0
+    assert s.write_bytes(dx.GOAL_CURRENT, (100).to_bytes(2, "little")) == 0
+    assert s.write_bytes(dx.GOAL_POSITION, (1000).to_bytes(4, "little")) == 0  # not a current register
+    assert [(w.register, w.value) for w in s.current_log] == [
+        (dx.CURRENT_LIMIT, 400), (dx.GOAL_CURRENT, 400), (dx.TORQUE_ENABLE, 1), (dx.GOAL_CURRENT, 100)]
+    assert s.held_currents() == [400, 100]
+    s.alert(1 << 5)
+    s.reboot()
+    assert s.current_log[-2:] == [dx.RegisterWrite(dx.TORQUE_ENABLE, 0), dx.RegisterWrite(dx.GOAL_CURRENT, 400)]
+    assert s.held_currents() == [400, 100]
+
+
+def test_a_servo_torqued_before_its_goal_current_holds_the_power_on_current():
+    s = Servo(1)
+    s.table[dx.OPERATING_MODE] = 5
+    s.write_bytes(dx.TORQUE_ENABLE, bytes([1]))
+    assert s.held_currents() == [1193]

@@ -118,8 +118,9 @@ def _number(value: Any, key: str, unit: str, integer: bool) -> float | int:
             raise ParameterError(key, f"expected an integer, got {value!r}")
         return value
     if not isinstance(value, (int, float)):
-        raise ParameterError(key, f"expected a number{_in(unit)}, "
-                                  f"got {type(value).__name__} {value!r}")
+        kind = "a mapping" if isinstance(value, Mapping) else "a list" if isinstance(value, list) else \
+            type(value).__name__
+        raise ParameterError(key, f"expected a number{_in(unit)}, got {kind} {value!r}")
     if math.isnan(value):
         raise ParameterError(key, "expected a number, got NaN")
     return float(value)

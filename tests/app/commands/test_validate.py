@@ -85,8 +85,8 @@ def test_hostile_corpus_is_refused_with_one_clear_line_each(tmp_path, capsys, mo
     files = hostile(tmp_path)
     monkeypatch.chdir(tmp_path)
     expected = {
-        "laughs": "error: trees/laughs.yaml:10:12 more than 64 YAML aliases: refused (alias expansion can "
-                  "exhaust memory)",
+        "laughs": "error: trees/laughs.yaml:7:16 f[2]: more than 250000 YAML nodes with the aliases expanded: "
+                  "refused (alias expansion can exhaust memory)",
         "pyobject": "error: trees/pyobject.yaml:2:7 YAML tag not allowed: tag "
                     "'tag:yaml.org,2002:python/object/apply:os.system' (only plain data is accepted)",
         "passwd": "error: trees/passwd.yaml:2:17 tree/include: include path '/etc/passwd' is absolute: give a "

@@ -171,3 +171,18 @@ def test_limits_clamp_commands_below_the_tree(tmp_path):
     assert max(speed for _, _, speed in rig.arm.moves) == 50.0
     assert result.summary["limit_clamps"]["arm"] == {"max_arm_speed_mm_s": 1}
 
+
+
+def test_the_hand_is_under_the_current_limit_from_connect_and_in_the_safe_state(tmp_path):
+    rig = make_rig()
+    tree = py_trees.composites.Sequence("tree", memory=True, children=[Boom(after=3, name="tree/boom")])
+    cell = cell_from_rig(rig)
+    runner = Runner(tree, cell, limits=Limits(max_current_ma=100.0), info={"recipe": "t"},
+                    options=RunOptions(run_dir=tmp_path / "run", quiet=True))
+    result = runner.run()
+    assert result.outcome == "error"
+    # the mock hand holds no ceiling of its own: set to the limit before it connects, then the safe
+    # state's 150 mA is lowered to the recipe's 100 mA
+    assert [c for _, c in rig.hand.current_limits] == [100.0, 100.0]
+    assert result.summary["safe_state"]["current_ma"] == 100.0 and result.summary["safe_state"]["applied"]
+    assert result.summary["limit_clamps"]["hand"] == {}, "the safe state asks for the lower current itself"

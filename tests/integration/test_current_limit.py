@@ -4,8 +4,6 @@ every write of the servos' Current Limit, Goal Current and Torque Enable registe
 
 from __future__ import annotations
 
-import pytest
-
 from drivers.cell import load_cell_config, make_cell
 from drivers.sim.cell import make_sim_cell
 from drivers.testing.settings import lab_config_text

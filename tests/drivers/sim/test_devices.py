@@ -64,7 +64,7 @@ def test_the_hand_current_cap_holds_from_the_first_frame():
         c.hand.set_current_limit_ma(120.0)
         c.hand.flush()
         assert world.current_limit_ma == 120.0
-        with pytest.raises(DeviceError, match="current cap 0.0 mA must be positive"):
+        with pytest.raises(DeviceError, match=r"current cap 0\.0 mA must be positive"):
             c.hand.cap_current_ma(0.0)
     finally:
         c.close()

@@ -125,6 +125,7 @@ def test_a_capped_file_problem_survives_pickling_unchanged():
     e = RecipeError([Problem(Location("a.yaml", i + 1, 1), f"mistake {i}") for i in range(60)])
     back = pickle.loads(pickle.dumps(e))
     assert back.problems == e.problems and str(back) == str(e)
+    assert (e.total, back.total) == (60, 60)
 
 
 def test_a_message_stays_on_one_line_whatever_it_quotes():

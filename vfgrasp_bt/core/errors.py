@@ -64,6 +64,7 @@ class FileProblem(VfgraspError):
         if isinstance(problems, Problem):
             problems = [problems]
         ordered = sorted(problems, key=lambda p: (p.location.file, p.location.line, p.location.column))
+        self.total = len(ordered)  # before the cap
         if shown is not None and len(ordered) > shown:
             rest = len(ordered) - shown
             ordered = [*ordered[:shown], Problem(ordered[shown].location, f"... and {rest} more problems from here "
@@ -72,7 +73,7 @@ class FileProblem(VfgraspError):
         super().__init__("\n".join(str(p) for p in self.problems))
 
     def __reduce__(self) -> tuple:  # picklable across processes (e.g. a spawn pool's worker)
-        return (type(self), (self.problems, None))
+        return (type(self), (self.problems, None), {"total": self.total})
 
     @classmethod
     def at(cls, file: str, message: str, line: int = 0, column: int = 0, node_path: str = "",

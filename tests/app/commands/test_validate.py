@@ -103,3 +103,15 @@ def test_hostile_corpus_is_refused_with_one_clear_line_each(tmp_path, capsys, mo
         assert lines[0] == expected[name]
         assert lines[1:] == ["1 problem in 1 of 1 file"]
         assert "Traceback" not in captured.err + captured.out
+
+
+def test_a_file_of_many_mistakes_prints_fifty_a_count_line_and_the_true_total(tmp_path, capsys):
+    recipe = tmp_path / "trees" / "many.yaml"
+    recipe.parent.mkdir()
+    recipe.write_text("recipe: many\ntree: {wait: {}}\n" + "".join(f"k{i}: 1\n" for i in range(80)))
+    assert main(["validate", str(recipe)]) == 1
+    lines = capsys.readouterr().err.splitlines()
+    assert len(lines) == 52
+    assert lines[50] == (f"error: {recipe}:53:1 ... and 30 more problems from here on, not shown "
+                         "(fix the 50 above first)")
+    assert lines[51] == "80 problems in 1 of 1 file"

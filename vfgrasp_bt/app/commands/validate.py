@@ -68,7 +68,8 @@ def run(args: argparse.Namespace) -> int:
         try:
             v = validate_file(f, root=args.root)
         except FileProblem as e:
-            results.append({"path": str(f), "ok": False, "kind": "", "problems": [problem_json(p) for p in e.problems]})
+            results.append({"path": str(f), "ok": False, "kind": "", "problems": [problem_json(p) for p in e.problems],
+                            "total": e.total})
             continue
         summary = {"recipe": f"recipe '{v.recipe.name}', {v.nodes} nodes" if v.recipe else "",
                    "subtree": f"subtree, {v.nodes} nodes", "base": "base (no tree, for extends)"}[v.kind]
@@ -85,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
                 print(f"error: {p['text']}", file=sys.stderr)
         bad = [r for r in results if not r["ok"]]
         if bad:
-            n = sum(len(r["problems"]) for r in bad)
+            n = sum(r.get("total", len(r["problems"])) for r in bad)
             print(f"{n} problem{'s' if n != 1 else ''} in {len(bad)} of {len(results)} "
                   f"file{'s' if len(results) != 1 else ''}", file=sys.stderr)
     return EXIT_OK if ok else EXIT_USER

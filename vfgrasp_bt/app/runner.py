@@ -299,7 +299,7 @@ class Runner:
                 # values left by an earlier run in this process (the py_trees blackboard is global)
                 # must not leak into this one; the clients this tree registered stay
                 py_trees.blackboard.Blackboard.storage.clear()
-                self.cell.connect()
+                self.view.connect()  # through the guards: the limits hold from connect
                 self._t0 = self.cell.clock.now()
                 self.bt.setup(cell=self.view)
                 mount = camera_in_hand_of(self.cell.config or {})
@@ -347,7 +347,7 @@ class Runner:
                 error_text = traceback.format_exc()
             finally:
                 interrupted = self._interrupt_tree()
-                safe_problems = self.cell.make_safe()
+                safe_problems = self.view.make_safe(self.limits.max_current_ma)
                 now = self.cell.clock.now()
                 self._record_safe_state(record, now, safe_problems)
                 try:
@@ -447,7 +447,8 @@ class Runner:
         return {**out,
                 "interrupted_behaviours": list(interrupted),
                 "safe_state": {"applied": not safe_problems, "problems": list(safe_problems),
-                               "hand": self.cell.safe_state.hand, "current_ma": self.cell.safe_state.current_ma},
+                               "hand": self.cell.safe_state.hand,
+                               "current_ma": self.cell.safe_current_ma(self.limits.max_current_ma)},
                 "cycle_timing": summary,
                 "ground_truth": truth,
                 "ground_truth_disagrees": truth_disagrees(outcome, truth,

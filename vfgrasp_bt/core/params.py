@@ -94,7 +94,14 @@ def _in(unit: str) -> str:
     return f" in {unit}" if unit and unit != "1" else ""
 
 
+LARGEST_INTEGER = 2**53
+"""Integers beyond this are refused: no parameter needs one, and a float cannot hold it exactly."""
+
+
 def _number(value: Any, key: str, unit: str, integer: bool) -> float | int:
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) > LARGEST_INTEGER:
+        raise ParameterError(key, f"expected {'an integer' if integer else f'a number{_in(unit)}'}, got a "
+                                  f"{len(str(abs(value)))}-digit integer (too large to hold exactly)")
     if isinstance(value, bool):
         raise ParameterError(key, f"expected a number{_in(unit)}, got {value!r}")
     if isinstance(value, str):
@@ -111,8 +118,9 @@ def _number(value: Any, key: str, unit: str, integer: bool) -> float | int:
             raise ParameterError(key, f"expected an integer, got {value!r}")
         return value
     if not isinstance(value, (int, float)):
-        raise ParameterError(key, f"expected a number{_in(unit)}, "
-                                  f"got {type(value).__name__} {value!r}")
+        kind = "a mapping" if isinstance(value, Mapping) else "a list" if isinstance(value, list) else \
+            type(value).__name__
+        raise ParameterError(key, f"expected a number{_in(unit)}, got {kind} {value!r}")
     if math.isnan(value):
         raise ParameterError(key, "expected a number, got NaN")
     return float(value)

@@ -39,6 +39,9 @@ class Event:
     snapshot: bool = False
 
 
+KINDS = ("action", "condition")
+
+
 class Params:
     """Resolved parameter values, read as attributes (`self.p.speed`)."""
 
@@ -56,10 +59,13 @@ class VfBehaviour(py_trees.behaviour.Behaviour):
     """A stage with declared parameters and blackboard keys.
 
     Subclasses set `tag` (the recipe name), `params`, `reads`, `writes` and optionally
-    `optional_reads` (keys used when present, not required upstream).
+    `optional_reads` (keys used when present, not required upstream). `kind` is "condition" for a
+    stage that only checks (it commands no device and writes no key), "action" otherwise; the
+    BehaviorTree.CPP export and the reference use it.
     """
 
     tag: ClassVar[str] = ""
+    kind: ClassVar[str] = "action"
     params: ClassVar[tuple[Param, ...]] = ()
     reads: ClassVar[tuple[str, ...]] = ()
     optional_reads: ClassVar[tuple[str, ...]] = ()
@@ -200,6 +206,10 @@ def check_declarations(cls: type[VfBehaviour]) -> list[str]:
                 problems.append(f"{cls.__name__}.{p.name}: the default {p.default!r} is not valid: {e}")
     if not cls.tag:
         problems.append(f"{cls.__name__}: no tag")
+    if cls.kind not in KINDS:
+        problems.append(f"{cls.__name__}: kind {cls.kind!r} is not one of {', '.join(KINDS)}")
+    elif cls.kind == "condition" and cls.writes:
+        problems.append(f"{cls.__name__}: a condition only checks, it writes no key (writes {list(cls.writes)})")
     return problems
 
 

@@ -19,6 +19,7 @@ class GripForceReached(VfBehaviour):
     no force source."""
 
     tag = "grip_force_reached"
+    kind = "condition"
     params = (
         Param("force_n", float, 1.0, "N", (0.0, 100.0), "grip force per finger to reach"),
         Param("grip_force", str, "max", doc="the grip as the larger of the fingers' readings (an item held "

@@ -30,6 +30,7 @@ class HoldFeasible(VfBehaviour):
     when there is no accepted estimate."""
 
     tag = "hold_feasible"
+    kind = "condition"
     params = CARRY_SPARE_PARAMS
     reads = (K.STIFFNESS,)
 

@@ -13,11 +13,12 @@ def test_the_shared_options_and_their_defaults():
     p = sim_bench_parser("demo", "Demo bench.\nMore.", seeds=3, timeout_s=20.0)
     add_catalogue_options(p, "sim_848", "", "demo.yaml")
     args = p.parse_args([])
-    assert (args.json, args.seeds, args.timeout_s, args.keep, args.objects, args.cell, args.recipe) == \
-        (False, 3, 20.0, None, None, "sim_848", None)
-    args = p.parse_args(["--json", "--seeds", "2", "--keep", "out", "--objects", "tofu,egg", "--recipe", "r.yaml"])
-    assert (args.json, args.seeds, args.keep, args.objects, args.recipe) == \
-        (True, 2, Path("out"), "tofu,egg", Path("r.yaml"))
+    assert (args.json, args.seeds, args.timeout_s, args.keep, args.objects, args.cell, args.recipe, args.root) == \
+        (False, 3, 20.0, None, None, "sim_848", None, [])
+    args = p.parse_args(["--json", "--seeds", "2", "--keep", "out", "--objects", "tofu,egg", "--recipe", "r.yaml",
+                         "--root", "mine", "--root", "lab"])
+    assert (args.json, args.seeds, args.keep, args.objects, args.recipe, args.root) == \
+        (True, 2, Path("out"), "tofu,egg", "r.yaml", ["mine", "lab"])
     assert p.prog == "vfgrasp bench demo" and p.description == "Demo bench."
 
 

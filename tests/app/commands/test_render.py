@@ -74,7 +74,8 @@ def test_btcpp_xml(recipe, tmp_path):
     seq = root.find("BehaviorTree/Sequence")
     assert seq is not None and seq.get("name") == "sequence"
     retry = seq.find("RetryUntilSuccessful")
-    assert retry.get("num_attempts") == "2" and retry.find("move").get("to") == "250.0;0.0;120.0;0.0"
+    move = retry.find("Action")
+    assert retry.get("num_attempts") == "2" and (move.get("ID"), move.get("to")) == ("move", "250.0;0.0;120.0;0.0")
     assert {a.get("ID") for a in root.find("TreeNodesModel")} == {"wait", "move"}
 
 

@@ -29,6 +29,22 @@ def test_a_built_in_recipe_by_name(tmp_path, capsys):
     assert code == 0, capsys.readouterr().err
 
 
+def test_a_recipe_by_name_from_a_root_of_ones_own(tmp_path, capsys, monkeypatch):
+    lib = tmp_path / "lib"
+    (lib / "subtrees").mkdir(parents=True)
+    (lib / "subtrees" / "pause.yaml").write_text("subtree: pause\ntree: {wait: {duration_s: 0.1}}\n")
+    (lib / "mine.yaml").write_text("recipe: mine\nextends: base/food.yaml\ntree:\n  sequence:\n    memory: true\n"
+                                   "    children:\n      - include: subtrees/pause.yaml\n      - release: {}\n")
+    args = ["run", "mine", "--cell", "mock", "--run-dir", str(tmp_path / "r"), "--quiet"]
+    assert cli.main([*args, "--root", str(lib)]) == 0, capsys.readouterr().err
+    monkeypatch.setenv("VFGRASP_TREES", str(lib))
+    assert cli.main(args) == 0, capsys.readouterr().err
+    monkeypatch.delenv("VFGRASP_TREES")
+    assert cli.main(args) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("error: mine no such recipe file, nor a recipe of that name in ") and "trees/" in err
+
+
 def test_a_failed_run_exits_2(tmp_path, capsys):
     recipe = tmp_path / "slow.yaml"
     recipe.write_text("recipe: slow\nversion: 1\ntree:\n  move: {to: {x_mm: 0, y_mm: 300, z_mm: 100}, "

@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 from vfgrasp_bt.app.cli import main
+from vfgrasp_bt.app.recipe.paths import trees_root
 
 HERE = Path(__file__).parent
 
@@ -90,9 +91,9 @@ def test_hostile_corpus_is_refused_with_one_clear_line_each(tmp_path, capsys, mo
         "pyobject": "error: trees/pyobject.yaml:2:7 YAML tag not allowed: tag "
                     "'tag:yaml.org,2002:python/object/apply:os.system' (only plain data is accepted)",
         "passwd": "error: trees/passwd.yaml:2:17 tree/include: include path '/etc/passwd' is absolute: give a "
-                  "path relative to the recipe (inside the recipe root trees/)",
+                  f"path relative to the recipe (inside the recipe roots trees/ and {trees_root()}/)",
         "dotdot": "error: trees/dotdot.yaml:2:17 tree/include: include path '../../x.yaml' is outside the "
-                  "recipe root trees/ (includes and extends must stay inside it)",
+                  f"recipe roots trees/ and {trees_root()}/ (includes and extends must stay inside them)",
         "self": "error: trees/self.yaml:2:17 tree/include: include cycle: trees/self.yaml -> trees/self.yaml",
         "big": "error: trees/big.yaml file is 52.4 MB, over the 1.0 MB limit for YAML files",
     }

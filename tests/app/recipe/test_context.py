@@ -29,7 +29,7 @@ def tree(tmp_path: Path, monkeypatch) -> Path:
 
 
 def test_relative_to_the_including_file_first(reg, tree):
-    ctx = Context(reg, tree)
+    ctx = Context(reg, [tree])
     (tree / "sub" / "common.yaml").write_text("subtree: near\n")
     got = ctx.resolve("common.yaml", tree / "sub" / "part.yaml", LOC, "include")
     assert got == (tree / "sub" / "common.yaml").resolve()
@@ -37,7 +37,7 @@ def test_relative_to_the_including_file_first(reg, tree):
 
 
 def test_falls_back_to_the_root(reg, tree):
-    ctx = Context(reg, tree)
+    ctx = Context(reg, [tree])
     got = ctx.resolve("common.yaml", tree / "sub" / "part.yaml", LOC, "include")
     assert got == (tree / "common.yaml").resolve()
     assert ctx.resolve("sub/part.yaml", tree / "sub" / "part.yaml", LOC, "include") == \
@@ -45,7 +45,7 @@ def test_falls_back_to_the_root(reg, tree):
 
 
 def test_absolute_path_is_refused(reg, tree):
-    ctx = Context(reg, tree)
+    ctx = Context(reg, [tree])
     assert ctx.resolve(str(tree / "common.yaml"), tree / "main.yaml", LOC, "include", "tree/x", "include") is None
     (p,) = ctx.problems
     assert p.message == (f"include path '{tree / 'common.yaml'}' is absolute: give a path relative to the "
@@ -54,7 +54,7 @@ def test_absolute_path_is_refused(reg, tree):
 
 
 def test_path_outside_the_root_is_refused(reg, tree):
-    ctx = Context(reg, tree)
+    ctx = Context(reg, [tree])
     assert ctx.resolve("../outside.yaml", tree / "main.yaml", LOC, "extends") is None
     assert ctx.problems[0].message == ("extends path '../outside.yaml' is outside the recipe root trees/ "
                                        "(includes and extends must stay inside it)")
@@ -62,44 +62,85 @@ def test_path_outside_the_root_is_refused(reg, tree):
 
 def test_symlink_escaping_the_root_is_refused(reg, tree):
     os.symlink(tree.parent / "outside.yaml", tree / "link.yaml")
-    ctx = Context(reg, tree)
+    ctx = Context(reg, [tree])
     assert ctx.resolve("link.yaml", tree / "main.yaml", LOC, "include") is None
     assert "is outside the recipe root trees/" in ctx.problems[0].message
 
 
 def test_symlink_inside_the_root_is_followed(reg, tree):
     os.symlink(tree / "sub" / "part.yaml", tree / "alias.yaml")
-    ctx = Context(reg, tree)
+    ctx = Context(reg, [tree])
     assert ctx.resolve("alias.yaml", tree / "main.yaml", LOC, "include") == (tree / "sub" / "part.yaml").resolve()
 
 
 def test_not_found_names_both_folders_looked_in(reg, tree):
-    ctx = Context(reg, tree)
+    ctx = Context(reg, [tree])
     assert ctx.resolve("nope.yaml", tree / "sub" / "part.yaml", LOC, "include") is None
     assert ctx.problems[0].message == "include file 'nope.yaml' not found (looked in trees/sub/ and trees/)"
 
 
 def test_not_found_from_the_root_names_it_once(reg, tree):
-    ctx = Context(reg, tree)
+    ctx = Context(reg, [tree])
     ctx.resolve("nope.yaml", tree / "main.yaml", LOC, "include")
     assert ctx.problems[0].message == "include file 'nope.yaml' not found (looked in trees/)"
 
 
+@pytest.fixture
+def lib(tmp_path: Path) -> Path:
+    """A second root: tmp/lib/{common.yaml, only.yaml}."""
+    lib = tmp_path / "lib"
+    lib.mkdir()
+    (lib / "common.yaml").write_text("subtree: lib_common\n")
+    (lib / "only.yaml").write_text("subtree: only\n")
+    return lib
+
+
+def test_roots_are_searched_in_order(reg, tree, lib):
+    ctx = Context(reg, [tree, lib])
+    assert ctx.resolve("common.yaml", tree / "main.yaml", LOC, "include") == (tree / "common.yaml").resolve()
+    assert ctx.resolve("only.yaml", tree / "main.yaml", LOC, "include") == (lib / "only.yaml").resolve()
+    ctx = Context(reg, [lib, tree])
+    assert ctx.resolve("common.yaml", tree / "sub" / "part.yaml", LOC, "include") == (lib / "common.yaml").resolve()
+    assert ctx.problems == []
+
+
+def test_not_found_names_every_place_looked_in(reg, tree, lib):
+    ctx = Context(reg, [tree, lib])
+    assert ctx.resolve("nope.yaml", tree / "sub" / "part.yaml", LOC, "include") is None
+    assert ctx.problems[0].message == "include file 'nope.yaml' not found (looked in trees/sub/, trees/ and lib/)"
+
+
+def test_outside_every_root_names_them_all(reg, tree, lib):
+    ctx = Context(reg, [tree, lib])
+    assert ctx.resolve("../outside.yaml", tree / "main.yaml", LOC, "extends") is None
+    assert ctx.resolve("/etc/passwd", tree / "main.yaml", LOC, "extends") is None
+    assert [p.message for p in ctx.problems] == [
+        "extends path '../outside.yaml' is outside the recipe roots trees/ and lib/ (includes and extends must "
+        "stay inside them)",
+        "extends path '/etc/passwd' is absolute: give a path relative to the recipe (inside the recipe roots "
+        "trees/ and lib/)"]
+
+
+def test_a_file_of_another_root_may_include_one_of_the_first(reg, tree, lib):
+    ctx = Context(reg, [tree, lib])
+    assert ctx.resolve("sub/part.yaml", lib / "only.yaml", LOC, "include") == (tree / "sub" / "part.yaml").resolve()
+
+
 def test_a_folder_is_not_a_file(reg, tree):
-    ctx = Context(reg, tree)
+    ctx = Context(reg, [tree])
     assert ctx.resolve("sub", tree / "main.yaml", LOC, "include") is None
     assert "include file 'sub' not found" in ctx.problems[0].message
 
 
 @pytest.mark.parametrize("value", [None, "", "  ", 3, ["a.yaml"]])
 def test_path_must_be_text(reg, tree, value):
-    ctx = Context(reg, tree)
+    ctx = Context(reg, [tree])
     assert ctx.resolve(value, tree / "main.yaml", LOC, "include") is None
     assert ctx.problems[0].message == f"'include' must be a file path (text), got {value!r}"
 
 
 def test_problems_are_collected_not_raised(reg, tree):
-    ctx = Context(reg, tree)
+    ctx = Context(reg, [tree])
     ctx.resolve("/etc/passwd", tree / "main.yaml", LOC, "include")
     ctx.resolve("../outside.yaml", tree / "main.yaml", LOC, "include")
     ctx.add(LOC, "something else", "tree/a", "k")
@@ -108,7 +149,7 @@ def test_problems_are_collected_not_raised(reg, tree):
 
 
 def test_load_reads_once_caches_and_hashes(reg, tree):
-    ctx = Context(reg, tree)
+    ctx = Context(reg, [tree])
     path = (tree / "main.yaml").resolve()
     first = ctx.load(path)
     assert first == {"recipe": "main"}
@@ -120,7 +161,7 @@ def test_load_reads_once_caches_and_hashes(reg, tree):
 def test_load_collects_yaml_problems(reg, tree):
     bad = tree / "bad.yaml"
     bad.write_text("a: [1, 2\n")
-    ctx = Context(reg, tree)
+    ctx = Context(reg, [tree])
     assert ctx.load(bad) is None
     assert ctx.problems and ctx.problems[0].location.file == "trees/bad.yaml"
     assert bad not in ctx.files
@@ -128,7 +169,7 @@ def test_load_collects_yaml_problems(reg, tree):
 
 def test_sha256_depends_on_content_and_relative_names(reg, tree):
     def digest() -> str:
-        ctx = Context(reg, tree)
+        ctx = Context(reg, [tree])
         ctx.load((tree / "main.yaml").resolve())
         ctx.load((tree / "common.yaml").resolve())
         return ctx.sha256()
@@ -141,7 +182,7 @@ def test_sha256_depends_on_content_and_relative_names(reg, tree):
 
 def test_file_count_is_bounded(reg, tree, monkeypatch):
     monkeypatch.setattr(context_module, "MAX_FILES", 1)
-    ctx = Context(reg, tree)
+    ctx = Context(reg, [tree])
     ctx.load((tree / "main.yaml").resolve())
     assert ctx.load((tree / "common.yaml").resolve(), LOC) is None
     assert ctx.problems[0].message == "more than 1 files pulled in: refused"
@@ -150,7 +191,7 @@ def test_file_count_is_bounded(reg, tree, monkeypatch):
 
 def test_node_count_is_bounded_and_reported_once(reg, tree, monkeypatch):
     monkeypatch.setattr(context_module, "MAX_NODES", 2)
-    ctx = Context(reg, tree)
+    ctx = Context(reg, [tree])
     assert [ctx.count_node(LOC) for _ in range(4)] == [True, True, False, False]
     assert [p.message for p in ctx.problems] == ["more than 2 tree nodes: refused"]
 

@@ -1,5 +1,6 @@
 """The loader: each failing fixture in bad/ holds one mistake and its expected message
-('# expect: line:column node: message'); good recipes load with values, units and provenance."""
+('# expect: line:column node: message', `{trees}` standing for the built-in trees' folder); good
+recipes load with values, units and provenance."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ from pathlib import Path
 import pytest
 
 from vfgrasp_bt.app.recipe.loader import load_recipe, validate_file
+from vfgrasp_bt.app.recipe.paths import trees_root
 from vfgrasp_bt.core.errors import RecipeError
 from vfgrasp_bt.core.types import Pose
 
@@ -25,8 +27,8 @@ def problems(path: Path | str, reg) -> list[str]:
 @pytest.mark.parametrize("path", BAD, ids=[p.stem for p in BAD])
 def test_each_bad_fixture_gives_exactly_its_message(path: Path, reg, monkeypatch):
     monkeypatch.chdir(HERE)
-    expected = [line.removeprefix("# expect: ") for line in path.read_text().splitlines()
-                if line.startswith("# expect: ")]
+    expected = [line.removeprefix("# expect: ").replace("{trees}", str(trees_root()))
+                for line in path.read_text().splitlines() if line.startswith("# expect: ")]
     assert expected, f"{path.name} has no '# expect:' line"
     assert problems(path.relative_to(HERE), reg) == expected
 
@@ -115,14 +117,14 @@ def test_include_through_a_symlink_out_of_the_root_is_refused(reg, write, tmp_pa
     (tmp_path / "trees").mkdir(exist_ok=True)
     (tmp_path / "trees" / "link.yaml").symlink_to(outside)
     p = write("trees/r.yaml", "recipe: r\ntree: {include: link.yaml}\n")
-    assert "is outside the recipe root" in problems(p, reg)[0]
+    assert problems(p, reg)[0].startswith("2:17 tree/include: include path 'link.yaml' is outside the recipe roots")
 
 
 def test_explicit_root_allows_a_wider_tree(reg, write, tmp_path):
     write("lib/s.yaml", "subtree: s\ntree: {scripted: {}}\n")
     p = write("trees/r.yaml", "recipe: r\ntree: {include: ../lib/s.yaml}\n")
-    assert "outside the recipe root" in problems(p, reg)[0]
-    assert load_recipe(p, registry=reg, root=tmp_path).tree.tag == "scripted"
+    assert "outside the recipe roots" in problems(p, reg)[0]
+    assert load_recipe(p, registry=reg, roots=[tmp_path]).tree.tag == "scripted"
 
 
 def test_a_50_mb_file_is_refused_without_reading_it(reg, tmp_path):
@@ -187,3 +189,34 @@ def test_too_many_nodes_are_refused(reg, write):
     kids = ", ".join(["{scripted: {}}"] * 5001)
     p = write("trees/r.yaml", f"recipe: r\ntree: {{sequence: {{memory: true, children: [{kids}]}}}}\n")
     assert problems(p, reg)[0].endswith("more than 5000 tree nodes: refused")
+
+
+def test_a_recipe_of_its_own_folder_extends_and_includes_the_shipped_trees(tmp_path):
+    """A user's folder: its recipe extends base/food.yaml and includes a shipped subtree, both found
+    in the built-in trees after the recipe's own folder."""
+    mine = tmp_path / "line"
+    mine.mkdir()
+    (mine / "glazed.yaml").write_text(
+        "recipe: glazed\nextends: base/food.yaml\nparams: {grasp_pose: {z_mm: 20}}\n"
+        "tree:\n  sequence:\n    memory: true\n    children:\n"
+        "      - include: subtrees/prepare.yaml\n        with: {grasp_pose: $grasp_pose}\n"
+        "      - release: {}\n")
+    r = load_recipe(mine / "glazed.yaml")
+    assert r.files[1:] == (trees_root() / "base/food.yaml", trees_root() / "subtrees/prepare.yaml")
+    assert r.root == mine.resolve()
+    assert r.params["grasp_pose"]["z_mm"] == 20
+
+
+def test_a_search_root_shadows_the_built_in_file_of_the_same_name(tmp_path, monkeypatch):
+    mine, lib = tmp_path / "line", tmp_path / "lib"
+    (lib / "subtrees").mkdir(parents=True)
+    mine.mkdir()
+    (lib / "subtrees" / "prepare.yaml").write_text("subtree: my_prepare\nparams: {grasp_pose: null}\n"
+                                                    "tree: {wait: {duration_s: 0.1}}\n")
+    (mine / "r.yaml").write_text("recipe: r\nextends: base/food.yaml\ntree:\n  include: subtrees/prepare.yaml\n"
+                                 "  with: {grasp_pose: $grasp_pose}\n")
+    assert load_recipe(mine / "r.yaml", roots=[lib]).tree.path == "tree/my_prepare/wait"
+    monkeypatch.setenv("VFGRASP_TREES", str(lib))
+    assert load_recipe(mine / "r.yaml").tree.path == "tree/my_prepare/wait"
+    monkeypatch.delenv("VFGRASP_TREES")
+    assert load_recipe(mine / "r.yaml").tree.path == "tree/prepare/sequence"

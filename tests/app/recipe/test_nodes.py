@@ -17,7 +17,7 @@ def parse(text: str, reg, root: Path | None = None, params: dict | None = None):
     """Parse `tree:` of `text` (file r.yaml); returns (node, ['line:col path key: message'])."""
     root = root or Path(".")
     data = load_text(text, "r.yaml")
-    ctx = Context(reg, root)
+    ctx = Context(reg, [root])
     values = params or {}
     scope = Scope(values, {k: Origin(Location("r.yaml", 1, 1)) for k in values}, "recipe params")
     node = parse_node(data["tree"], data.value_loc("tree"), "tree/", scope, ctx, root / "r.yaml")

@@ -19,7 +19,7 @@ def scope() -> Scope:
 
 
 def ctx(reg) -> Context:
-    return Context(reg, Path("."))
+    return Context(reg, [Path(".")])
 
 
 def sub(value, sc: Scope, c: Context, refs: list[str] | None = None):

@@ -61,10 +61,13 @@ def seed_range(args: argparse.Namespace) -> range:
 
 
 def add_catalogue_options(p: argparse.ArgumentParser, cell: str, cell_help: str, recipe: str) -> None:
-    """--objects, --cell and --recipe for a bench that runs one recipe over catalogue objects."""
+    """--objects, --cell, --recipe and --root for a bench that runs one recipe over catalogue objects."""
+    from vfgrasp_bt.app.recipe.paths import add_root_option
+
     p.add_argument("--objects", help="comma-separated catalogue names (default: all)")
     p.add_argument("--cell", default=cell, help=f"simulated cell config (default {cell}{cell_help})")
-    p.add_argument("--recipe", type=Path, help=f"the recipe to run (default trees/{recipe})")
+    p.add_argument("--recipe", help=f"the recipe to run, a file or a name on the search path (default trees/{recipe})")
+    add_root_option(p)
 
 
 def catalogue_names(args: argparse.Namespace) -> list[str]:

@@ -38,20 +38,21 @@ class BenchRun:
     cell: str = "sim"
     randomise: bool = False
     label: str = ""
+    roots: tuple[str, ...] = ()  # --root folders the recipe's extends and include search
 
 
 @functools.lru_cache(maxsize=16)
-def _recipe(path: str) -> Any:
+def _recipe(path: str, roots: tuple[str, ...]) -> Any:
     from vfgrasp_bt.app.recipe.loader import load_recipe
 
-    return load_recipe(path)
+    return load_recipe(path, roots=roots)
 
 
 def run_case(case: BenchRun) -> dict[str, Any]:
     """A worker's job: one run, its row (see `adaptive.run_one`)."""
     from vfgrasp_bt.app.bench.adaptive import run_one
 
-    return run_one(_recipe(case.recipe), case.item, case.seed, Path(case.run_dir), case.timeout_s,
+    return run_one(_recipe(case.recipe, case.roots), case.item, case.seed, Path(case.run_dir), case.timeout_s,
                    Path(case.hand_calibration) if case.hand_calibration else None, case.cell, case.randomise)
 
 

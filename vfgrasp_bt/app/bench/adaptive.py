@@ -126,7 +126,7 @@ def summarise(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
 
 def main(argv: list[str] | None = None) -> int:
     from vfgrasp_bt.app.recipe.loader import load_recipe
-    from vfgrasp_bt.app.recipe.paths import trees_root
+    from vfgrasp_bt.app.recipe.paths import find_recipe, trees_root
 
     p = sim_bench_parser("adaptive", __doc__, seeds=10, timeout_s=60.0)
     add_catalogue_options(p, "sim", "; sim_848 for deformation: image", "adaptive.yaml")
@@ -136,15 +136,15 @@ def main(argv: list[str] | None = None) -> int:
     add_executor_options(p)
     args = p.parse_args(argv)
     items: list[str | ObjectSpec] = list(chosen_items(p, args) or catalogue_names(args))
-    recipe_path = str(args.recipe or trees_root() / "adaptive.yaml")
-    load_recipe(recipe_path)  # a broken recipe is reported here, once, not by every worker
+    recipe_path = str(find_recipe(args.recipe, args.root) if args.recipe else trees_root() / "adaptive.yaml")
+    load_recipe(recipe_path, roots=args.root)  # a broken recipe is reported here, once, not by every worker
     with tempfile.TemporaryDirectory() as tmp:
         root = args.keep or Path(tmp)
         hand_cal = None
         if not args.no_calibrate:
             hand_cal = str(calibrate_hand(Path(tmp) / "sim.hand.yaml"))
         cases = [BenchRun(recipe_path, item, seed, str(root / f"{item_name(item)}-{seed}"), args.timeout_s, hand_cal,
-                          args.cell, args.randomise, f"{item_name(item)} seed {seed}")
+                          args.cell, args.randomise, f"{item_name(item)} seed {seed}", tuple(args.root))
                  for item in items for seed in seed_range(args)]
         rows, timing = run_bench(cases, args, _progress_note)
     table = summarise(rows)

@@ -70,10 +70,12 @@ def recipe_row(recipe: str, item: Any, seed: int, run: dict[str, Any], run_dir: 
 
 def main(argv: list[str] | None = None) -> int:
     from vfgrasp_bt.app.recipe.loader import load_recipe
-    from vfgrasp_bt.app.recipe.paths import trees_root
+    from vfgrasp_bt.app.recipe.paths import add_root_option, find_recipe
 
     p = sim_bench_parser("recipes", __doc__, seeds=1, timeout_s=60.0, what="recipe (1: the default seed 0)")
-    p.add_argument("--recipes", help=f"comma-separated product recipes (default: {','.join(PRODUCTS)})")
+    p.add_argument("--recipes", help=f"comma-separated product recipes, names on the search path (default: "
+                                     f"{','.join(PRODUCTS)})")
+    add_root_option(p)
     add_item_options(p)
     add_executor_options(p)
     args = p.parse_args(argv)
@@ -83,8 +85,8 @@ def main(argv: list[str] | None = None) -> int:
         root = args.keep or Path(tmp)
         cases = []
         for name in names:
-            path = str(trees_root() / f"{name}.yaml")
-            recipe = load_recipe(path)
+            path = str(find_recipe(name, args.root))
+            recipe = load_recipe(path, roots=args.root)
             items = chosen if chosen is not None else [(recipe.object or {}).get("sim") or name]
             for item in items:
                 obj = item_name(item)
@@ -92,7 +94,7 @@ def main(argv: list[str] | None = None) -> int:
                     run_dir = root / (f"{name}-{seed}" if chosen is None else f"{name}-{obj}-{seed}")
                     label = f"{name} {'' if chosen is None else obj + ' '}seed {seed}"
                     cases.append(BenchRun(path, item, seed, str(run_dir), args.timeout_s, randomise=args.randomise,
-                                          label=label))
+                                          label=label, roots=tuple(args.root)))
         runs, timing = run_bench(cases, args, _progress_note)
         rows = [recipe_row(Path(c.recipe).stem, c.item, c.seed, run, Path(c.run_dir)) for c, run in zip(cases, runs,
                                                                                                         strict=True)]

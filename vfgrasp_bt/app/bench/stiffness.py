@@ -99,7 +99,7 @@ def _progress_note(case: BenchRun, run: dict[str, Any]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     from vfgrasp_bt.app.recipe.loader import load_recipe
-    from vfgrasp_bt.app.recipe.paths import trees_root
+    from vfgrasp_bt.app.recipe.paths import find_recipe, trees_root
 
     p = sim_bench_parser("stiffness", __doc__, seeds=5, timeout_s=30.0,
                          keep_help="keep the run folders here (each has images/stiffness.png)")
@@ -110,14 +110,15 @@ def main(argv: list[str] | None = None) -> int:
     add_executor_options(p)
     args = p.parse_args(argv)
     names = catalogue_names(args)
-    recipe_path = str(args.recipe or trees_root() / "stiffness_probe.yaml")
-    load_recipe(recipe_path)  # a broken recipe is reported here, once, not by every worker
+    recipe_path = str(find_recipe(args.recipe, args.root) if args.recipe else trees_root() / "stiffness_probe.yaml")
+    load_recipe(recipe_path, roots=args.root)  # a broken recipe is reported here, once, not by every worker
     moduli = true_moduli(names)
     with tempfile.TemporaryDirectory() as tmp:
         root = args.keep or Path(tmp)
         hand_cal = str(calibrate_hand(Path(tmp) / "sim.hand.yaml")) if args.calibrate else None
         cases = [BenchRun(recipe_path, name, seed, str(root / f"{name}-{seed}"), args.timeout_s, hand_cal, args.cell,
-                          label=f"{name} seed {seed}") for name in names for seed in seed_range(args)]
+                          label=f"{name} seed {seed}", roots=tuple(args.root))
+                 for name in names for seed in seed_range(args)]
         runs, _timing = run_bench(cases, args, _progress_note)
         rows = [{"object": c.item, "seed": c.seed, "true_modulus_pa": moduli[str(c.item)], "wall_s": run["wall_s"],
                  **probe_result(Path(c.run_dir))} for c, run in zip(cases, runs, strict=True)]

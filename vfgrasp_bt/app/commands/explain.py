@@ -7,13 +7,15 @@ import argparse
 import json
 import sys
 
+from vfgrasp_bt.app.recipe.paths import add_root_option
+
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("explain", help="every effective parameter and where it was set",
                        description="Show each effective value of a recipe with its origin file:line.")
     p.add_argument("recipe", metavar="RECIPE", help="recipe file or built-in recipe name")
     p.add_argument("--json", action="store_true", help="machine-readable output")
-    p.add_argument("--root", help="recipe root bounding includes")
+    add_root_option(p)
     p.set_defaults(func=run)
 
 
@@ -22,7 +24,7 @@ def run(args: argparse.Namespace) -> int:
     from vfgrasp_bt.app.recipe.loader import load_recipe
     from vfgrasp_bt.app.recipe.paths import find_recipe
 
-    recipe = load_recipe(find_recipe(args.recipe), root=args.root)
+    recipe = load_recipe(find_recipe(args.recipe, args.root), roots=args.root)
     if args.json:
         json.dump(explain.as_json(recipe), sys.stdout, indent=2, default=str)
         print()

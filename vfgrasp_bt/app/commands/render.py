@@ -6,6 +6,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from vfgrasp_bt.app.recipe.paths import add_root_option
+
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("render", help="draw a recipe's tree (terminal, svg, png, dot, BT.CPP xml)",
@@ -13,7 +15,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("recipe", metavar="RECIPE", help="recipe file or built-in recipe name")
     p.add_argument("--out", type=Path, help="write tree.svg, tree.png, tree.dot or tree.xml (Groot2)")
     p.add_argument("--no-blackboard", action="store_true", help="leave out the blackboard data flow")
-    p.add_argument("--root", help="recipe root bounding includes")
+    add_root_option(p)
     p.set_defaults(func=run)
 
 
@@ -22,7 +24,7 @@ def run(args: argparse.Namespace) -> int:
     from vfgrasp_bt.app.recipe.loader import load_recipe
     from vfgrasp_bt.app.recipe.paths import find_recipe
 
-    recipe = load_recipe(find_recipe(args.recipe), root=args.root)
+    recipe = load_recipe(find_recipe(args.recipe, args.root), roots=args.root)
     if args.out is None:
         print(render.text_tree(recipe), end="")
         return 0

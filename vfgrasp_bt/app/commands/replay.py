@@ -9,6 +9,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from vfgrasp_bt.app.recipe.paths import add_root_option
+
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("replay", help="replay a recorded run through a (changed) recipe",
@@ -16,6 +18,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                                    "perception and every decision are recomputed from the recorded frames.")
     p.add_argument("run", type=Path, help="a run folder (holds log.mcap and recipe.resolved.yaml)")
     p.add_argument("--recipe", help="recipe to run instead of the recorded one")
+    add_root_option(p)
     p.add_argument("--run-dir", type=Path, help="folder for the replay's own record (default runs/<time>-replay-...)")
     p.add_argument("--quiet", action="store_true")
     p.add_argument("--json", action="store_true", help="print the comparison as JSON")
@@ -29,16 +32,16 @@ def decisions(summary: dict[str, Any]) -> list[tuple[float, str, str, str]]:
 
 def run(args: argparse.Namespace) -> int:
     from drivers import make_cell
-    from vfgrasp_bt.app.commands.run import resolve_recipe
     from vfgrasp_bt.app.recipe.loader import load_recipe
+    from vfgrasp_bt.app.recipe.paths import find_recipe
     from vfgrasp_bt.app.runner import RunOptions, run_recipe
     from vfgrasp_bt.core.errors import FileProblem
 
     original_summary = args.run / "summary.json"
     if not original_summary.is_file():
         raise FileProblem.at(str(args.run), "not a run folder (no summary.json)")
-    recipe_path = resolve_recipe(args.recipe) if args.recipe else args.run / "recipe.resolved.yaml"
-    recipe = load_recipe(recipe_path)
+    recipe_path = find_recipe(args.recipe, args.root) if args.recipe else args.run / "recipe.resolved.yaml"
+    recipe = load_recipe(recipe_path, roots=args.root)
     cell = make_cell({"kind": "replay", "run": str(args.run), "_path": str(args.run)})
     result = run_recipe(recipe, cell, RunOptions(run_dir=args.run_dir, quiet=args.quiet, frames_every=0,
                                                  runs_root=Path("runs")))

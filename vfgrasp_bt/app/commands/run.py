@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from vfgrasp_bt.app.recipe.paths import add_root_option
 from vfgrasp_bt.core.errors import CellConfigError, Location, ObjectFileError, Problem
 
 
@@ -16,6 +17,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                        description="Run a recipe (a path, or the name of a built-in recipe under trees/) "
                                    "on a cell: the simulated cell by default, `--cell lab.yaml` for hardware.")
     p.add_argument("recipe", help="recipe file or built-in name, e.g. sausage or trees/sausage.yaml")
+    add_root_option(p)
     p.add_argument("--cell", default="sim", help="cell config: a name under drivers/cells/ or a path (default sim)")
     p.add_argument("--object", metavar="NAME|FILE",
                    help="simulated cell: the item to place, a catalogue name (`vfgrasp sim objects`) or a path to "
@@ -28,16 +30,6 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress output")
     p.add_argument("--json", action="store_true", help="print the run summary as JSON on stdout")
     p.set_defaults(func=run)
-
-
-def resolve_recipe(name: str) -> Path:
-    p = Path(name)
-    if p.exists() or p.suffix in (".yaml", ".yml"):
-        return p
-    from vfgrasp_bt.app.recipe.paths import trees_root
-
-    builtin = trees_root() / f"{name}.yaml"
-    return builtin if builtin.exists() else p
 
 
 def check_object(name: str) -> None:
@@ -75,9 +67,10 @@ def cell_config_for(cell: str, recipe: Any, object_name: str | None, seed: int |
 def run(args: argparse.Namespace) -> int:
     from drivers import make_cell
     from vfgrasp_bt.app.recipe.loader import load_recipe
+    from vfgrasp_bt.app.recipe.paths import find_recipe
     from vfgrasp_bt.app.runner import RunOptions, run_recipe
 
-    recipe = load_recipe(resolve_recipe(args.recipe))
+    recipe = load_recipe(find_recipe(args.recipe, args.root), roots=args.root)
     cell = make_cell(cell_config_for(args.cell, recipe, args.object, args.seed))
     options = RunOptions(timeout_s=args.timeout_s, run_dir=args.run_dir, frames_every=args.frames_every,
                          quiet=args.quiet)

@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from vfgrasp_bt.app.recipe.paths import add_root_option
 from vfgrasp_bt.core.errors import FileProblem, Problem
 
 EXIT_OK, EXIT_USER = 0, 1
@@ -19,7 +20,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("validate", help="check recipes and list every problem",
                        description="Check recipe, base and subtree files before anything runs.")
     p.add_argument("recipes", nargs="+", metavar="RECIPE", help="recipe files or globs (trees/**/*.yaml)")
-    p.add_argument("--root", help="recipe root bounding includes (default: the nearest 'trees' folder)")
+    add_root_option(p)
     p.add_argument("--json", action="store_true", help="machine-readable output")
     p.set_defaults(func=run)
 
@@ -63,7 +64,7 @@ def run(args: argparse.Namespace) -> int:
              "message": "no file matches this pattern", "text": f"{pat} no file matches this pattern"}]})
     for f in files:
         try:
-            v = validate_file(f, root=args.root)
+            v = validate_file(f, roots=args.root)
         except FileProblem as e:
             results.append({"path": str(f), "ok": False, "kind": "", "problems": [problem_json(p) for p in e.problems]})
             continue

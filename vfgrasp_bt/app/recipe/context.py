@@ -1,8 +1,8 @@
-"""The loader's working state: collected problems, files read (for the hash), the recipe root.
+"""The loader's working state: collected problems, files read (for the hash), the recipe roots.
 
 Problems are collected, not raised, so that one `vfgrasp validate` lists every mistake at once.
-Files are only read from inside the root, and the number of files and nodes is bounded so a
-hostile recipe cannot make the loader work forever.
+Files are only read from inside the roots (in search order: `paths`), and the number of files and
+nodes is bounded so a hostile recipe cannot make the loader work forever.
 """
 
 from __future__ import annotations
@@ -48,7 +48,7 @@ def has_sentinel(value: Any) -> bool:
 @dataclass
 class Context:
     registry: Registry
-    root: Path
+    roots: list[Path]  # in search order: the recipe's own root, the search path, the built-in trees
     problems: list[Problem] = field(default_factory=list)
     files: dict[Path, str] = field(default_factory=dict)  # path -> sha256, in the order read
     cache: dict[Path, Any] = field(default_factory=dict)
@@ -64,28 +64,36 @@ class Context:
 
     def resolve(self, text: Any, from_file: Path, loc: Location, what: str, node_path: str = "",
                 key: str = "") -> Path | None:
-        """Resolve an include/extends path: relative to the including file, else to the root;
-        refused when absolute or outside the root (symlinks followed)."""
+        """Resolve an include/extends path: relative to the including file, else to each root in
+        order; refused when absolute or outside every root (symlinks followed)."""
         if not isinstance(text, str) or not text.strip():
             self.add(loc, f"'{what}' must be a file path (text), got {text!r}", node_path, key)
             return None
         given = Path(text)
-        root = self.root.resolve()
+        roots = [r.resolve() for r in self.roots]
         if given.is_absolute():
             self.add(loc, f"{what} path '{text}' is absolute: give a path relative to the recipe "
-                          f"(inside the recipe root {display(root)}/)", node_path, key)
+                          f"(inside {_roots_text(roots)})", node_path, key)
             return None
-        candidates = [(from_file.parent / given).resolve(), (root / given).resolve()]
-        inside = [c for c in candidates if c.is_relative_to(root)]
-        if not inside:
-            self.add(loc, f"{what} path '{text}' is outside the recipe root {display(root)}/ "
-                          "(includes and extends must stay inside it)", node_path, key)
+        folders = list(dict.fromkeys([from_file.parent.resolve(), *roots]))
+        looked: list[Path] = []
+        for folder in folders:
+            candidate = (folder / given).resolve()
+            inside = any(candidate.is_relative_to(r) for r in roots)
+            if candidate.is_file() and not inside:  # e.g. a symlink out of the roots: refused, not skipped
+                looked = []
+                break
+            if inside:
+                if candidate.is_file():
+                    return candidate
+                looked.append(folder)
+        if not looked:
+            self.add(loc, f"{what} path '{text}' is outside {_roots_text(roots)} "
+                          f"(includes and extends must stay inside {'it' if len(roots) == 1 else 'them'})",
+                     node_path, key)
             return None
-        for c in inside:
-            if c.is_file():
-                return c
-        dirs = dict.fromkeys(f"{display(d)}/" for d in (from_file.parent.resolve(), root))
-        self.add(loc, f"{what} file '{text}' not found (looked in {' and '.join(dirs)})", node_path, key)
+        self.add(loc, f"{what} file '{text}' not found (looked in {_and(f'{display(d)}/' for d in looked)})",
+                 node_path, key)
         return None
 
     def load(self, path: Path, loc: Location | None = None) -> Any:
@@ -112,9 +120,22 @@ class Context:
         return self.nodes <= MAX_NODES
 
     def sha256(self) -> str:
+        """The recipe's hash: each file read, named relative to the first root holding it, and its content."""
         h = hashlib.sha256()
-        root = self.root.resolve()
+        roots = [r.resolve() for r in self.roots]
         for path, digest in self.files.items():
-            rel = path.relative_to(root) if path.is_relative_to(root) else path
+            root = next((r for r in roots if path.is_relative_to(r)), None)
+            rel = path.relative_to(root) if root is not None else path
             h.update(f"{rel}\0{digest}\n".encode())
         return h.hexdigest()
+
+
+def _and(items: Any) -> str:
+    """'a', 'a and b', 'a, b and c'."""
+    words = list(dict.fromkeys(items))
+    return words[0] if len(words) == 1 else f"{', '.join(words[:-1])} and {words[-1]}"
+
+
+def _roots_text(roots: list[Path]) -> str:
+    folders = _and(f"{display(r)}/" for r in roots)
+    return f"the recipe root {folders}" if len(roots) == 1 else f"the recipe roots {folders}"

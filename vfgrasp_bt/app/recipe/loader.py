@@ -11,6 +11,7 @@ not use (unused), and the data flow. Every problem names file:line:column, node 
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -21,7 +22,7 @@ from vfgrasp_bt.app.recipe.context import Context
 from vfgrasp_bt.app.recipe.dataflow import check_data_flow
 from vfgrasp_bt.app.recipe.merge import History, deep_merge, leaves
 from vfgrasp_bt.app.recipe.nodes import SUBTREE_KEYS, check_subtree_keys, parse_node, subtree_scope
-from vfgrasp_bt.app.recipe.paths import default_root
+from vfgrasp_bt.app.recipe.paths import recipe_roots
 from vfgrasp_bt.app.recipe.refs import Scope
 from vfgrasp_bt.app.recipe.spec import NodeSpec, Origin, Recipe, Setting
 from vfgrasp_bt.app.recipe.unused import check_unused_params
@@ -133,17 +134,18 @@ def _declared(section: Any) -> tuple[dict[str, Any], dict[str, str]]:
     return {k: getattr(section, k) for k in decl}, {k: p.unit for k, p in decl.items()}
 
 
-def _context(path: Path, registry: Registry | None, root: str | os.PathLike[str] | None) -> Context:
+def _context(path: Path, registry: Registry | None, roots: Sequence[str | os.PathLike[str]]) -> Context:
     reg = registry if registry is not None else default_registry()
-    base = Path(root).resolve() if root is not None else default_root(path)
-    return Context(reg, base)
+    return Context(reg, recipe_roots(path, roots))
 
 
 def load_recipe(path: str | os.PathLike[str], registry: Registry | None = None,
-                root: str | os.PathLike[str] | None = None) -> Recipe:
-    """Load, merge and validate a recipe; raises RecipeError listing every problem found."""
+                roots: Sequence[str | os.PathLike[str]] = ()) -> Recipe:
+    """Load, merge and validate a recipe; raises RecipeError listing every problem found. `roots`:
+    folders searched for `extends` and `include` after the recipe's own root, before
+    $VFGRASP_TREES and the built-in trees (`paths`)."""
     p = Path(path).resolve() if Path(path).exists() else Path(path)
-    ctx = _context(p, registry, root)
+    ctx = _context(p, registry, roots)
     recipe = _load(p, ctx, require_tree=True)
     if ctx.problems or recipe is None:
         raise RecipeError(ctx.problems or [])
@@ -198,7 +200,7 @@ def _load(path: Path, ctx: Context, require_tree: bool) -> Recipe | None:
     return Recipe(
         name=str(name), path=path, sha256=ctx.sha256(), description=str(description).strip(),
         object=dict(obj), limits=limits, perception=perception, params=dict(params), tree=tree,
-        settings=tuple(settings), files=tuple(ctx.files), root=ctx.root,
+        settings=tuple(settings), files=tuple(ctx.files), root=ctx.roots[0],
         version=int(top.data.get("version", 1)) if top.data.get("version") in VERSIONS else 1,
     )
 
@@ -214,11 +216,11 @@ class Validation:
 
 
 def validate_file(path: str | os.PathLike[str], registry: Registry | None = None,
-                  root: str | os.PathLike[str] | None = None) -> Validation:
-    """Validate any file under trees/: a recipe, a base (no tree, for `extends`) or a subtree
-    (checked with its parameter defaults; the data flow is checked where it is included)."""
+                  roots: Sequence[str | os.PathLike[str]] = ()) -> Validation:
+    """Validate any recipe file: a recipe, a base (no tree, for `extends`) or a subtree (checked
+    with its parameter defaults; the data flow is checked where it is included)."""
     p = Path(path).resolve() if Path(path).exists() else Path(path)
-    ctx = _context(p, registry, root)
+    ctx = _context(p, registry, roots)
     data = ctx.load(p) if p.exists() else None
     if not p.exists():
         ctx.add(Location(str(path)), "file not found")

@@ -1,18 +1,26 @@
-"""Where recipes live: the built-in `trees/` (source checkout or installed wheel) and a recipe's root.
+"""Where recipes live: the recipe roots, in the order `extends:` and `include:` look in them.
 
-The root bounds `include:` and `extends:`: a recipe may only pull in files under it. By default it
-is the nearest ancestor folder named `trees` of the top recipe, else the top recipe's folder.
+1. the recipe's own root: the nearest ancestor folder named `trees` of the top recipe, else its folder;
+2. the search path: the folders given with `--root DIR` (in order), then those in the environment
+   variable `VFGRASP_TREES` (a `:`-separated list);
+3. the built-in `trees/` (source checkout or installed wheel).
+
+A user's folder of recipes can so extend and include the shipped bases and subtrees, and shadow
+one by a file of the same relative name. Files are only read from inside a root.
 """
 
 from __future__ import annotations
 
+import argparse
 import importlib.util
 import os
+from collections.abc import Sequence
 from pathlib import Path
 
 from vfgrasp_bt.core.errors import RecipeError, did_you_mean
 
 TREES_PACKAGE = "vfgrasp_bt.trees"
+ENV_VAR = "VFGRASP_TREES"
 
 
 def trees_root() -> Path:
@@ -49,25 +57,58 @@ def display(path: Path) -> str:
     return str(path) if rel.startswith("..") else rel
 
 
+def add_root_option(parser: argparse.ArgumentParser) -> None:
+    """`--root DIR` (repeatable) for a command that loads recipes: `args.root` is the list given."""
+    parser.add_argument("--root", metavar="DIR", action="append", default=[],
+                        help=f"a folder of recipes searched for the recipe name and for extends / include, after the "
+                             f"recipe's own folder and before ${ENV_VAR} and the built-in trees (repeatable)")
+
+
+def search_path(roots: Sequence[str | os.PathLike[str]] = ()) -> list[Path]:
+    """The folders searched after a recipe's own root: `roots` (the `--root` options), then
+    `$VFGRASP_TREES`, then the built-in trees; resolved, each once. A folder that does not exist
+    is an error naming where it was given."""
+    given = [(Path(r), f"--root {r}") for r in roots]
+    given += [(Path(e), f"{ENV_VAR}={os.environ[ENV_VAR]}") for e in os.environ.get(ENV_VAR, "").split(os.pathsep) if e]
+    out: list[Path] = []
+    for folder, where in given:
+        if not folder.is_dir():
+            raise RecipeError.at(where, f"no such folder '{folder}' (a folder of recipes to search)")
+        out.append(folder.resolve())
+    out.append(trees_root().resolve())
+    return list(dict.fromkeys(out))
+
+
+def recipe_roots(recipe: Path, roots: Sequence[str | os.PathLike[str]] = ()) -> list[Path]:
+    """Every root for `recipe`, in search order: its own root, then `search_path(roots)`."""
+    return list(dict.fromkeys([default_root(recipe), *search_path(roots)]))
+
+
 def builtin_recipes() -> list[Path]:
     """Every recipe file under the built-in trees (subtrees and bases included)."""
     root = trees_root()
     return sorted(p for p in root.rglob("*.yaml") if p.is_file())
 
 
-def find_recipe(name_or_path: str | os.PathLike[str]) -> Path:
+def find_recipe(name_or_path: str | os.PathLike[str], roots: Sequence[str | os.PathLike[str]] = ()) -> Path:
     """A path is used as given; a bare name ('sausage', 'examples/01_pick') is looked up in the
-    built-in trees."""
+    search path (`search_path(roots)`: the --root folders, $VFGRASP_TREES, the built-in trees), the
+    first folder that has it wins; a unique file name below a folder ('01_pick') is found too."""
     p = Path(name_or_path)
     if p.exists() or p.suffix in (".yaml", ".yml"):
         return p
-    root = trees_root()
-    candidate = root / f"{name_or_path}.yaml"
-    if candidate.is_file():
-        return candidate
-    names = [str(q.relative_to(root).with_suffix("")) for q in builtin_recipes()]
-    matches = [n for n in names if Path(n).name == str(name_or_path)]
-    if len(matches) == 1:
-        return root / f"{matches[0]}.yaml"
-    raise RecipeError.at(str(name_or_path), f"no such recipe file or built-in recipe"
-                                            f"{did_you_mean(str(name_or_path), names)}")
+    folders = search_path(roots)
+    for folder in folders:
+        candidate = folder / f"{name_or_path}.yaml"
+        if candidate.is_file():
+            return candidate
+    names: list[str] = []
+    for folder in folders:
+        mine = [str(q.relative_to(folder).with_suffix("")) for q in sorted(folder.rglob("*.yaml")) if q.is_file()]
+        matches = [n for n in mine if Path(n).name == str(name_or_path)]
+        if len(matches) == 1:
+            return folder / f"{matches[0]}.yaml"
+        names += [*mine, *(Path(n).name for n in mine)]
+    looked = ", ".join(f"{display(f)}/" for f in folders)
+    raise RecipeError.at(str(name_or_path), f"no such recipe file, nor a recipe of that name in {looked}"
+                                            f"{did_you_mean(str(name_or_path), dict.fromkeys(names))}")

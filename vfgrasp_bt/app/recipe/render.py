@@ -3,7 +3,9 @@ blackboard data flow (which node reads and writes which key), all through py_tre
 
 The tree is built in a private blackboard (the global one is saved and restored around it), so
 the picture holds this recipe's keys only; the keys the runner's implicit sense / perceive
-children provide are drawn as written by one client of that name.
+children provide are drawn as written by one client of that name. Nodes are labelled with their
+short names (`short_names`, shared with the BehaviorTree.CPP export) and plain-text flags: the
+default Graphviz fonts have no glyph for py_trees' circled-M memory mark.
 """
 
 from __future__ import annotations
@@ -48,6 +50,41 @@ def private_blackboard() -> Iterator[None]:
 
 
 SYMBOLS = {"sequence": "{-}", "selector": "[o]", "parallel": "/_/"}
+
+
+def short_names(root: NodeSpec) -> dict[str, str]:
+    """A short name per node path, unique in the tree: the recipe's `name:` label, else the
+    subtree name at the root of an included subtree, else the tag; a repeated name gets `_2`,
+    `_3`, ... in tree order."""
+    out: dict[str, str] = {}
+    taken: set[str] = set()
+    for node in root.walk():
+        segments = node.path.split("/")
+        base = node.label or (segments[-2] if node.include and len(segments) > 1 else node.tag)
+        name, n = base, 1
+        while name in taken:
+            n += 1
+            name = f"{base}_{n}"
+        taken.add(name)
+        out[node.path] = name
+    return out
+
+
+def _flags(node: NodeSpec) -> str:
+    """The second line of a node's picture label: how the control node behaves, or the stage's tag
+    when its name does not say it."""
+    p = node.params
+    if node.tag in ("sequence", "selector"):
+        return "memory" if p["memory"] else "reactive"
+    if node.tag == "parallel":
+        return p["policy"].replace("_", " ")
+    if node.tag == "retry":
+        return f"{p['attempts']} attempts"
+    if node.tag == "timeout":
+        return f"{p['duration_s']:g} s"
+    if node.tag == "repeat":
+        return f"{p['count']} times"
+    return ""
 
 
 def _value_text(v: Any) -> str:
@@ -96,28 +133,71 @@ def text_tree(recipe: Recipe) -> str:
     return "\n".join(lines) + "\n"
 
 
-def dot_graph(recipe: Recipe, registry: Registry | None = None, blackboard: bool = True) -> pydot.Dot:
+def dot_graph(recipe: Recipe, registry: Registry | None = None, blackboard: bool = True,
+              implicit: bool = False) -> pydot.Dot:
+    """The tree with its data flow: each stage's reads (green) and writes (blue). A key is laid out
+    under the stages that write it, the tree keeps its shape. `implicit`: also the keys the runner's
+    sense / perceive children provide every tick (frame, states, observations), which most stages
+    read; left out they do not bury the keys stages pass to each other."""
     reg = registry if registry is not None else default_registry()
     with private_blackboard():
         root = build_tree(recipe, reg)
         if blackboard:
             read = {k for n in recipe.nodes() if n.kind == "behaviour" and reg.get(n.tag)
                     for k in (*reg.get(n.tag).reads, *reg.get(n.tag).optional_reads)}  # type: ignore[union-attr]
-            implicit = sorted(k for k in read if k in K.SCHEMA and K.SCHEMA[k].implicit)
-            if implicit:
+            provided = sorted(k for k in read if k in K.SCHEMA and K.SCHEMA[k].implicit)
+            if implicit and provided:
                 client = py_trees.blackboard.Client(name=IMPLICIT_CLIENT)
-                for key in implicit:
+                for key in provided:
                     client.register_key(key=key, access=Access.WRITE)
+            elif not implicit:
+                for key in provided:
+                    Blackboard.metadata.pop(key, None)
         graph = py_trees.display.dot_tree(root, with_blackboard_variables=blackboard)
     graph.set_name(f"recipe_{recipe.name}".replace("-", "_"))
+    _relabel(graph, recipe.tree)
+    if blackboard:
+        _lay_out_keys(graph)
     return graph
+
+
+def _lay_out_keys(graph: pydot.Dot) -> None:
+    """Let the write edges rank each key below its writers (py_trees puts every key on one bottom
+    row, where the edges to 20 keys cross into a tangle); read edges stay out of the ranking so the
+    tree keeps its order."""
+    for sub in graph.get_subgraphs():
+        if sub.get_name().strip('"') == "Blackboard":
+            sub.obj_dict["attributes"].pop("rank", None)
+    for edge in graph.get_edges():
+        if edge.get("color") == "blue":  # py_trees draws a write edge blue, a read edge green
+            edge.obj_dict["attributes"].pop("constraint", None)
+            edge.obj_dict["attributes"].pop("weight", None)
+
+
+def _relabel(graph: pydot.Dot, tree: NodeSpec) -> None:
+    """Short names and text flags on the tree's nodes; bare key paths on the blackboard's."""
+    names = short_names(tree)
+    labels: dict[str, str] = {}
+    for node in tree.walk():
+        short, flag = names[node.path], _flags(node)
+        if not flag and node.kind == "behaviour" and not short.startswith(node.tag):
+            flag = f"({node.tag})"
+        labels[node.name] = f"{short}\n{flag}" if flag else short
+    for item in [graph, *graph.get_subgraphs()]:
+        for dot_node in item.get_nodes():
+            name = dot_node.get_name().strip('"')
+            if name in labels:
+                dot_node.set("label", labels[name])
+            elif name.startswith("/") and name in K.SCHEMA:
+                dot_node.set("label", name)
 
 
 def dot_available() -> bool:
     return shutil.which("dot") is not None
 
 
-def write(recipe: Recipe, out: Path, registry: Registry | None = None, blackboard: bool = True) -> Path:
+def write(recipe: Recipe, out: Path, registry: Registry | None = None, blackboard: bool = True,
+          implicit: bool = False) -> Path:
     """Write `out` (.dot, .svg, .png or .xml for BehaviorTree.CPP v4 / Groot2)."""
     fmt = out.suffix.lstrip(".").lower()
     if fmt not in FORMATS:
@@ -131,6 +211,6 @@ def write(recipe: Recipe, out: Path, registry: Registry | None = None, blackboar
         raise DependencyNotInstalled(
             f"rendering .{fmt} needs Graphviz's 'dot' program, which is not installed: "
             "apt-get install -y graphviz (or write a .dot file)")
-    graph = dot_graph(recipe, registry, blackboard)
+    graph = dot_graph(recipe, registry, blackboard, implicit)
     graph.write(str(out), format="raw" if fmt == "dot" else fmt)
     return out

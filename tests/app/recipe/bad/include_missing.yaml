@@ -1,4 +1,4 @@
 recipe: missing
 tree:
   include: subtrees/nope.yaml
-# expect: 3:12 tree/include: include file 'subtrees/nope.yaml' not found (looked in bad/)
+# expect: 3:12 tree/include: include file 'subtrees/nope.yaml' not found (looked in bad/ and {trees}/)

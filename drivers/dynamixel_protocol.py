@@ -83,7 +83,7 @@ def import_sdk() -> Any:
         import dynamixel_sdk
     except ImportError as e:
         raise DependencyNotInstalled(
-            f"the Dynamixel hand needs dynamixel-sdk: pip install 'dynamixel-sdk>=4.0' ({e})") from None
+            f"the Dynamixel hand needs dynamixel-sdk, in the lab extra: pip install 'vfgrasp-bt[lab]' ({e})") from None
     return dynamixel_sdk
 
 

@@ -36,7 +36,8 @@ def import_rs() -> Any:
     except ImportError as e:
         hint = " (Debian: apt-get install libusb-1.0-0 libudev1)" if "lib" in str(e) else ""
         raise DependencyNotInstalled(
-            f"the RealSense camera needs pyrealsense2: pip install 'pyrealsense2>=2.55'{hint} ({e})") from None
+            f"the RealSense camera needs pyrealsense2, in the lab extra: pip install 'vfgrasp-bt[lab]'{hint} "
+            f"({e})") from None
     return rs
 
 

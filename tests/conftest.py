@@ -1,19 +1,14 @@
-"""Shared fixtures: the py_trees blackboard is global, so it is cleared around every test."""
+"""The suite's own setting: a developer's recipe search path must not change what the tests find.
+The fixtures (blackboard isolation, cells, emulators) come from vfgrasp_bt.app.pytest_plugin,
+which the package installs as a pytest plugin."""
 
 from __future__ import annotations
 
-import os
-
-import py_trees
 import pytest
 
-os.environ.setdefault("MUJOCO_GL", "egl")
+from vfgrasp_bt.app.recipe.paths import ENV_VAR
 
 
 @pytest.fixture(autouse=True)
-def clear_blackboard():
-    py_trees.blackboard.Blackboard.enable_activity_stream(maximum_size=0)
-    py_trees.blackboard.Blackboard.clear()
-    yield
-    py_trees.blackboard.Blackboard.clear()
-    py_trees.blackboard.Blackboard.disable_activity_stream()
+def no_user_search_path(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delenv(ENV_VAR, raising=False)

@@ -114,8 +114,8 @@ def test_file_problem_is_one_line_per_problem_and_exit_1(fake_bench, capsys):
     (ParameterError("speed_mm_s", "2000 mm/s is above the maximum 1000 mm/s"), 1,
      "error: speed_mm_s: 2000 mm/s is above the maximum 1000 mm/s"),
     (DeviceTimeout("camera", "no frame within 1 s"), 2, "device error: camera: no frame within 1 s"),
-    (DependencyNotInstalled("pyrealsense2 is missing: pip install 'vfgrasp-bt[realsense]'"), 2,
-     "error: pyrealsense2 is missing: pip install 'vfgrasp-bt[realsense]'"),
+    (DependencyNotInstalled("pyrealsense2 is missing: pip install 'vfgrasp-bt[lab]'"), 2,
+     "error: pyrealsense2 is missing: pip install 'vfgrasp-bt[lab]'"),
     (KeyboardInterrupt(), 2, "interrupted"),
 ])
 def test_other_errors_and_exit_codes(fake_bench, capsys, error, code, line):

@@ -28,8 +28,6 @@ from drivers.testing.dynamixel_emulator import (
 from drivers.testing.settings import hand_settings
 from vfgrasp_bt.core.errors import ConnectionLost, DeviceFault, DeviceTimeout
 
-pytest_plugins = ["tests.emulators.fixtures"]
-
 SAFE_LSB = round(150 / 2.69)  # the cell's safe-state current limit in Goal Current units
 
 
@@ -43,10 +41,10 @@ def test_emulator_crc_and_stuffing_match_the_protocol():
     assert crc16(b"") == 0
 
 
-def test_connect_pings_and_configures_both_servos(bus, hand):
+def test_connect_pings_and_configures_both_servos(dynamixel_bus, dynamixel_hand):
     for sid in (1, 2):
-        s = bus.servos[sid]
-        assert bus.wait_until(lambda s=s: s.table[TORQUE_ENABLE] == 1)
+        s = dynamixel_bus.servos[sid]
+        assert dynamixel_bus.wait_until(lambda s=s: s.table[TORQUE_ENABLE] == 1)
         assert s.table[OPERATING_MODE] == 5  # current-based position
         assert s.get(CURRENT_LIMIT, 2) == round(1000 / 2.69)
         assert s.goal_current == round(300 / 2.69)
@@ -56,27 +54,28 @@ def test_connect_pings_and_configures_both_servos(bus, hand):
         assert s.received[0] == 0x01  # ping first
 
 
-def test_passes_conformance(bus, hand):
-    conformance.check_hand(hand, bus.step)
-    assert hand.retry_count <= 5  # retries are counted; only a rare machine stall causes one here
+def test_passes_conformance(dynamixel_bus, dynamixel_hand):
+    conformance.check_hand(dynamixel_hand, dynamixel_bus.step)
+    assert dynamixel_hand.retry_count <= 5  # retries are counted; only a rare machine stall causes one here
 
 
-def test_one_sync_write_and_one_sync_read_per_cycle(bus, hand):
-    hand.command({"left": 0.4, "right": 0.6})
-    hand.state()  # a round trip first: set-up writes (no reply) are all counted before `before`
-    before = (bus.sync_writes, bus.sync_reads, bus.packets_in)
-    retries = hand.retry_count
+def test_one_sync_write_and_one_sync_read_per_cycle(dynamixel_bus, dynamixel_hand):
+    dynamixel_hand.command({"left": 0.4, "right": 0.6})
+    dynamixel_hand.state()  # a round trip first: set-up writes (no reply) are all counted before `before`
+    before = (dynamixel_bus.sync_writes, dynamixel_bus.sync_reads, dynamixel_bus.packets_in)
+    retries = dynamixel_hand.retry_count
     for _ in range(5):
-        bus.step()
-        hand.state()
-        hand.flush()
-    hand.state()  # a round trip: everything sent before it has been handled
+        dynamixel_bus.step()
+        dynamixel_hand.state()
+        dynamixel_hand.flush()
+    dynamixel_hand.state()  # a round trip: everything sent before it has been handled
     # a machine stall can make the SDK time out and re-send a sync read (counted in retry_count)
-    resent = hand.retry_count - retries
+    resent = dynamixel_hand.retry_count - retries
+    bus = dynamixel_bus
     assert (bus.sync_writes - before[0], bus.sync_reads - before[1], bus.packets_in - before[2]) == (
         5, 6 + resent, 11 + resent)
-    assert bus.servos[1].goal_position == round(205 + 0.4 * (3071 - 205))
-    assert bus.servos[2].goal_position == round(205 + 0.6 * (3071 - 205))
+    assert dynamixel_bus.servos[1].goal_position == round(205 + 0.4 * (3071 - 205))
+    assert dynamixel_bus.servos[2].goal_position == round(205 + 0.6 * (3071 - 205))
 
 
 def test_calibration_per_finger_including_a_mirrored_finger():
@@ -98,107 +97,107 @@ def test_calibration_per_finger_including_a_mirrored_finger():
         h.close()
 
 
-def test_contact_shows_as_positive_current_and_stops_the_finger(bus, hand):
-    hand.open()
-    hand.flush()
-    hand.state()  # round trip: the sync write has been handled
-    bus.step(100)
-    bus.servos[1].obstacle_counts = 1500
-    hand.command({"left": 0.9, "right": 0.1})
-    hand.flush()
-    hand.state()
-    bus.step(200)
-    st = hand.state()
+def test_contact_shows_as_positive_current_and_stops_the_finger(dynamixel_bus, dynamixel_hand):
+    dynamixel_hand.open()
+    dynamixel_hand.flush()
+    dynamixel_hand.state()  # round trip: the sync write has been handled
+    dynamixel_bus.step(100)
+    dynamixel_bus.servos[1].obstacle_counts = 1500
+    dynamixel_hand.command({"left": 0.9, "right": 0.1})
+    dynamixel_hand.flush()
+    dynamixel_hand.state()
+    dynamixel_bus.step(200)
+    st = dynamixel_hand.state()
     left = st.fingers["left"]
     assert left.closure == pytest.approx((1500 - 205) / 2866, abs=1e-3)
     assert left.current_ma == pytest.approx(round(300 / 2.69) * 2.69)  # capped by Goal Current
     assert not left.moving and st.fingers["right"].current_ma == 0.0
 
 
-def test_a_missed_reply_is_retried_and_counted(bus, hand):
-    before = hand.retry_count  # a machine stall can add a retry of its own (docs/hardware.md §5)
-    bus.drop(1, 1)
-    hand.state()
-    bus.corrupt(2, 1)
-    hand.state()
-    assert hand.retry_count - before >= 2
+def test_a_missed_reply_is_retried_and_counted(dynamixel_bus, dynamixel_hand):
+    before = dynamixel_hand.retry_count  # a machine stall can add a retry of its own (docs/hardware.md §5)
+    dynamixel_bus.drop(1, 1)
+    dynamixel_hand.state()
+    dynamixel_bus.corrupt(2, 1)
+    dynamixel_hand.state()
+    assert dynamixel_hand.retry_count - before >= 2
 
 
-def _assert_safe(bus, robot):
+def _assert_safe(dynamixel_bus, mg400_emulator):
     for sid in (1, 2):
-        s = bus.servos[sid]
-        assert bus.wait_until(lambda s=s: s.goal_current == SAFE_LSB and s.goal_position == s.position)
-    assert robot.queue == [] and robot.mode != 7 and "ResetRobot()" in robot.log
+        s = dynamixel_bus.servos[sid]
+        assert dynamixel_bus.wait_until(lambda s=s: s.goal_current == SAFE_LSB and s.goal_position == s.position)
+    assert mg400_emulator.queue == [] and mg400_emulator.mode != 7 and "ResetRobot()" in mg400_emulator.log
 
 
-def test_servo_timeout_is_a_device_error_then_safe_state(bus, robot, cell):
-    bus.drop(1, 6)
+def test_servo_timeout_is_a_device_error_then_safe_state(dynamixel_bus, mg400_emulator, lab_cell):
+    dynamixel_bus.drop(1, 6)
     with pytest.raises(DeviceTimeout) as e:
-        cell.hand.state()
+        lab_cell.hand.state()
     assert str(e.value) == ("hand/left (Dynamixel id 1): sync read: no status packet after 6 tries "
                             "(check power, cable, id and baud rate)")
-    assert cell.make_safe() == []
-    _assert_safe(bus, robot)
+    assert lab_cell.make_safe() == []
+    _assert_safe(dynamixel_bus, mg400_emulator)
 
 
-def test_corrupt_packets_are_a_device_error_then_safe_state(bus, robot, cell):
-    bus.corrupt(2, 6)
+def test_corrupt_packets_are_a_device_error_then_safe_state(dynamixel_bus, mg400_emulator, lab_cell):
+    dynamixel_bus.corrupt(2, 6)
     with pytest.raises(DeviceFault) as e:
-        cell.hand.state()
+        lab_cell.hand.state()
     assert str(e.value) == ("hand/right (Dynamixel id 2): sync read: corrupt status packet after 6 tries "
                             "(CRC or length mismatch: check the cable and termination)")
-    assert cell.make_safe() == []
-    _assert_safe(bus, robot)
+    assert lab_cell.make_safe() == []
+    _assert_safe(dynamixel_bus, mg400_emulator)
 
 
-def test_overload_alert_names_servo_and_bit_then_safe_state_and_reboot(bus, robot, cell):
-    cell.hand.command({"left": 0.5, "right": 0.5})
-    cell.hand.flush()
-    bus.step(3)
-    bus.servos[1].alert(1 << 5)
+def test_overload_alert_names_servo_and_bit_then_safe_state_and_reboot(dynamixel_bus, mg400_emulator, lab_cell):
+    lab_cell.hand.command({"left": 0.5, "right": 0.5})
+    lab_cell.hand.flush()
+    dynamixel_bus.step(3)
+    dynamixel_bus.servos[1].alert(1 << 5)
     with pytest.raises(DeviceFault) as e:
-        cell.hand.state()
+        lab_cell.hand.state()
     assert str(e.value) == ("hand/left (Dynamixel id 1): hardware error alert: overload (bit 5); "
                             "torque is off until reboot")
-    assert cell.make_safe() == []
-    _assert_safe(bus, robot)
-    assert bus.servos[1].table[TORQUE_ENABLE] == 0 and bus.servos[2].table[TORQUE_ENABLE] == 1
-    cell.hand.reboot(("left",))
-    assert bus.wait_until(lambda: bus.servos[1].table[TORQUE_ENABLE] == 1)
-    assert bus.servos[1].table[HARDWARE_ERROR] == 0
-    assert bus.servos[1].table[OPERATING_MODE] == 5
-    assert cell.hand.state().error is None
+    assert lab_cell.make_safe() == []
+    _assert_safe(dynamixel_bus, mg400_emulator)
+    assert dynamixel_bus.servos[1].table[TORQUE_ENABLE] == 0 and dynamixel_bus.servos[2].table[TORQUE_ENABLE] == 1
+    lab_cell.hand.reboot(("left",))
+    assert dynamixel_bus.wait_until(lambda: dynamixel_bus.servos[1].table[TORQUE_ENABLE] == 1)
+    assert dynamixel_bus.servos[1].table[HARDWARE_ERROR] == 0
+    assert dynamixel_bus.servos[1].table[OPERATING_MODE] == 5
+    assert lab_cell.hand.state().error is None
 
 
-def test_the_sdk_stuffing_bug_is_fixed_in_our_packet_handler(bus, hand):
+def test_the_sdk_stuffing_bug_is_fixed_in_our_packet_handler(dynamixel_bus, dynamixel_hand):
     # Data FF FF | FD FF FD FD: one stuffed FF FF FD followed by FF FD FD (docs/hardware.md §5)
-    s = bus.servos[1]
+    s = dynamixel_bus.servos[1]
     s.put(PRESENT_CURRENT, 2, 0xFFFF)
     s.table[PRESENT_POSITION:PRESENT_POSITION + 4] = bytes([0xFD, 0xFF, 0xFD, 0xFD])
     s.table[PRESENT_TEMPERATURE] = 41
-    st = hand.state()
+    st = dynamixel_hand.state()
     assert st.fingers["left"].current_ma == pytest.approx(-2.69)
     assert st.fingers["left"].temperature_c == 41.0
     sdk = import_sdk()  # the unmodified SDK handler gets these bytes wrong
-    gsr = sdk.GroupSyncRead(hand._port, sdk.PacketHandler(2.0), 224, 9)
+    gsr = sdk.GroupSyncRead(dynamixel_hand._port, sdk.PacketHandler(2.0), 224, 9)
     gsr.addParam(1)
     assert gsr.txRxPacket() == sdk.COMM_SUCCESS
     assert gsr.getData(1, 232, 1) != 41
 
 
-def test_temperature_guard_refuses_to_close_a_hot_finger(bus, hand):
-    bus.servos[2].table[PRESENT_TEMPERATURE] = 60
-    st = hand.state()
+def test_temperature_guard_refuses_to_close_a_hot_finger(dynamixel_bus, dynamixel_hand):
+    dynamixel_bus.servos[2].table[PRESENT_TEMPERATURE] = 60
+    st = dynamixel_hand.state()
     assert st.fingers["right"].error == ("temperature 60 C over the 52 C guard: not closing further until "
                                          "it cools")
-    present = bus.servos[2].position
-    hand.command({"left": 0.8, "right": 0.8})
-    hand.flush()
-    hand.state()
-    assert bus.servos[2].goal_position == present and bus.servos[1].goal_position == 2498
-    hand.command({"right": 0.0})
-    hand.flush()
-    assert bus.wait_until(lambda: bus.servos[2].goal_position == 205)  # opening is still allowed
+    present = dynamixel_bus.servos[2].position
+    dynamixel_hand.command({"left": 0.8, "right": 0.8})
+    dynamixel_hand.flush()
+    dynamixel_hand.state()
+    assert dynamixel_bus.servos[2].goal_position == present and dynamixel_bus.servos[1].goal_position == 2498
+    dynamixel_hand.command({"right": 0.0})
+    dynamixel_hand.flush()
+    assert dynamixel_bus.wait_until(lambda: dynamixel_bus.servos[2].goal_position == 205)  # opening is still allowed
 
 
 def test_wrong_model_is_refused_at_setup():
@@ -218,19 +217,20 @@ def test_a_missing_servo_is_named():
     assert str(e.value).startswith("hand/right (Dynamixel id 2): ping: no status packet after 3 tries")
 
 
-def test_relax_turns_torque_off_and_a_command_turns_it_on(bus, hand):
-    hand.relax()
-    assert bus.wait_until(lambda: bus.servos[1].table[TORQUE_ENABLE] == 0)
-    hand.open()
-    hand.flush()
-    assert bus.wait_until(lambda: bus.servos[1].table[TORQUE_ENABLE] == 1 and bus.servos[1].goal_position == 205)
+def test_relax_turns_torque_off_and_a_command_turns_it_on(dynamixel_bus, dynamixel_hand):
+    dynamixel_hand.relax()
+    assert dynamixel_bus.wait_until(lambda: dynamixel_bus.servos[1].table[TORQUE_ENABLE] == 0)
+    dynamixel_hand.open()
+    dynamixel_hand.flush()
+    left = dynamixel_bus.servos[1]
+    assert dynamixel_bus.wait_until(lambda: left.table[TORQUE_ENABLE] == 1 and left.goal_position == 205)
 
 
-def test_set_current_limit_is_capped_by_the_configured_limit(bus, hand):
-    hand.set_current_limit_ma(5000)
-    assert bus.wait_until(lambda: bus.servos[1].goal_current == round(1000 / 2.69))
-    assert bus.servos[1].get(GOAL_POSITION, 4) == bus.servos[1].position
-    assert bus.servos[1].get(GOAL_CURRENT, 2) <= bus.servos[1].get(CURRENT_LIMIT, 2)
+def test_set_current_limit_is_capped_by_the_configured_limit(dynamixel_bus, dynamixel_hand):
+    dynamixel_hand.set_current_limit_ma(5000)
+    assert dynamixel_bus.wait_until(lambda: dynamixel_bus.servos[1].goal_current == round(1000 / 2.69))
+    assert dynamixel_bus.servos[1].get(GOAL_POSITION, 4) == dynamixel_bus.servos[1].position
+    assert dynamixel_bus.servos[1].get(GOAL_CURRENT, 2) <= dynamixel_bus.servos[1].get(CURRENT_LIMIT, 2)
 
 
 def test_unknown_port_and_missing_sdk():
@@ -260,24 +260,24 @@ class _LatePort:
         self.cleared += 1
 
 
-def test_a_retried_transaction_drops_the_timed_out_trys_late_reply(bus, hand, caplog):
+def test_a_retried_transaction_drops_the_timed_out_trys_late_reply(dynamixel_bus, dynamixel_hand, caplog):
     # a reply that missed the SDK's timeout lands after the retry succeeded: left on the port, the
     # next transaction takes it for its own (a write's status read as a 1-byte register gave a fresh
     # clone's setup garbage alarm bits); the driver reads the bus dry for a while after any retry
-    sdk = hand._sdk
-    real_port, late = hand._port, packet(1, bytes([0x55, 0]))
-    hand._port = fake = _LatePort(late)
+    sdk = dynamixel_hand._sdk
+    real_port, late = dynamixel_hand._port, packet(1, bytes([0x55, 0]))
+    dynamixel_hand._port = fake = _LatePort(late)
     replies = iter([(sdk.COMM_RX_TIMEOUT, 0), (sdk.COMM_SUCCESS, 0)])
     try:
-        assert hand._txrx("left", "write test", lambda: next(replies)) is None
+        assert dynamixel_hand._txrx("left", "write test", lambda: next(replies)) is None
     finally:
-        hand._port = real_port
+        dynamixel_hand._port = real_port
     assert fake.late == b"" and fake.cleared == 1 and fake.window_ms > 0
     assert "dropped 11 byte(s) of a late status packet after a retry" in caplog.text
     fake = _LatePort(late)
-    hand._port = fake
+    dynamixel_hand._port = fake
     try:
-        hand._txrx("left", "write test", lambda: (sdk.COMM_SUCCESS, 0))
+        dynamixel_hand._txrx("left", "write test", lambda: (sdk.COMM_SUCCESS, 0))
     finally:
-        hand._port = real_port
+        dynamixel_hand._port = real_port
     assert fake.late == late and fake.cleared == 0, "no retry: nothing to drain"

@@ -42,7 +42,7 @@ def test_the_state_block_and_the_models():
 
 def test_missing_sdk_names_the_package(monkeypatch):
     monkeypatch.setitem(sys.modules, "dynamixel_sdk", None)
-    with pytest.raises(DependencyNotInstalled, match=r"pip install 'dynamixel-sdk>=4.0'"):
+    with pytest.raises(DependencyNotInstalled, match=r"in the lab extra: pip install 'vfgrasp-bt\[lab\]'"):
         import_sdk()
 
 

@@ -14,8 +14,6 @@ from drivers.realsense import PlaybackCamera, RealSenseCamera
 from drivers.testing import conformance
 from vfgrasp_bt.core.errors import CellConfigError
 
-pytest_plugins = ["tests.emulators.fixtures"]
-
 
 def test_the_documented_example_builds_without_touching_hardware():
     cell = make_cell("drivers/cells/lab.example.yaml")
@@ -82,14 +80,14 @@ def test_operator_feeder_asks_a_person():
     assert asked == ["[operator] Place the sausage: "] and "remove the item" in out.getvalue()
 
 
-def test_a_cell_on_the_emulators_passes_conformance_and_goes_safe(bus, robot, cell):
-    conformance.check_hand(cell.hand, bus.step)
-    conformance.check_arm(cell.arm, lambda: cell.arm.wait_for_feedback(1, 2.0))
-    cell.camera.stop()
-    conformance.check_camera(cell.camera)
-    t0 = cell.clock.now()
-    assert cell.hand.state().timestamp_s >= t0
-    assert cell.make_safe() == []
-    assert "ResetRobot()" in robot.log
-    for s in bus.servos.values():
-        assert bus.wait_until(lambda s=s: s.goal_current == round(150 / 2.69))
+def test_a_cell_on_the_emulators_passes_conformance_and_goes_safe(dynamixel_bus, mg400_emulator, lab_cell):
+    conformance.check_hand(lab_cell.hand, dynamixel_bus.step)
+    conformance.check_arm(lab_cell.arm, lambda: lab_cell.arm.wait_for_feedback(1, 2.0))
+    lab_cell.camera.stop()
+    conformance.check_camera(lab_cell.camera)
+    t0 = lab_cell.clock.now()
+    assert lab_cell.hand.state().timestamp_s >= t0
+    assert lab_cell.make_safe() == []
+    assert "ResetRobot()" in mg400_emulator.log
+    for s in dynamixel_bus.servos.values():
+        assert dynamixel_bus.wait_until(lambda s=s: s.goal_current == round(150 / 2.69))

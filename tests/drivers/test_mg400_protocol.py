@@ -9,8 +9,6 @@ from drivers.mg400_protocol import Reply, describe_error_id, format_number, pars
 from drivers.testing.mg400_emulator import TEST_VALUE
 from vfgrasp_bt.core.types import Pose
 
-pytest_plugins = ["tests.emulators.fixtures"]
-
 
 def test_a_reply_is_parsed_with_its_values():
     assert parse_reply("0,{},MovL(-500,100,200,150);") == Reply(0, "", "MovL")
@@ -34,10 +32,10 @@ def test_numbers_have_six_decimals_like_the_vendor_client():
     assert format_number(-0.5) == "-0.500000"
 
 
-def test_feedback_parse_checks_the_test_value(robot):
-    fb = parse_feedback(robot.packet())
+def test_feedback_parse_checks_the_test_value(mg400_emulator):
+    fb = parse_feedback(mg400_emulator.packet())
     assert fb.robot_type == 1 and fb.pose == Pose(300, 0, 100, 0)
-    bad = bytearray(robot.packet())
+    bad = bytearray(mg400_emulator.packet())
     bad[48:56] = (TEST_VALUE ^ 1).to_bytes(8, "little")
     with pytest.raises(ValueError, match="TestValue"):
         parse_feedback(bytes(bad))

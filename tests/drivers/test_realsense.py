@@ -20,8 +20,6 @@ from drivers.testing import conformance
 from drivers.testing.realsense_recording import INTRINSICS, record_synthetic, synthetic_frame
 from vfgrasp_bt.core.errors import ConnectionLost, DependencyNotInstalled, DeviceTimeout
 
-pytest_plugins = ["tests.emulators.fixtures"]
-
 
 def read_all(cam: PlaybackCamera) -> list:
     out = []
@@ -31,8 +29,8 @@ def read_all(cam: PlaybackCamera) -> list:
     return out, str(e.value)
 
 
-def test_playback_returns_every_recorded_frame_exactly(recording):
-    cam = PlaybackCamera(PlaybackSettings(str(recording)))
+def test_playback_returns_every_recorded_frame_exactly(realsense_recording):
+    cam = PlaybackCamera(PlaybackSettings(str(realsense_recording)))
     cam.start()
     try:
         frames, end = read_all(cam)
@@ -40,7 +38,7 @@ def test_playback_returns_every_recorded_frame_exactly(recording):
         cam.stop()
     # the syncer may deliver frame 0's depth and colour apart; at most that first frame is lost
     assert [f.index for f in frames] in ([*range(12)], [*range(1, 12)])
-    assert end == f"camera (playback {recording}): the recording ended after {len(frames)} frames"
+    assert end == f"camera (playback {realsense_recording}): the recording ended after {len(frames)} frames"
     for f in frames:
         want = synthetic_frame(f.index)
         assert np.array_equal(f.color_bgr, want.color_bgr) and np.array_equal(f.depth, want.depth)
@@ -59,12 +57,13 @@ def test_depth_scale_is_read_from_the_device(tmp_path):
         cam.stop()
 
 
-def test_playback_passes_conformance(recording):
-    conformance.check_camera(PlaybackCamera(PlaybackSettings(str(recording))))
+def test_playback_passes_conformance(realsense_recording):
+    conformance.check_camera(PlaybackCamera(PlaybackSettings(str(realsense_recording))))
 
 
-def test_filters_and_forced_alignment_run(recording):
-    cam = PlaybackCamera(PlaybackSettings(str(recording), align="always", filters=("spatial", "hole_filling")))
+def test_filters_and_forced_alignment_run(realsense_recording):
+    cam = PlaybackCamera(PlaybackSettings(str(realsense_recording), align="always",
+                                          filters=("spatial", "hole_filling")))
     cam.start()
     try:
         f = cam.read(2.0)
@@ -73,8 +72,8 @@ def test_filters_and_forced_alignment_run(recording):
     assert f.depth.shape == (48, 64) and f.depth[2, 3] != 0  # the hole was filled
 
 
-def test_a_paused_stream_is_a_frame_timeout_then_the_safe_state(bus, robot, cell):
-    cam = cell.camera
+def test_a_paused_stream_is_a_frame_timeout_then_the_safe_state(dynamixel_bus, mg400_emulator, lab_cell):
+    cam = lab_cell.camera
     cam.read(2.0)
     cam.pause()
     while True:  # frames already queued before the pause
@@ -86,10 +85,11 @@ def test_a_paused_stream_is_a_frame_timeout_then_the_safe_state(bus, robot, cell
     assert message in (f"camera (playback {cam.settings.path}): no frame within 0.2 s",
                        f"camera (playback {cam.settings.path}): the recording ended after "
                        f"{cam.frames_read} frames")
-    assert cell.make_safe() == []
-    assert robot.queue == [] and "ResetRobot()" in robot.log
-    for s in bus.servos.values():
-        assert bus.wait_until(lambda s=s: s.goal_current == round(150 / 2.69) and s.goal_position == s.position)
+    assert lab_cell.make_safe() == []
+    assert mg400_emulator.queue == [] and "ResetRobot()" in mg400_emulator.log
+    for s in dynamixel_bus.servos.values():
+        assert dynamixel_bus.wait_until(lambda s=s: s.goal_current == round(150 / 2.69)
+                                        and s.goal_position == s.position)
 
 
 def test_record_frames_refuses_other_formats(tmp_path):
@@ -111,5 +111,5 @@ def test_a_missing_recording_and_a_missing_camera_are_device_errors(tmp_path):
 
 def test_missing_pyrealsense2_names_the_package(monkeypatch):
     monkeypatch.setitem(sys.modules, "pyrealsense2", None)
-    with pytest.raises(DependencyNotInstalled, match=r"pip install 'pyrealsense2>=2.55'"):
+    with pytest.raises(DependencyNotInstalled, match=r"in the lab extra: pip install 'vfgrasp-bt\[lab\]'"):
         import_rs()

@@ -14,8 +14,6 @@ from vfgrasp_bt.app.recipe.loader import load_recipe
 from vfgrasp_bt.app.runner import RunOptions, run_recipe
 from vfgrasp_bt.core.types import Pose
 
-pytest_plugins = ["tests.emulators.fixtures"]
-
 RECIPE = """recipe: first-stages
 version: 1
 description: Background, item, colour model (the first stages of every product recipe).
@@ -48,10 +46,10 @@ def sim_recording(tmp_path_factory) -> tuple:
     return path, frames
 
 
-def test_first_stages_on_the_emulated_lab_cell(bus, robot, sim_recording, tmp_path):
+def test_first_stages_on_the_emulated_lab_cell(dynamixel_bus, mg400_emulator, sim_recording, tmp_path):
     path, _frames = sim_recording
     config = tmp_path / "emulated.yaml"
-    config.write_text(lab_config_text(bus, robot, path))
+    config.write_text(lab_config_text(dynamixel_bus, mg400_emulator, path))
     recipe_file = tmp_path / "first_stages.yaml"
     recipe_file.write_text(RECIPE)
     cell = make_cell(load_cell_config(config))

@@ -5,17 +5,15 @@ from __future__ import annotations
 from drivers.testing.settings import lab_config_text
 from vfgrasp_bt.app import cli
 
-pytest_plugins = ["tests.emulators.fixtures"]
 
-
-def write(tmp_path, bus, robot, recording):
+def write(tmp_path, dynamixel_bus, mg400_emulator, realsense_recording):
     path = tmp_path / "emulated.yaml"
-    path.write_text(lab_config_text(bus, robot, recording))
+    path.write_text(lab_config_text(dynamixel_bus, mg400_emulator, realsense_recording))
     return path
 
 
-def test_reports_every_device_correctly(bus, robot, recording, tmp_path, capsys):
-    path = write(tmp_path, bus, robot, recording)
+def test_reports_every_device_correctly(dynamixel_bus, mg400_emulator, realsense_recording, tmp_path, capsys):
+    path = write(tmp_path, dynamixel_bus, mg400_emulator, realsense_recording)
     assert cli.main(["doctor", "--cell", str(path)]) == 0
     out = capsys.readouterr().out
     assert "camera ok" in out.replace("  ", " ").replace("  ", " ")
@@ -26,24 +24,24 @@ def test_reports_every_device_correctly(bus, robot, recording, tmp_path, capsys)
     assert "robot mode 4 (disabled), pose x 300.0 y 0.0 z 100.0 mm r 0.0 deg" in out
     assert "feedback ok: MG400, not enabled" in out
     assert out.rstrip().endswith("all devices answer correctly")
-    assert robot.mode == 4 and not robot.enabled  # read-only: nothing enabled or moved
+    assert mg400_emulator.mode == 4 and not mg400_emulator.enabled  # read-only: nothing enabled or moved
 
 
-def test_names_the_one_stopped_emulator(bus, robot, recording, tmp_path, capsys):
-    path = write(tmp_path, bus, robot, recording)
-    robot.stop()
+def test_names_the_one_stopped_emulator(dynamixel_bus, mg400_emulator, realsense_recording, tmp_path, capsys):
+    path = write(tmp_path, dynamixel_bus, mg400_emulator, realsense_recording)
+    mg400_emulator.stop()
     assert cli.main(["doctor", "--cell", str(path)]) == 2
     out = capsys.readouterr().out
     assert out.rstrip().endswith("problems with: arm")
-    assert (f"problem: cannot connect to the dashboard port {robot.ports['dashboard']}: Connection refused. "
+    assert (f"problem: cannot connect to the dashboard port {mg400_emulator.ports['dashboard']}: Connection refused. "
             "Is the controller on, and is this computer on its network (the MG400 answers at 127.0.0.1)?") in out
 
 
-def test_reports_a_silent_servo_and_an_alarm(bus, robot, recording, tmp_path, capsys):
-    path = write(tmp_path, bus, robot, recording)
-    del bus.servos[2]
-    bus.servos[1].alert(1 << 2)
-    robot.inject_error([22])
+def test_reports_a_silent_servo_and_an_alarm(dynamixel_bus, mg400_emulator, realsense_recording, tmp_path, capsys):
+    path = write(tmp_path, dynamixel_bus, mg400_emulator, realsense_recording)
+    del dynamixel_bus.servos[2]
+    dynamixel_bus.servos[1].alert(1 << 2)
+    mg400_emulator.inject_error([22])
     assert cli.main(["doctor", "--cell", str(path)]) == 2
     out = capsys.readouterr().out
     assert "problem: left finger (id 1) reports overheating (bit 2); find the cause, then reboot the servo" in out

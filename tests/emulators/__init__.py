@@ -1,1 +1,0 @@
-"""Protocol-level emulators and helpers shared by the driver tests (never mocks of our classes)."""

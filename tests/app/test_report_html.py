@@ -45,3 +45,61 @@ def test_write_html_reads_the_summary_from_the_folder(tmp_path):
     (tmp_path / "summary.json").write_text(json.dumps(SUMMARY))
     path = write_html(tmp_path)
     assert path == tmp_path / "report.html" and "FAILURE" in path.read_text()
+
+
+def test_pictures_open_full_size_and_thumbnails_are_larger():
+    page = render_html(SUMMARY)
+    assert ("<a href='images/004_squeeze_grasp_complete.png'><img class='thumb' "
+            "src='images/004_squeeze_grasp_complete.png'") in page
+    assert "<a href='images/ifg.png'><img class='plot' src='images/ifg.png'" in page
+    assert "img.thumb{width:360px" in page
+
+
+def test_the_tree_the_timing_and_notes_have_their_sections():
+    timing = {"period_ms": 33.3, "cycles": 3, "overruns": 0, "series_ms": {"total": [1.0, 2.0, 3.0]},
+              "steps_ms": {"read": {"p50": 4.5, "p95": 6.25, "max": 9.0}}}
+    page = render_html({**SUMMARY, "cycle_timing": timing}, "images/tree.svg", "images/timing.png",
+                       ("No tree picture: it broke",))
+    assert page.index("<h2>Tree</h2>") < page.index("<h2>Plots</h2>") < page.index("<h3>Cycle timing</h3>")
+    assert "<a href='images/tree.svg'><img class='tree' src='images/tree.svg'" in page
+    assert "src='images/timing.png'" in page and "<tr><td>read</td><td>4.5</td><td>6.25</td><td>9</td></tr>" in page
+    assert "No tree picture: it broke" in page
+    plain = render_html(SUMMARY)
+    assert "<h2>Tree</h2>" not in plain and "Cycle timing" not in plain
+
+
+def test_write_html_draws_the_tree_and_the_timing(tmp_path):
+    import json
+    import shutil
+
+    from vfgrasp_bt.app.recipe.loader import load_recipe
+    from vfgrasp_bt.app.recipe.paths import trees_root
+
+    recipe = load_recipe(trees_root() / "sausage.yaml")
+    (tmp_path / "recipe.resolved.yaml").write_text(recipe.resolved_yaml())
+    timing = {"period_ms": 33.3, "cycles": 3, "series_ms": {"read": [1.0, 2.0, 3.0], "total": [1.0, 2.0, 3.0]}}
+    summary = {**SUMMARY, "recipe_path": str(recipe.path), "recipe_sha256": recipe.sha256, "cycle_timing": timing}
+    (tmp_path / "summary.json").write_text(json.dumps(summary))
+    page = write_html(tmp_path).read_text()
+    if shutil.which("dot"):
+        svg = (tmp_path / "images/tree.svg").read_text()
+        assert "<svg" in svg and ">prepare</text>" in svg, "from the recipe file: the subtree keeps its name"
+        assert "src='images/tree.svg'" in page
+    assert (tmp_path / "images/timing.png").is_file() and "src='images/timing.png'" in page
+    summary["recipe_sha256"] = "0" * 64  # the file changed since the run: drawn from the resolved recipe
+    (tmp_path / "summary.json").write_text(json.dumps(summary))
+    write_html(tmp_path)
+    if shutil.which("dot"):
+        assert ">prepare</text>" not in (tmp_path / "images/tree.svg").read_text()
+
+
+def test_a_tree_that_cannot_be_drawn_is_a_note(tmp_path):
+    import shutil
+
+    import pytest
+
+    if not shutil.which("dot"):
+        pytest.skip("Graphviz 'dot' is not installed")
+    (tmp_path / "recipe.resolved.yaml").write_text("recipe: broken\ntree: {no_such_stage: {}}\n")
+    page = write_html(tmp_path, dict(SUMMARY)).read_text()
+    assert "No tree picture: RecipeError:" in page and "unknown behaviour &#x27;no_such_stage&#x27;" in page

@@ -358,20 +358,9 @@ class Runner:
         }
 
     def _plots(self, record: RunRecord) -> list[str]:
-        from vfgrasp_bt.app.report import plot_force, plot_ifg, plot_stiffness
+        from vfgrasp_bt.app.report import run_plots
 
-        out = []
-        if self.series.get("ifg"):
-            decision = next((e for e in reversed(self.events) if e["kind"] == "grasp_complete"), None)
-            out.append(plot_ifg(self.series["ifg"], decision, record.dir / "images" / "ifg.png"))
-        if self.series.get("force_target_n") and self.series.get("force_n"):
-            out.append(plot_force(self.series["force_n"], self.series["force_target_n"],
-                                  record.dir / "images" / "force.png"))
-        probe = next((e for e in reversed(self.events) if e["kind"] in ("stiffness", "stiffness_refused")
-                      and e["values"].get("curve")), None)
-        if probe is not None:
-            out.append(plot_stiffness(probe, record.dir / "images" / "stiffness.png"))
-        return [str(Path(p).relative_to(record.dir)) for p in out]
+        return run_plots(record.dir, self.series, self.events)
 
 def run_recipe(recipe: Any, cell: Cell, options: RunOptions | None = None, registry: Any = None) -> RunResult:
     """Build a loaded recipe's tree and run it on `cell`."""

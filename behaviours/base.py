@@ -61,7 +61,7 @@ class VfBehaviour(py_trees.behaviour.Behaviour):
     Subclasses set `tag` (the recipe name), `params`, `reads`, `writes` and optionally
     `optional_reads` (keys used when present, not required upstream). `kind` is "condition" for a
     stage that only checks (it commands no device and writes no key), "action" otherwise; the
-    BehaviorTree.CPP export and the reference use it.
+    BehaviorTree.CPP export (Groot2) shows it.
     """
 
     tag: ClassVar[str] = ""

@@ -70,3 +70,29 @@ def test_async_action_cancels_when_interrupted():
     assert a.status == Status.RUNNING
     a.stop(Status.INVALID)
     assert a.cancelled
+
+
+def test_kind_is_action_unless_a_stage_only_checks():
+    from behaviours.base import check_declarations
+    from behaviours.registry import default_registry
+
+    reg = default_registry()
+    assert sorted(t for t in reg.tags() if reg.get(t).kind == "condition") == ["grip_force_reached", "hold_feasible"]
+    assert reg.get("squeeze").kind == "action"
+
+    class Odd(VfBehaviour):
+        """Odd."""
+
+        tag = "odd"
+        kind = "decorator"
+
+    class Writes(VfBehaviour):
+        """A condition that writes."""
+
+        tag = "writes"
+        kind = "condition"
+        writes = (K.GRASP_DECISION,)
+
+    assert check_declarations(Odd) == ["Odd: kind 'decorator' is not one of action, condition"]
+    assert check_declarations(Writes) == [
+        "Writes: a condition only checks, it writes no key (writes ['/grasp/decision'])"]

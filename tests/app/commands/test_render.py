@@ -58,6 +58,17 @@ def test_dot_needs_no_graphviz(recipe, tmp_path, monkeypatch):
     assert '"sequence[1]/retry/move"' in out.read_text()
 
 
+def test_the_keys_sense_and_perceive_provide_on_request(tmp_path):
+    recipe = tmp_path / "trees" / "open.yaml"
+    recipe.parent.mkdir()
+    recipe.write_text("recipe: open\ntree: {release: {}}\n")
+    out = tmp_path / "tree.dot"
+    assert main(["render", str(recipe), "--out", str(out)]) == 0
+    assert '"/hand/state"' not in out.read_text()
+    assert main(["render", str(recipe), "--out", str(out), "--implicit-keys"]) == 0
+    assert '"/hand/state"' in out.read_text()
+
+
 def test_missing_dot_is_one_line_naming_the_package(recipe, tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(shutil, "which", lambda name: None)
     assert main(["render", str(recipe), "--out", str(tmp_path / "t.svg")]) == 2

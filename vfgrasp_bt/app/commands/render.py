@@ -15,6 +15,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("recipe", metavar="RECIPE", help="recipe file or built-in recipe name")
     p.add_argument("--out", type=Path, help="write tree.svg, tree.png, tree.dot or tree.xml (Groot2)")
     p.add_argument("--no-blackboard", action="store_true", help="leave out the blackboard data flow")
+    p.add_argument("--implicit-keys", action="store_true",
+                   help="also draw the keys sense and perceive provide every tick (frame, device states, observations)")
     add_root_option(p)
     p.set_defaults(func=run)
 
@@ -31,6 +33,6 @@ def run(args: argparse.Namespace) -> int:
     if args.out.suffix.lstrip(".").lower() not in render.FORMATS:
         print(f"error: cannot render '{args.out}': use .svg, .png, .dot or .xml")
         return 1
-    out = render.write(recipe, args.out, blackboard=not args.no_blackboard)
+    out = render.write(recipe, args.out, blackboard=not args.no_blackboard, implicit=args.implicit_keys)
     print(f"wrote {out}")
     return 0

@@ -11,8 +11,6 @@ from vfgrasp_bt.app.recipe.loader import load_recipe
 from vfgrasp_bt.app.recipe.paths import trees_root
 from vfgrasp_bt.app.runner import RunOptions, run_recipe
 
-pytest_plugins = ["tests.emulators.fixtures"]
-
 
 def test_a_whole_sim_run_never_holds_more_than_the_recipe_limit(tmp_path):
     recipe = load_recipe(trees_root() / "potato_chip.yaml")
@@ -36,9 +34,10 @@ def test_a_whole_sim_run_never_holds_more_than_the_recipe_limit(tmp_path):
     assert world.current_limit_ma <= min(limit, cell.safe_state.current_ma), "and the safe state after it"
 
 
-def test_a_whole_emulated_lab_run_never_holds_more_than_the_recipe_limit(bus, robot, recording, tmp_path):
+def test_a_whole_emulated_lab_run_never_holds_more_than_the_recipe_limit(dynamixel_bus, mg400_emulator,
+                                                                       realsense_recording, tmp_path):
     config = tmp_path / "emulated.yaml"
-    config.write_text(lab_config_text(bus, robot, recording))
+    config.write_text(lab_config_text(dynamixel_bus, mg400_emulator, realsense_recording))
     recipe_file = tmp_path / "low.yaml"
     recipe_file.write_text("recipe: low-current\nversion: 1\nlimits: {max_current_ma: 100}\n"
                            "tree: {wait: {duration_s: 60}}\n")
@@ -50,8 +49,8 @@ def test_a_whole_emulated_lab_run_never_holds_more_than_the_recipe_limit(bus, ro
     assert result.outcome == "device_error" and "the recording ended" in result.reason, result.reason
     assert result.summary["safe_state"] == {"applied": True, "problems": [], "hand": "hold", "current_ma": 100}
     cap = int(100 // 2.69)
-    for s in bus.servos.values():
-        assert bus.wait_until(lambda s=s: s.goal_current == cap)  # the safe state's write has landed
+    for s in dynamixel_bus.servos.values():
+        assert dynamixel_bus.wait_until(lambda s=s: s.goal_current == cap)  # the safe state's write has landed
         held = s.held_currents()
         assert held and max(held) <= cap, f"servo {s.servo_id} held {max(held)} LSB above {cap}"
         assert s.get(38, 2) == cap, "the Current Limit register itself is the recipe's limit"

@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from vfgrasp_bt.app.recipe.paths import add_root_option
 from vfgrasp_bt.core.errors import ArgumentError, Location, ObjectFileError, Problem
 
 
@@ -17,6 +18,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                        description="Run a recipe (a path, or the name of a built-in recipe under trees/) "
                                    "on a cell: the simulated cell by default, `--cell lab.yaml` for hardware.")
     p.add_argument("recipe", help="recipe file or built-in name, e.g. sausage or trees/sausage.yaml")
+    add_root_option(p)
     p.add_argument("--cell", default="sim", help="cell config: a name under drivers/cells/ or a path (default sim)")
     p.add_argument("--object", metavar="NAME|FILE",
                    help="simulated cell: the item to place, a catalogue name (`vfgrasp sim objects`) or a path to "
@@ -40,22 +42,6 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--json", action="store_true",
                    help="print the run summary as JSON on stdout (the text summary then goes to stderr)")
     p.set_defaults(func=run)
-
-
-def resolve_recipe(name: str) -> Path:
-    p = Path(name)
-    try:
-        if p.exists() or p.suffix in (".yaml", ".yml"):
-            return p
-    except OSError:  # a name the file system refuses (too long): the loader says why
-        return p
-    from vfgrasp_bt.app.recipe.paths import trees_root
-
-    builtin = trees_root() / f"{name}.yaml"
-    try:
-        return builtin if builtin.exists() else p
-    except OSError:
-        return p
 
 
 def check_args(args: argparse.Namespace) -> None:
@@ -168,10 +154,11 @@ def report(result: Any, quiet: bool, as_json: bool) -> None:
 def run(args: argparse.Namespace) -> int:
     from drivers import make_cell
     from vfgrasp_bt.app.recipe.loader import load_recipe
+    from vfgrasp_bt.app.recipe.paths import find_recipe
     from vfgrasp_bt.app.runner import RunOptions, run_recipe
 
     check_args(args)
-    recipe = load_recipe(resolve_recipe(args.recipe))
+    recipe = load_recipe(find_recipe(args.recipe, args.root), roots=args.root)
     config = cell_config_for(args.cell, recipe, args.object, args.seed)
     cell = make_cell(config)
     if "_object_from" in config and not args.quiet:

@@ -71,3 +71,14 @@ def test_ray_gives_the_same_results_as_local_workers():
     assert on_ray == E.run_cases(square_after, cases, workers=2) == [(i, i * i) for i in range(3)]
     assert sorted(seen) == [0, 1, 2]
     assert {s: signal.getsignal(s) for s in before} == before, "Ray's signal handlers must not outlive it"
+
+
+def test_a_worker_ends_itself_when_its_parent_is_gone():
+    import subprocess
+    import sys
+
+    # the watch is told a parent this process does not have, as a worker sees it once its parent was killed
+    script = ("import threading; from vfgrasp_bt.app import executor as E; E._watch_parent(-1); "
+              "threading.Event().wait()")
+    done = subprocess.run([sys.executable, "-c", script], timeout=60)
+    assert done.returncode == 1

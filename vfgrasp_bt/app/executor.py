@@ -4,7 +4,8 @@ Every case is a picklable value handed to a module-level function; results come 
 order whatever the number of workers, so a bench prints the same table with 1 worker or 8.
 Workers are spawned (not forked): MuJoCo's rendering context and the py_trees blackboard are per
 process, and a spawned worker starts from a clean interpreter. The simulated cell is
-deterministic, so a case gives the same result in any worker.
+deterministic, so a case gives the same result in any worker. A worker whose parent is gone (the
+command was killed) ends itself rather than run or wait on.
 
 `on_result(index, result)` is called in the parent as each case finishes (in completion order),
 for progress output and for writing results as they come.
@@ -14,6 +15,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import resource
 import signal
 import sys
 import threading
@@ -105,11 +107,28 @@ def run_cases(fn: Callable[[C], R], cases: Sequence[C], *, workers: int = 1, ray
     return _run_local(fn, cases, min(workers, len(cases)), on_result)
 
 
+def cpu_seconds() -> float:
+    """CPU time used by this process and by its ended child processes (e.g. a closed pool's workers)."""
+    children = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return time.process_time() + children.ru_utime + children.ru_stime
+
+
+def _watch_parent(parent: int) -> None:
+    """A worker's first job: a thread that ends the worker once `parent` is no longer its parent."""
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="parent-watch", daemon=True).start()
+
+
 def _run_local(fn: Callable[[C], R], cases: Sequence[C], workers: int,
                on_result: Callable[[int, R], None] | None) -> list[R]:
     results: list[Any] = [None] * len(cases)
     ctx = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_watch_parent,
+                             initargs=(os.getpid(),)) as pool:
         pending: dict[Future[R], int] = {pool.submit(fn, c): i for i, c in enumerate(cases)}
         try:
             while pending:

@@ -13,11 +13,11 @@ import functools
 import sys
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from vfgrasp_bt.app.executor import Progress, default_workers, run_cases
+from vfgrasp_bt.app.executor import Progress, cpu_seconds, default_workers, run_cases
 
 if TYPE_CHECKING:
     from drivers.sim.catalogue import ObjectSpec
@@ -76,20 +76,25 @@ def _worker_counts(text: str) -> tuple[int, ...]:
 
 @dataclass
 class BenchTiming:
-    """How long the set took with each worker count, and whether the rows agreed."""
+    """How long the set took with each worker count, and whether the rows agreed. `cpu_s`: the CPU time
+    the runs used (None on Ray): over the wall time, the cores they had, which on a machine shared with
+    other work can be fewer than the workers."""
 
     workers: list[int]
     wall_s: list[float]
     identical: bool
+    cpu_s: list[float | None] = field(default_factory=list)
 
     def as_dict(self) -> dict[str, Any]:
-        return {"workers": self.workers, "wall_s": self.wall_s, "identical": self.identical}
+        return {"workers": self.workers, "wall_s": self.wall_s, "identical": self.identical, "cpu_s": self.cpu_s}
 
     def text(self) -> str:
         base = self.wall_s[0]
+        cpu = self.cpu_s or [None] * len(self.wall_s)
         parts = [f"{w} worker{'s' if w > 1 else ''}: {s:.1f} s"
                  + (f" ({s / base:.2f} of {self.workers[0]})" if i and base > 0 else "")
-                 for i, (w, s) in enumerate(zip(self.workers, self.wall_s, strict=True))]
+                 + (f", {c / s:.1f} cores busy" if c is not None and s > 0 else "")
+                 for i, (w, s, c) in enumerate(zip(self.workers, self.wall_s, cpu, strict=True))]
         agree = "identical" if self.identical else "DIFFERENT"
         return f"wall time {'; '.join(parts)}; per-run results (wall times aside) {agree}"
 
@@ -107,6 +112,7 @@ def run_bench(cases: Sequence[BenchRun], args: argparse.Namespace,
         counts = counts[:1]
     results: list[list[dict[str, Any]]] = []
     walls: list[float] = []
+    cpus: list[float | None] = []
     for k, n in enumerate(counts):
         # the last pass writes the run folders the caller reads; earlier ones keep theirs apart
         batch = list(cases) if k == len(counts) - 1 else [
@@ -118,10 +124,11 @@ def run_bench(cases: Sequence[BenchRun], args: argparse.Namespace,
         def done(i: int, row: dict[str, Any], batch: list[BenchRun] = batch, progress: Progress = progress) -> None:
             progress.step(say(batch[i], row))
 
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), cpu_seconds()
         results.append(run_cases(run_case, batch, workers=n, ray=args.ray, on_result=done, ray_num_cpus=n))
         walls.append(round(time.perf_counter() - t0, 2))
+        cpus.append(None if args.ray is not None else round(cpu_seconds() - c0, 2))
     first = [strip_wall(r) for r in results[0]]
-    timing = BenchTiming(counts, walls, all([strip_wall(r) for r in rows] == first for rows in results[1:]))
+    timing = BenchTiming(counts, walls, all([strip_wall(r) for r in rows] == first for rows in results[1:]), cpus)
     print(timing.text(), file=sys.stderr, flush=True)
     return results[-1], timing

@@ -11,7 +11,8 @@ not use (unused), and the data flow. Every problem names file:line:column, node 
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -25,7 +26,7 @@ from vfgrasp_bt.app.recipe.paths import default_root
 from vfgrasp_bt.app.recipe.refs import Scope
 from vfgrasp_bt.app.recipe.spec import NodeSpec, Origin, Recipe, Setting
 from vfgrasp_bt.app.recipe.unused import check_unused_params
-from vfgrasp_bt.core.errors import Location, RecipeError, did_you_mean
+from vfgrasp_bt.core.errors import Location, Problem, RecipeError, did_you_mean
 from vfgrasp_bt.core.params import params_of
 from vfgrasp_bt.core.yamlsafe import LocDict
 
@@ -251,4 +252,89 @@ def _validate_subtree(path: Path, data: LocDict, ctx: Context) -> NodeSpec | Non
     return node
 
 
-__all__ = ["SUBTREE_KEYS", "TOP_LEVEL_KEYS", "Validation", "load_recipe", "validate_file"]
+SWEEP_OVERRIDE = "sweep override"
+
+
+def load_recipe_with_overrides(path: str | os.PathLike[str], overrides: Mapping[str, Any],
+                               at: Mapping[str, Location] | None = None, registry: Registry | None = None,
+                               root: str | os.PathLike[str] | None = None) -> Recipe:
+    """`load_recipe` with `overrides` ({'squeeze_thresholds.ifg3': 0.45, 'squeeze_speed': 0.03}: dotted
+    paths into the recipe's effective params) layered over its params, as one more `extends` layer
+    would be, and checked the same way. Each path must be one the params already have; a problem an
+    override causes is reported at its place in `at` (e.g. the sweep spec that asked for it), and the
+    settings it changed say 'sweep override' with the values it replaced."""
+    plain = load_recipe(path, registry, root)
+    where = {k: (at or {}).get(k, Location("<overrides>")) for k in overrides}
+    problems = [p for k in overrides if (p := _override_problem(plain.params, k, list(overrides), where[k]))]
+    if problems:
+        raise RecipeError(problems)
+    ctx = _context(plain.path, registry, root)
+    data = ctx.load(plain.path)  # cached: the load below reads this copy, with the overrides merged in
+    layer = _override_layer(overrides, where)
+    history: History = {}
+    own = data.get("params")
+    data["params"] = deep_merge(own, layer, "params", history) if isinstance(own, LocDict) else layer
+    if "params" not in data.key_locs:
+        data.key_locs["params"] = data.value_locs["params"] = layer.loc
+    recipe = _load(plain.path, ctx, require_tree=True)
+    if ctx.problems or recipe is None:
+        raise RecipeError(ctx.problems or [])
+    return replace(recipe, settings=tuple(_overridden(s, where, history) for s in recipe.settings))
+
+
+def _override_problem(params: Mapping[str, Any], key: str, keys: list[str], loc: Location) -> Problem | None:
+    """What is wrong with overriding `key` (None: nothing): a path the params do not have, a field of
+    a value that is not a mapping, or a path another override already covers."""
+    parts = key.split(".")
+    covered = next((k for k in keys if k != key and (key.startswith(k + ".") or k.startswith(key + "."))), None)
+    if covered is not None:
+        return Problem(loc, f"params.{key}: overridden twice (also through '{covered}')", key=f"params.{key}")
+    value: Any = params
+    for i, part in enumerate(parts):
+        have = ".".join(["params", *parts[:i]])
+        if not isinstance(value, Mapping):
+            what = "null (the stages' defaults)" if value is None else f"{value!r}, not a mapping"
+            return Problem(loc, f"params.{key}: {have} is {what}: override it whole", key=f"params.{key}")
+        if part not in value:
+            what = "the recipe has no parameter" if i == 0 else f"{have} has no field"
+            return Problem(loc, f"params.{key}: {what} '{part}'{did_you_mean(part, [str(k) for k in value])}",
+                           key=f"params.{key}")
+        value = value[part]
+    return None
+
+
+def _override_layer(overrides: Mapping[str, Any], where: Mapping[str, Location]) -> LocDict:
+    """The overrides as a `params:` mapping (dotted paths nested), every entry at its location."""
+    def located(value: Any, loc: Location) -> Any:
+        if isinstance(value, Mapping) and not isinstance(value, LocDict):
+            out = LocDict({k: located(v, loc) for k, v in value.items()})
+            out.loc, out.key_locs, out.value_locs = loc, dict.fromkeys(out, loc), dict.fromkeys(out, loc)
+            return out
+        return value
+
+    layer = LocDict()
+    layer.loc = next(iter(where.values()), Location("<overrides>"))
+    for key, value in overrides.items():
+        loc = where[key]
+        node = layer
+        *heads, last = key.split(".")
+        for part in heads:
+            if part not in node:
+                child = LocDict()
+                child.loc = loc
+                node[part], node.key_locs[part], node.value_locs[part] = child, loc, loc
+            node = node[part]
+        node[last], node.key_locs[last], node.value_locs[last] = located(value, loc), loc, loc
+    return layer
+
+
+def _overridden(setting: Setting, where: Mapping[str, Location], history: History) -> Setting:
+    key = next((k for k in where if setting.key == f"params.{k}" or setting.key.startswith(f"params.{k}.")), None)
+    if key is None:
+        return setting
+    return replace(setting, origin=Origin(where[key], SWEEP_OVERRIDE),
+                   overridden=(*setting.overridden, *history.get(setting.key, ())))
+
+
+__all__ = ["SUBTREE_KEYS", "SWEEP_OVERRIDE", "TOP_LEVEL_KEYS", "Validation", "load_recipe",
+           "load_recipe_with_overrides", "validate_file"]

@@ -328,9 +328,11 @@ class PlaybackCamera(_StreamCamera):
         self._sensors, self._dev, self._sync, self._pending = [], None, None, {}
 
 
-def record_frames(frames: Iterable[Frame], path: str | os.PathLike[str], fps: int = 30) -> int:
+def record_frames(frames: Iterable[Frame], path: str | os.PathLike[str], fps: int = 30, compress: bool = True) -> int:
     """Record `Frame`s (colour, depth, intrinsics, depth scale) to a `.db3` through a software
     device and `rs.recorder`; returns how many were written. Any frame source becomes a recording.
+    `compress`: librealsense's frame compression (a far smaller file; its playback then spends time
+    decompressing every frame, which a live camera does not: record uncompressed to time a cycle).
     """
     rs = import_rs()
     out = Path(path)
@@ -362,7 +364,7 @@ def record_frames(frames: Iterable[Frame], path: str | os.PathLike[str], fps: in
     ext = rs.extrinsics()
     ext.rotation, ext.translation = [1.0, 0, 0, 0, 1.0, 0, 0, 0, 1.0], [0.0, 0.0, 0.0]
     dp.register_extrinsics_to(cp, ext)
-    recorder = rs.recorder(str(out), dev)
+    recorder = rs.recorder(str(out), dev, compress)
     ds.open(dp)
     cs.open(cp)
     ds.start(lambda f: None)

@@ -92,6 +92,22 @@ def test_a_paused_stream_is_a_frame_timeout_then_the_safe_state(bus, robot, cell
         assert bus.wait_until(lambda s=s: s.goal_current == round(150 / 2.69) and s.goal_position == s.position)
 
 
+def test_an_uncompressed_recording_plays_back_the_same_frames(tmp_path):
+    frames = [synthetic_frame(i) for i in range(6)]
+    small, raw = tmp_path / "small.db3", tmp_path / "raw.db3"
+    assert record_frames(frames, small) == record_frames(frames, raw, compress=False) == 6
+    assert raw.stat().st_size > small.stat().st_size
+    cam = PlaybackCamera(PlaybackSettings(str(raw)))
+    cam.start()
+    try:
+        got, _ = read_all(cam)
+    finally:
+        cam.stop()
+    assert len(got) >= 5
+    for f in got:
+        assert np.array_equal(f.color_bgr, frames[f.index].color_bgr) and np.array_equal(f.depth, frames[f.index].depth)
+
+
 def test_record_frames_refuses_other_formats(tmp_path):
     with pytest.raises(ValueError, match=r"records only \.db3"):
         record_frames([synthetic_frame(0)], tmp_path / "x.bag")

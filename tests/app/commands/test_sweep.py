@@ -46,7 +46,7 @@ def test_rows_stream_then_the_summary_and_the_plot(spec, tmp_path, capsys):
                  "--plot", str(tmp_path / "rates.png")]) == 0
     captured = capsys.readouterr()
     lines = captured.out.splitlines()
-    assert lines[0].split()[:3] == ["case", "ueeze_thresholds.ifg3"[-14:], "squeeze_speed"]
+    assert lines[0].split()[:3] == ["case", "squeeze_thresholds.ifg3", "squeeze_speed"]
     rows = lines[1:17]
     assert len(rows) == 16 and all(len(r.split()[0]) == 8 for r in rows)
     assert rows[0].split()[1:4] == ["0.3", rows[0].split()[2], "cream_puff"]

@@ -61,13 +61,13 @@ def _cell(value: Any, width: int) -> str:
 
 
 def table_header(paths: list[str]) -> str:
-    params = " ".join(f"{p[-14:]:>14}" for p in paths)
+    params = " ".join(f"{p:>{max(8, len(p))}}" for p in paths)
     return (f"{'case':8} {params} {'item':18} {'seed':>4} {'outcome':8} {'lift':>4} {'plac':>4} {'drop':>4} "
             f"{'dmg':>4} {'peak N':>7} {'ended by':>10} {'wall s':>6}")
 
 
 def table_row(row: dict[str, Any], paths: list[str]) -> str:
-    params = " ".join(_cell(row["params"].get(p), 14) for p in paths)
+    params = " ".join(_cell(row["params"].get(p), max(8, len(p))) for p in paths)
     flags = " ".join(f"{'-' if row.get(k) is None else ('yes' if row.get(k) else 'no'):>4}"
                      for k in ("lifted", "placed", "dropped", "damaged"))
     outcome = "carried" if row.get("success") else (row.get("outcome") or "?")[:8]

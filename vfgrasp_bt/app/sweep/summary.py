@@ -103,10 +103,11 @@ def plot_summary(s: Mapping[str, Any], path: Path, title: str = "") -> Path:
             ax.bar([x + (j - 1) * 0.27 for x in xs], [100 * (g[key] or 0) for _, g in groups], width=0.27,
                    color=colours[key], label=key)
         ax.set_xticks(list(xs), [f"{label}\n({g['runs']})" for label, g in groups], fontsize=8)
-        ax.set_ylim(0, 105)
+        ax.set_ylim(0, 125)
+        ax.set_yticks([0, 25, 50, 75, 100])
         ax.set_ylabel("% of runs")
         ax.set_title(name, fontsize=10)
-    axes[0, 0].legend(fontsize=8, ncol=3, loc="upper right")
+    axes[0, 0].legend(fontsize=8, ncol=3, loc="upper center")
     if title:
         fig.suptitle(title)
     fig.tight_layout()

@@ -123,3 +123,13 @@ def test_a_broken_spec_file_is_one_line(tmp_path):
     assert problems(spec(tmp_path, "- a list\n")) == [
         f"{tmp_path / 'study.yaml'} a sweep spec must be a mapping of sweep, description, recipe, params, samples, "
         "sample_seed, items, cells, seeds, randomise, timeout_s"]
+
+
+def test_the_documented_example_spec_loads_with_the_cases_it_announces():
+    from vfgrasp_bt.app.sweep.cases import cases
+
+    root = Path(__file__).resolve().parents[3]
+    study = load_study(root / "docs/sweep_cream_puff.yaml")
+    assert [p.path for p in study.parameters] == ["squeeze_thresholds.ifg3", "squeeze_speed"]
+    assert len(study.items) == 3 and study.seeds == (0, 1, 2)
+    assert len(cases(study)) == 108 == 3 * 4 * 3 * 3

@@ -130,3 +130,16 @@ def test_appending_syncs_each_row(tmp_path, monkeypatch):
     monkeypatch.setattr(os, "fsync", lambda fd: synced.append(fd))
     Results(tmp_path, ("id",)).append({"id": "a", "params": {}})
     assert len(synced) == 1 and (tmp_path / "results.jsonl").read_text() == '{"id": "a", "params": {}}\n'
+
+
+def test_an_interrupted_run_is_not_a_result_and_runs_again(tmp_path):
+    study = make_study(seeds=1, samples=1)
+    all_cases = cases(study)
+
+    def stopped_once(case):
+        return {**fake_run(case), "outcome": "interrupted"} if case.id == all_cases[1].id else fake_run(case)
+
+    first = run_sweep(all_cases, Results(tmp_path, columns(study)), workers=1, fn=stopped_once)
+    assert len(first.rows) == len(all_cases) - 1
+    again = run_sweep(all_cases, Results(tmp_path, columns(study)), workers=1, fn=fake_run)
+    assert (again.resumed, again.ran, len(again.rows)) == (len(all_cases) - 1, 1, len(all_cases))

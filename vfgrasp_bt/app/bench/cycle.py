@@ -41,6 +41,7 @@ FPS, RESOLUTION = 90, "848x480"
 PERIOD_MS = 1000.0 / FPS
 TARGET_P95_MS = PERIOD_MS / 2
 STEPS = ("read", "perceive", "tick", "act", "total")
+OPEN_COUNTS = 205  # the fingers' open position in the emulated cell's config (drivers/testing/settings.py)
 RECIPE_TEXT = """\
 recipe: cycle-squeeze
 version: 1
@@ -203,17 +204,35 @@ def record_squeeze(recipe: Any, path: Path, run_dir: Path) -> dict[str, Any]:
         cell.camera.read(1.0)
     frames: queue.Queue[Any] = queue.Queue(maxsize=8)
     written: list[int] = []
-    writer = threading.Thread(target=lambda: written.append(record_frames(iter(frames.get, None), path, fps=FPS,
-                                                                          compress=False)),
-                              name="record", daemon=True)
+    failed: list[BaseException] = []
+
+    def write() -> None:
+        try:
+            written.append(record_frames(iter(frames.get, None), path, fps=FPS, compress=False))
+        except BaseException as e:  # noqa: BLE001 - handed to the reading side, which stops the run
+            failed.append(e)
+
+    def sink(frame: Any) -> None:
+        while not failed:
+            try:
+                frames.put(frame, timeout=1.0)
+                return
+            except queue.Full:
+                continue
+        raise RuntimeError(f"recording {path} failed: {failed[0]}")
+
+    writer = threading.Thread(target=write, name="record", daemon=True)
     writer.start()
     try:
-        result = run_recipe(recipe, replace(cell, camera=RecordingCamera(cell.camera, frames.put)),
+        result = run_recipe(recipe, replace(cell, camera=RecordingCamera(cell.camera, sink)),
                             RunOptions(timeout_s=60.0, run_dir=run_dir, frames_every=0, quiet=True,
                                        handle_signals=False))
     finally:
-        frames.put(None)
+        if not failed:
+            frames.put(None)
         writer.join()
+    if failed:
+        raise RuntimeError(f"recording {path} failed: {failed[0]}")
     return {"frames": written[0] if written else 0, "outcome": result.outcome, "reason": result.reason,
             "path": str(path)}
 
@@ -251,11 +270,16 @@ class Emulators:
     def __init__(self, home: tuple[float, float, float, float]):
         ctx = multiprocessing.get_context("spawn")
         self.conn, child = ctx.Pipe()
-        self.process = ctx.Process(target=serve_emulators, args=(child, home, 205), name="emulators", daemon=True)
+        self.process = ctx.Process(target=serve_emulators, args=(child, home, OPEN_COUNTS), name="emulators",
+                                   daemon=True)
 
     def __enter__(self) -> Emulators:
         self.process.start()
-        got = self.conn.recv()
+        try:
+            got = self.conn.recv()
+        except EOFError:
+            raise RuntimeError(f"the emulator process ended before it was ready (exit {self.process.exitcode})") \
+                from None
         self.addresses = Addresses(got["port"], got["ports"])
         return self
 

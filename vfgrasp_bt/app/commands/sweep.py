@@ -115,9 +115,10 @@ def run(args: argparse.Namespace) -> int:
               "recipe version wrote them): left out", file=sys.stderr)
     s = summary(study, done.rows)
     if args.json:
-        json.dump({"sweep": study.name, "spec": str(study.spec), "recipe": str(study.recipe), "out": str(out),
-                   "resumed": done.resumed, "ran": done.ran, "rows": done.rows, "summary": s}, sys.stdout,
-                  indent=2, default=str)
+        doc = {"sweep": study.name, "description": study.description, "spec": str(study.spec),
+               "recipe": str(study.recipe), "out": str(out), "resumed": done.resumed, "ran": done.ran,
+               "rows": done.rows, "summary": s}
+        json.dump(doc, sys.stdout, indent=2, default=str)
         print()
     elif args.summary:
         print()

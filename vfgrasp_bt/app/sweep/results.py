@@ -135,6 +135,8 @@ def run_sweep(all_cases: Sequence[SweepCase], results: Results, *, workers: int 
 
     def finished(i: int, row: dict[str, Any]) -> None:
         nonlocal count
+        if row.get("outcome") == "interrupted":  # stopped by Ctrl-C or a signal: not a result, run it again
+            return
         row = {"id": todo[i].id, **{k: v for k, v in row.items() if k != "id"}}
         results.append(row)
         done[todo[i].id] = row
@@ -143,6 +145,6 @@ def run_sweep(all_cases: Sequence[SweepCase], results: Results, *, workers: int 
             on_row(todo[i], row, count)
 
     run_cases(fn or run_case, todo, workers=workers, ray=ray, on_result=finished, ray_num_cpus=workers)
-    rows = [done[c.id] for c in all_cases]
+    rows = [done[c.id] for c in all_cases if c.id in done]
     results.write_table(rows)
     return SweepRun(rows, len(all_cases) - len(todo), len(todo), foreign)

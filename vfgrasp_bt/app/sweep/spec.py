@@ -46,7 +46,6 @@ class Parameter:
     values: tuple[Any, ...] = ()
     low: Any = None
     high: Any = None
-    location: Location = field(default_factory=lambda: Location("<spec>"))
     declaration: Param | None = None
 
     @property
@@ -82,9 +81,11 @@ class Study:
     timeout_s: float = 60.0
     description: str = ""
 
+
 @dataclass
 class _Checker:
-    file: str
+    """The problems found so far: all are reported together."""
+
     problems: list[Problem] = field(default_factory=list)
 
     def add(self, loc: Location, message: str, key: str = "") -> None:
@@ -96,7 +97,7 @@ def load_study(path: str | os.PathLike[str]) -> Study:
     from vfgrasp_bt.app.recipe.loader import load_recipe
 
     spec = Path(path)
-    c = _Checker(str(path))
+    c = _Checker()
     try:
         data = yamlsafe.load_file(spec)
     except FileProblem as e:
@@ -236,7 +237,7 @@ def _parameter(c: _Checker, recipe: Recipe, path: str, kind: str, given: Any, lo
     if len(c.problems) > before:
         return None
     if kind != "random":
-        return Parameter(path, kind, tuple(coerced), location=loc, declaration=decl)
+        return Parameter(path, kind, tuple(coerced), declaration=decl)
     low, high = coerced
     if not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in (low, high)):
         unit = "" if decl is not None else " (no stage takes this parameter whole, so no unit is known: plain numbers)"
@@ -245,7 +246,7 @@ def _parameter(c: _Checker, recipe: Recipe, path: str, kind: str, given: Any, lo
     if not low < high:
         c.add(where, f"params.{path}: random [low, high] needs low < high, got {given!r}", path)
         return None
-    return Parameter(path, kind, (), low, high, loc, decl)
+    return Parameter(path, kind, (), low, high, decl)
 
 
 def _coerce(decl: Param | None, value: Any, path: str, at: Location, c: _Checker) -> Any:

@@ -1,14 +1,14 @@
-"""`vfgrasp bench cycle [--json] [--cycles N] [--recording FILE.db3]`: the control cycle (read -> perceive
--> tick -> act) measured where it runs: a squeeze recipe on the hardware path.
+"""`vfgrasp bench cycle [--json] [--cycles N] [--recording FILE.db3]`: the control cycle on the hardware path.
 
-The frames are a simulated squeeze of the cream puff at 848x480 and 90 fps, recorded to a `.db3` and
+Read -> perceive -> tick -> act, measured where it runs. The frames are a simulated squeeze of the
+cream puff at 848x480 and 90 fps, recorded (uncompressed, as a camera delivers them) to a `.db3` and
 played back through the RealSense driver with real-time playback off (each read returns the next
 frame at once, so a cycle costs its own work and no camera wait); the hand is the Dynamixel driver on
 the pseudo-terminal servo emulator, the arm the MG400 driver on its TCP emulator, both emulators in
-another process so that they do not share the runner's interpreter. The recipe
-(`cycle_squeeze.yaml` here, the cream puff's values) captures the background, waits for the item,
-learns its colours, closes until contact and squeezes until an index fires; it runs again on the
-recording until at least N cycles are measured.
+another process so that they do not share the runner's interpreter. The recipe (`RECIPE_TEXT`: the
+cream puff's values, no arm move) captures the background, waits for the item, learns its colours,
+closes until contact and squeezes until an index fires; it runs again on the recording until at
+least N cycles are measured.
 
 The baseline, measured in the same run between those runs: the same cycles with neither perception
 nor the tree (read and act only). Figures: p50 / p95 / max per step, overruns (cycles longer than the

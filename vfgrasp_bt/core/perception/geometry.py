@@ -58,6 +58,23 @@ def crop_to(mask: np.ndarray, mask_rect: Rect, target: Rect) -> np.ndarray:
     return out
 
 
+def mask_at(mask: np.ndarray, origin: tuple[int, int], pts: np.ndarray) -> np.ndarray:
+    """Whether each frame point (N, 2) px lands, at its nearest pixel, on a set pixel of `mask`, whose
+    pixel (0, 0) is the frame's `origin` (x, y). A point off the mask (or not finite) is not on it:
+    a region's pixel grid or contour can reach its rectangle's edge, where rounding steps past it."""
+    pts = np.asarray(pts, np.float64).reshape(-1, 2)
+    out = np.zeros(len(pts), bool)
+    finite = np.isfinite(pts).all(axis=1)
+    u = np.zeros(len(pts), np.intp)
+    v = np.zeros(len(pts), np.intp)
+    u[finite] = np.rint(pts[finite, 0]).astype(np.intp) - int(origin[0])
+    v[finite] = np.rint(pts[finite, 1]).astype(np.intp) - int(origin[1])
+    h, w = mask.shape[:2]
+    inside = finite & (u >= 0) & (u < w) & (v >= 0) & (v < h)
+    out[inside] = mask[v[inside], u[inside]] > 0
+    return out
+
+
 def orientation_from_moments(m: dict[str, float]) -> float:
     """Principal-axis angle (deg, (-90, 90]) of a region from its second-order central moments."""
     angle = 0.5 * math.degrees(math.atan2(2.0 * m["mu11"], m["mu20"] - m["mu02"]))

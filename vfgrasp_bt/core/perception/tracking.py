@@ -14,7 +14,15 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from vfgrasp_bt.core.perception.geometry import Rect, bbox_to_rect, deproject, expand_rect, sample_depth_m, union_rect
+from vfgrasp_bt.core.perception.geometry import (
+    Rect,
+    bbox_to_rect,
+    deproject,
+    expand_rect,
+    mask_at,
+    sample_depth_m,
+    union_rect,
+)
 from vfgrasp_bt.core.perception.segmentation import ObjectObservation
 from vfgrasp_bt.core.perception.settings import PerceptionSettings
 from vfgrasp_bt.core.types import Frame
@@ -35,9 +43,8 @@ def seed_points(obj: ObjectObservation, count: int, contour_share: float) -> np.
     ys = np.arange(by + step / 2.0, by + bh, step)
     gx, gy = np.meshgrid(xs, ys)
     gx, gy = gx.ravel(), gy.ravel()
-    x0, y0 = obj.roi[0], obj.roi[1]
-    inside = obj.mask[np.rint(gy).astype(np.intp) - y0, np.rint(gx).astype(np.intp) - x0] > 0
-    inner = np.stack([gx[inside], gy[inside]], axis=1).astype(np.float32)
+    grid = np.stack([gx, gy], axis=1)
+    inner = grid[mask_at(obj.mask, (obj.roi[0], obj.roi[1]), grid)].astype(np.float32)
     if len(inner) > n_inner:
         inner = inner[np.linspace(0, len(inner) - 1, n_inner).astype(np.intp)]
     return np.concatenate([on_contour, inner])
@@ -52,13 +59,7 @@ def on_object(obj: ObjectObservation, pts: np.ndarray, kernel: np.ndarray | None
     """Which points (N, 2) px lie on the object's mask, grown by the kernel if given (points the
     flow dragged onto a finger or the table drop out; depth is only taken on the object)."""
     mask = cv2.dilate(obj.mask, kernel) if kernel is not None else obj.mask
-    x0, y0, x1, y1 = obj.roi
-    u = np.rint(pts[:, 0]).astype(np.intp) - x0
-    v = np.rint(pts[:, 1]).astype(np.intp) - y0
-    inside = (u >= 0) & (u < x1 - x0) & (v >= 0) & (v < y1 - y0)
-    out = np.zeros(len(pts), bool)
-    out[inside] = mask[v[inside], u[inside]] > 0
-    return out
+    return mask_at(mask, (obj.roi[0], obj.roi[1]), pts)
 
 
 def lk_params(settings: PerceptionSettings) -> dict:

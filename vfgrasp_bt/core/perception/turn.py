@@ -26,7 +26,7 @@ import cv2
 import numpy as np
 
 from vfgrasp_bt.core.camera_mount import CameraInHand
-from vfgrasp_bt.core.perception.geometry import axis_angle_diff_deg, region_elongation, sample_depth_m
+from vfgrasp_bt.core.perception.geometry import axis_angle_diff_deg, mask_at, region_elongation, sample_depth_m
 from vfgrasp_bt.core.perception.segmentation import ObjectObservation
 from vfgrasp_bt.core.types import Frame
 
@@ -133,7 +133,7 @@ class TurnTracker:
         a, b = a[ok], b[ok]
         if len(a):
             mask = object_mask(frame, obj)
-            on = mask[b[:, 1].round().astype(int), b[:, 0].round().astype(int)] > 0
+            on = mask_at(mask, (0, 0), b)
             a, b = a[on], b[on]
         if len(a) < self.s.min_tracks:
             return None

@@ -1,6 +1,12 @@
 """Limits enforced below the tree: whatever a behaviour asks, no command exceeds the recipe's
-`limits:` (closure range and rate, current, arm speed, workspace). Every clamp is counted so the
-run summary can say that a limit was hit. A value that is not a finite number (NaN, inf) or a
+`limits:` (closure range and rate, current, grip force, arm speed, workspace). Every clamp is
+counted so the run summary can say that a limit was hit.
+
+The grip force limit acts on the cell's force estimate (the force source the cell reads: pad
+sensors, the current model or a tactile sensor), read at most once per cell time: a finger whose
+force has reached `max_grip_force_n` may not close further, one above it is opened by
+`GRIP_RELIEF_STEP` every cycle (also when no behaviour commands it) until it is back under, and
+one approaching it closes in small steps only. A value that is not a finite number (NaN, inf) or a
 non-positive speed is a bug upstream, not something to clamp: it raises ValueError, which stops
 the run through the safe-state path.
 """
@@ -12,20 +18,33 @@ from collections import Counter
 from collections.abc import Mapping
 from typing import Any
 
-from drivers.protocols import Arm, Clock, Hand, Motion
+from drivers.protocols import Arm, Clock, ForceSensor, Hand, Motion
 from vfgrasp_bt.core.limits import Limits
 from vfgrasp_bt.core.types import ArmState, HandState, Pose
+
+GRIP_RELIEF_STEP = 0.01
+"""Closure a finger above the grip force limit is opened by per cycle: on the stiffest grip (the
+hand's own compliance, ~25 N per unit closure) about 0.25 N, so the force comes back under the limit
+within a few frames without letting go of the item."""
+GRIP_SLOW_FROM = 0.8
+GRIP_SLOW_STEP = 0.004
+"""From this share of the grip force limit a finger closes at most GRIP_SLOW_STEP per cycle (~0.1 N
+on the stiffest grip): a large step asked just under the limit (a tightening, a servo's jump) would
+otherwise carry the force well past it before the next reading."""
 
 
 class GuardedHand:
     """A Hand whose commands are clamped to `limits`."""
 
-    def __init__(self, hand: Hand, limits: Limits, clock: Clock):
+    def __init__(self, hand: Hand, limits: Limits, clock: Clock, force: ForceSensor | None = None):
         self.inner = hand
         self.limits = limits
         self.clock = clock
+        self.force = force
         self.fingers = tuple(hand.fingers)
         self.clamps: Counter[str] = Counter()
+        self._grip_n: dict[str, float] = {}
+        self._grip_t: float | None = None
         self._last: dict[str, float] | None = None
         self._last_t: float = 0.0
         # The rate limit is measured from the last command of an earlier cycle, so several
@@ -53,6 +72,7 @@ class GuardedHand:
             v = float(c)
             if not math.isfinite(v):
                 raise ValueError(f"hand command refused: closure {v} for finger '{f}' is not a finite number")
+            v = self._grip_bound(f, v, now)
             if v > lim.max_closure:
                 self.clamps["max_closure"] += 1
                 v = lim.max_closure
@@ -91,7 +111,43 @@ class GuardedHand:
         return None if self._last is None else dict(self._last)
 
     def flush(self) -> None:
+        self._grip_relief()
         self.inner.flush()
+
+    def _grip_forces(self, now: float) -> dict[str, float]:
+        """The force estimate per finger (N), read once per cell time; empty without a force source."""
+        if self.force is None:
+            return {}
+        if self._grip_t != now:
+            self._grip_n = {f: float(v) for f, v in self.force.read().items()}
+            self._grip_t = now
+        return self._grip_n
+
+    def _grip_bound(self, finger: str, closure: float, now: float) -> float:
+        """`closure` for `finger` under the grip force limit, against the closure sent in an earlier
+        cycle: at most GRIP_SLOW_STEP closer near the limit, no closer at it, a step more open above it."""
+        limit = self.limits.max_grip_force_n
+        force = self._grip_forces(now).get(finger, 0.0)
+        if force < GRIP_SLOW_FROM * limit:
+            return closure
+        ref = self._base.get(finger, closure)
+        cap = ref - GRIP_RELIEF_STEP if force > limit else ref if force >= limit else ref + GRIP_SLOW_STEP
+        if closure > cap + 1e-12:
+            self.clamps["max_grip_force_n"] += 1
+            return cap
+        return closure
+
+    def _grip_relief(self) -> None:
+        """Open a finger above the grip force limit even when no behaviour commanded it this cycle
+        (a hold that leaves the grip to the last closure): commanding the last closure again goes
+        through `_grip_bound`. Not after hold / open / relax: the hand is not being commanded."""
+        if self._last is None or self.force is None:
+            return
+        forces = self._grip_forces(self.clock.now())
+        over = {f: self._last[f] for f in self.fingers
+                if f in self._last and forces.get(f, 0.0) > self.limits.max_grip_force_n}
+        if over:
+            self.command(over)
 
     def hold(self) -> None:
         self._last = None

@@ -24,7 +24,8 @@ def test_every_limit_is_declared_with_unit_and_doc_and_a_valid_default():
 def test_units_and_ranges():
     decl = params_of(Limits)
     assert {k: p.unit for k, p in decl.items()} == {
-        "max_closure": "1", "min_closure": "1", "max_current_ma": "mA", "max_closure_speed_per_s": "1/s",
+        "max_closure": "1", "min_closure": "1", "max_current_ma": "mA", "max_grip_force_n": "N",
+        "max_closure_speed_per_s": "1/s",
         "max_arm_speed_mm_s": "mm/s", "max_arm_accel_mm_s2": "mm/s^2", "workspace_min_mm": "mm",
         "workspace_max_mm": "mm"}
     assert decl["max_current_ma"].coerce("0.4 A") == 400.0

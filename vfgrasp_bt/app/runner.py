@@ -100,7 +100,7 @@ class Runner:
         self.tree = tree
         kids = implicit if implicit is not None else implicit_children(info.get("perception_settings"))
         self.root = py_trees.composites.Sequence("root", memory=False, children=[*kids, tree])
-        self.hand = GuardedHand(cell.hand, limits, cell.clock)
+        self.hand = GuardedHand(cell.hand, limits, cell.clock, cell.force)
         self.arm = GuardedArm(cell.arm, limits)
         self.view = replace(cell.for_behaviours(), hand=self.hand, arm=self.arm)
         self.stages: dict[int, StageRecord] = {}

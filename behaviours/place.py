@@ -8,8 +8,10 @@ from behaviours._common import closures, preshape_closure
 from behaviours._guard import GUARD_PARAMS, react, watch_settings
 from behaviours.base import AsyncAction, Param
 from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core.camera_mount import camera_in_hand_of
 from vfgrasp_bt.core.lift_paths import Waypoint
 from vfgrasp_bt.core.perception.grip_watch import GripWatch
+from vfgrasp_bt.core.perception.place_check import item_spot
 from vfgrasp_bt.core.preshape import Preshape
 from vfgrasp_bt.core.ramp import ClosureRamp
 from vfgrasp_bt.core.types import Pose
@@ -48,7 +50,7 @@ class Place(AsyncAction):
     )
     reads = (K.HAND_STATE,)
     optional_reads = (K.OBSERVATION, K.CAMERA_FRAME, K.HELD_GRIP, K.GRASP_DECISION, K.GRASP_PRESHAPE)
-    writes = (K.GUARD_EVENTS, K.REGRASP_REQUEST, K.HELD_GRIP, K.ITEM_DROPPED)
+    writes = (K.GUARD_EVENTS, K.REGRASP_REQUEST, K.HELD_GRIP, K.ITEM_DROPPED, K.PLACE_HELD_AT)
     uses = ("arm", "hand", "camera")
 
     def start(self) -> Status | None:
@@ -63,6 +65,7 @@ class Place(AsyncAction):
         self.watch: GripWatch | None = None
         self.motion = None
         self.last_index = None
+        self._note_held_at()
         if self.p.watch:
             obs = self.read(K.OBSERVATION)
             if obs is None or obs.obj is None or obs.hand.mean_centroid_px is None:
@@ -79,6 +82,16 @@ class Place(AsyncAction):
         self.opening: ClosureRamp | None = None
         self._next()
         return None
+
+    def _note_held_at(self) -> None:
+        """Where the carried item sits in the hand now: where it should stand once set down
+        (`verify_place` looks there); None without the camera mount or the item's depth."""
+        frame, obs = self.read(K.CAMERA_FRAME), self.read(K.OBSERVATION)
+        mount = camera_in_hand_of(self.require_cell().config)
+        spot = None
+        if mount is not None and frame is not None and obs is not None and obs.obj is not None:
+            spot = item_spot(frame, obs.obj, mount)
+        self.write(K.PLACE_HELD_AT, spot)
 
     def _next(self) -> bool:
         self.leg += 1

@@ -112,3 +112,4 @@ tree:
                                      hard: closure, fallback: present, infeasible: present, grip_force: max,
                                      current_ma: 1000}
       - release: {}
+      - verify_place: {}

@@ -1,6 +1,7 @@
 # The visual-feedback pick and place every product recipe extends (method A): prepare (background,
 # item, colour model), then up to 3 attempts of grasp (regrasp on a retry, close until contact,
-# IfG-monitored squeeze) and transport (guarded lift and carry, place), then release.
+# IfG-monitored squeeze) and transport (guarded lift and carry, place), then release and a check that
+# the item stands where it was set down.
 # A product sets only the parameters that differ from trees/base/food.yaml; every stage parameter
 # a product may vary is passed through here, so no product needs a tree of its own.
 recipe: visual-grasp-base
@@ -39,3 +40,4 @@ tree:
                          place_max_tightens: $place_max_tightens, set_down_speed_per_s: $set_down_speed_per_s,
                          set_down_closure: $preshape_closure}
       - release: {closure: $preshape_closure}   # no wider than the pre-shape: the fingertips stay off the table
+      - verify_place: {}                         # rise a little and look: the item stands where it was set down

@@ -77,6 +77,7 @@ GUARD_EVENTS = "/lift/guard_events"
 HELD_GRIP = "/hand/held_grip"
 ITEM_DROPPED = "/grasp/item_dropped"
 ITEM_RISE_MM = "/grasp/item_rise_mm"
+PLACE_HELD_AT = "/place/held_at"
 # stiffness recognition and the force servo
 STIFFNESS = "/object/stiffness"
 FORCE_TARGET = "/force/target_n"
@@ -120,6 +121,9 @@ for _k in (
     Key(ITEM_DROPPED, "str", "why the item was seen leaving the hand after the lift began ('' when not)"),
     Key(ITEM_RISE_MM, "float", "how far the item's top rose above the table during the lift (mm, from depth "
         "through the camera mount; absent without one)"),
+    Key(PLACE_HELD_AT, f"{_P}.place_check.ItemSpot",
+        "where the item was in the hand frame (mm) as the place began, carried: where it should stand once set "
+        "down at the place pose (absent without a camera mount or depth)"),
     Key(STIFFNESS, "vfgrasp_bt.core.stiffness_probe.StiffnessEstimate",
         "estimated stiffness (N/mm), modulus (Pa), class and fit quality"),
     Key(FORCE_TARGET, f"{_T}.PerFinger", "force-servo target per finger (N)"),

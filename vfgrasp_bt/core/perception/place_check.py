@@ -1,0 +1,111 @@
+"""The place check: after the release, does the item stand where it was set down, still and clear
+of the hand? Pure.
+
+The eye-in-hand camera sees the item between the fingers while it is carried and, once the hand
+has let go and risen a little, below the fingertips with the table around it. Each view's depth
+points go into the world (the hand frame of `vfgrasp_bt.core.camera_mount` turned by the arm's r
+and moved to its position): the centre of the item's top cap (the part an oblique camera sees
+whole, as in `item_position.across_centre_mm`), its top and its lowest seen points. `judge_place`
+compares the views after the rise with where the item was while carried at the place pose and
+with how high it stood just after the release (an item still held by a finger rises with it).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from vfgrasp_bt.core.camera_mount import CameraInHand
+from vfgrasp_bt.core.perception.geometry import object_depth_pixels
+from vfgrasp_bt.core.perception.segmentation import ObjectObservation
+from vfgrasp_bt.core.types import Frame, Pose
+
+MIN_POINTS = 10        # fewer depth points on the item: it is not measured
+CAP_SHARE = 0.3        # the top cap: depth points within this share of the item's height from its top
+
+
+@dataclass(frozen=True)
+class ItemSpot:
+    """Where an item is, in mm (the world, or the hand frame for a carried item): the centre of its
+    top cap (x, y), its top and its lowest seen point (z), from `points` depth points."""
+
+    x_mm: float
+    y_mm: float
+    top_mm: float
+    bottom_mm: float
+    points: int
+
+    def horizontal_mm(self, other: ItemSpot) -> float:
+        return math.hypot(self.x_mm - other.x_mm, self.y_mm - other.y_mm)
+
+
+def to_world(spot: ItemSpot, arm: Pose) -> ItemSpot:
+    """A hand-frame spot in the world: turned by the arm's r, moved to its position."""
+    r = math.radians(arm.r_deg)
+    c, s = math.cos(r), math.sin(r)
+    return ItemSpot(arm.x_mm + c * spot.x_mm - s * spot.y_mm, arm.y_mm + s * spot.x_mm + c * spot.y_mm,
+                    arm.z_mm + spot.top_mm, arm.z_mm + spot.bottom_mm, spot.points)
+
+
+def item_spot(frame: Frame, obj: ObjectObservation, mount: CameraInHand) -> ItemSpot | None:
+    """The item's spot in the hand frame from its depth points; None with too few of them."""
+    uv, z = object_depth_pixels(frame, obj)
+    if len(z) < MIN_POINTS:
+        return None
+    points = mount.pixels_to_hand_mm(frame.intrinsics, uv, z)
+    low_z, top_z = np.percentile(points[:, 2], [5.0, 98.0])
+    cap = points[points[:, 2] >= top_z - CAP_SHARE * (top_z - low_z)]
+    if len(cap) < 5:
+        cap = points
+    (x_lo, y_lo), (x_hi, y_hi) = np.percentile(cap[:, :2], [2.0, 98.0], axis=0)
+    return ItemSpot(float((x_lo + x_hi) / 2.0), float((y_lo + y_hi) / 2.0), float(top_z), float(low_z),
+                    len(z))
+
+
+@dataclass(frozen=True)
+class PlaceCheckSettings:
+    """`verify_place`'s thresholds (its parameters of the same names)."""
+
+    tolerance_mm: float   # farthest the item may stand from where it was carried at the place pose
+    still_mm: float       # it moved less than this over the views: not rolling, sliding or falling
+    rise_mm: float        # how far the hand rose: an item that rose half of it went with the hand
+
+
+@dataclass(frozen=True)
+class PlaceVerdict:
+    """The check's outcome: whether the item is placed, why not, and what was measured."""
+
+    ok: bool
+    reason: str
+    values: dict[str, float | int | None]
+
+
+def judge_place(expected: ItemSpot, before: ItemSpot | None, views: Sequence[ItemSpot | None],
+                s: PlaceCheckSettings) -> PlaceVerdict:
+    """Whether the item stands at `expected` (world, where it was carried at the place pose), from
+    the views after the hand rose (world; None: the item not measured in that frame) and the spot
+    just after the release (`before`, world; None: not measured)."""
+    seen = [v for v in views if v is not None]
+    values: dict[str, float | int | None] = {"views": len(views), "seen": len(seen)}
+    if not seen:
+        return PlaceVerdict(False, "the item is not seen below the hand after the release", values)
+    last, first = seen[-1], seen[0]
+    offset = last.horizontal_mm(expected)
+    moved = max(last.horizontal_mm(first), abs(last.top_mm - first.top_mm))
+    values.update(offset_mm=round(offset, 2), moved_mm=round(moved, 2), x_mm=round(last.x_mm, 2),
+                  y_mm=round(last.y_mm, 2), top_mm=round(last.top_mm, 2), points=last.points)
+    if before is not None:
+        values["rose_mm"] = round(last.top_mm - before.top_mm, 2)
+        if last.top_mm - before.top_mm > 0.5 * s.rise_mm:
+            return PlaceVerdict(False, f"the item rose {last.top_mm - before.top_mm:.1f} mm with the hand "
+                                       f"(it rose {s.rise_mm:g} mm): still held by a finger", values)
+    if moved > s.still_mm:
+        return PlaceVerdict(False, f"the item moved {moved:.1f} mm while it was watched (at most {s.still_mm:g} mm): "
+                                   f"it is rolling, sliding or falling", values)
+    if offset > s.tolerance_mm:
+        return PlaceVerdict(False, f"the item stands {offset:.1f} mm from where it was set down (at most "
+                                   f"{s.tolerance_mm:g} mm)", values)
+    return PlaceVerdict(True, f"the item stands {offset:.1f} mm from where it was set down", values)

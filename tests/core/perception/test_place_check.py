@@ -1,0 +1,77 @@
+"""place_check: the item's spot from depth, in the world, and the judgement of a place."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from vfgrasp_bt.core.camera_mount import CameraInHand
+from vfgrasp_bt.core.perception.place_check import ItemSpot, PlaceCheckSettings, item_spot, judge_place, to_world
+from vfgrasp_bt.core.perception.segmentation import object_observation
+from vfgrasp_bt.core.perception.settings import PerceptionSettings
+from vfgrasp_bt.core.types import Frame, Intrinsics, Pose
+
+DOWN = CameraInHand((0.0, 0.0, 130.0))   # looking straight down the hand's -z from 130 mm
+K = Intrinsics(160, 120, 100.0, 100.0, 80.0, 60.0)
+S = PlaceCheckSettings(tolerance_mm=10.0, still_mm=2.0, rise_mm=20.0)
+
+
+def _frame_with_box(u0: int, v0: int, u1: int, v1: int, depth_mm: float, table_mm: float = 200.0):
+    depth = np.full((K.height, K.width), round(table_mm * 10), np.uint16)
+    depth[v0:v1, u0:u1] = round(depth_mm * 10)
+    frame = Frame(np.zeros((K.height, K.width, 3), np.uint8), depth, 1e-4, K, 0.0, 0)
+    mask = np.zeros((K.height, K.width), np.uint8)
+    mask[v0:v1, u0:u1] = 255
+    obj = object_observation(mask, (0, 0, K.width, K.height), PerceptionSettings(morph_kernel_px=1))
+    return frame, obj
+
+
+def test_a_flat_box_below_the_camera_is_measured_in_the_hand_frame():
+    # 20 x 10 px centred 10 px right of the image centre, its top 100 mm from the camera: 1 px = 1 mm
+    frame, obj = _frame_with_box(80, 55, 100, 65, 100.0)
+    spot = item_spot(frame, obj, DOWN)
+    assert spot is not None and spot.points == 200
+    assert spot.x_mm == pytest.approx(9.5, abs=0.5) and spot.y_mm == pytest.approx(0.0, abs=0.6)
+    assert spot.top_mm == pytest.approx(30.0, abs=0.1)   # 130 mm camera height - 100 mm depth
+
+
+def test_without_depth_the_item_is_not_measured():
+    frame, obj = _frame_with_box(80, 55, 100, 65, 100.0)
+    blind = Frame(frame.color_bgr, np.zeros_like(frame.depth), 1e-4, K, 0.0, 0)
+    assert item_spot(blind, obj, DOWN) is None
+
+
+def test_a_hand_frame_spot_in_the_world_turns_with_the_arm():
+    spot = ItemSpot(10.0, 0.0, -5.0, -20.0, 50)
+    world = to_world(spot, Pose(300.0, 100.0, 40.0, 90.0))
+    assert (world.x_mm, world.y_mm, world.top_mm, world.bottom_mm) == pytest.approx((300.0, 110.0, 35.0, 20.0))
+
+
+EXPECTED = ItemSpot(300.0, 120.0, 20.0, 0.0, 100)
+
+
+def _at(dx: float = 0.0, dy: float = 0.0, top: float = 20.0) -> ItemSpot:
+    return ItemSpot(300.0 + dx, 120.0 + dy, top, 0.0, 100)
+
+
+def test_an_item_standing_where_it_was_set_down_is_placed():
+    v = judge_place(EXPECTED, _at(), [_at(1.0), _at(1.2), _at(1.1)], S)
+    assert v.ok and v.values["offset_mm"] == pytest.approx(1.1) and v.values["rose_mm"] == 0.0
+
+
+@pytest.mark.parametrize(("before", "views", "reason"), [
+    (_at(), [None, None], "the item is not seen below the hand after the release"),
+    (_at(), [_at(top=35.0), _at(top=35.0)],
+     "the item rose 15.0 mm with the hand (it rose 20 mm): still held by a finger"),
+    (_at(), [_at(0.0), _at(4.0)], "the item moved 4.0 mm while it was watched (at most 2 mm): it is rolling, sliding "
+                                  "or falling"),
+    (_at(), [_at(dy=14.0), _at(dy=14.0)], "the item stands 14.0 mm from where it was set down (at most 10 mm)"),
+])
+def test_what_is_not_a_place_says_why(before, views, reason):
+    v = judge_place(EXPECTED, before, views, S)
+    assert not v.ok and v.reason == reason
+
+
+def test_a_frame_without_the_item_among_views_that_see_it_still_judges_on_those():
+    v = judge_place(EXPECTED, None, [None, _at(2.0), _at(2.0)], S)
+    assert v.ok and v.values["seen"] == 2 and "rose_mm" not in v.values

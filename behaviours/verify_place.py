@@ -19,8 +19,9 @@ from vfgrasp_bt.core.types import Pose
 
 class VerifyPlace(AsyncAction):
     """Raise the open hand by `rise_mm` and watch the item with the eye-in-hand camera: it must be
-    seen below the fingers, still, within `tolerance_mm` of where it was carried at the place pose
-    (`place` notes that), and it must not have risen with the hand.
+    seen below the fingers, within `tolerance_mm` of where it was carried (`place` notes that; seen
+    from the place pose just after the release), still, and it must not have moved away after the
+    release nor risen with the hand.
     Fails with the reason otherwise: a run whose item is not where it was put is no success. The
     measurement is `vfgrasp_bt.core.perception.place_check`; it needs the cell's camera mount."""
 
@@ -30,8 +31,11 @@ class VerifyPlace(AsyncAction):
         Param("speed_mm_s", float, 40.0, "mm/s", (1.0, 500.0), "speed of the rise"),
         Param("settle_frames", int, 5, "1", (0, 100), "frames after the rise before the first look"),
         Param("frames", int, 4, "1", (1, 60), "frames the item is watched over"),
-        Param("tolerance_mm", float, 15.0, "mm", (1.0, 200.0),
-              "farthest the item may stand from where it was carried at the place pose"),
+        Param("tolerance_mm", float, 12.0, "mm", (1.0, 200.0),
+              "farthest the item may stand from where it was carried, seen from the place pose after the release"),
+        Param("drift_mm", float, 30.0, "mm", (1.0, 500.0),
+              "farthest it may seem to move between the release and the look from above (a view from higher up "
+              "sees more of a large item: its centre seems to move)"),
         Param("still_mm", float, 3.0, "mm", (0.1, 50.0), "largest movement over the watched frames"),
         Param("timeout_s", float, 10.0, "s", (0.1, 120.0), "fail when the check has not ended by then"),
     )
@@ -47,10 +51,9 @@ class VerifyPlace(AsyncAction):
             return self.fail("this cell has no camera_in_hand mount: the place cannot be checked in depth")
         arm = self.read(K.ARM_STATE)
         self.released_at: Pose = arm.pose if arm is not None else cell.arm.pose()
-        held = self.read(K.PLACE_HELD_AT)
         # without a note from `place`, the item should stand between the pads
-        self.expected = to_world(held if held is not None else ItemSpot(0.0, 0.0, 0.0, 0.0, 0), self.released_at)
-        self.before = self._look()
+        self.held: ItemSpot = self.read(K.PLACE_HELD_AT) or ItemSpot(0.0, 0.0, 0.0, 0.0, 0)
+        self.released = self._look(in_world=False)
         self.views: list[ItemSpot | None] = []
         self.frames_after = -1
         self.last_index = None
@@ -58,13 +61,13 @@ class VerifyPlace(AsyncAction):
         self.feedback_message = f"rising {self.p.rise_mm:g} mm to look at the item"
         return None
 
-    def _look(self) -> ItemSpot | None:
-        """The item's spot in the world in this frame (None: not seen or without depth)."""
+    def _look(self, in_world: bool = True) -> ItemSpot | None:
+        """The item's spot in this frame, in the world or the hand frame (None: not seen or without depth)."""
         frame, obs, arm = self.read(K.CAMERA_FRAME), self.read(K.OBSERVATION), self.read(K.ARM_STATE)
         if frame is None or obs is None or obs.obj is None or arm is None:
             return None
         spot = item_spot(frame, obs.obj, self.mount)
-        return None if spot is None else to_world(spot, arm.pose)
+        return to_world(spot, arm.pose) if spot is not None and in_world else spot
 
     def poll(self) -> Status:
         assert self.motion is not None
@@ -83,8 +86,8 @@ class VerifyPlace(AsyncAction):
         if len(self.views) < self.p.frames:
             self.feedback_message = f"watching the item ({len(self.views)}/{self.p.frames})"
             return Status.RUNNING
-        s = PlaceCheckSettings(self.p.tolerance_mm, self.p.still_mm, self.p.rise_mm)
-        verdict = judge_place(self.expected, self.before, self.views, s)
+        s = PlaceCheckSettings(self.p.tolerance_mm, self.p.drift_mm, self.p.still_mm, self.p.rise_mm)
+        verdict = judge_place(self.held, self.released, self.released_at, self.views, s)
         if not verdict.ok:
             return self.fail(f"not placed: {verdict.reason}", **verdict.values)
         self.feedback_message = verdict.reason

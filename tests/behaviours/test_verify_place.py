@@ -99,7 +99,7 @@ def test_an_item_away_from_where_it_was_carried_fails():
     py_trees.blackboard.Blackboard.set(K.PLACE_HELD_AT, ItemSpot(0.0, 12.0, 0.0, -10.0, 100))
     assert bench.run(400) == Status.FAILURE
     assert verify.feedback_message.startswith("not placed: the item stands 1")
-    assert verify.feedback_message.endswith("mm from where it was set down (at most 5 mm)")
+    assert verify.feedback_message.endswith("mm from where it was carried (at most 5 mm)")
 
 
 def test_without_a_camera_mount_the_place_cannot_be_checked():

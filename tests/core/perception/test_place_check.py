@@ -13,7 +13,6 @@ from vfgrasp_bt.core.types import Frame, Intrinsics, Pose
 
 DOWN = CameraInHand((0.0, 0.0, 130.0))   # looking straight down the hand's -z from 130 mm
 K = Intrinsics(160, 120, 100.0, 100.0, 80.0, 60.0)
-S = PlaceCheckSettings(tolerance_mm=10.0, still_mm=2.0, rise_mm=20.0)
 
 
 def _frame_with_box(u0: int, v0: int, u1: int, v1: int, depth_mm: float, table_mm: float = 200.0):
@@ -47,31 +46,43 @@ def test_a_hand_frame_spot_in_the_world_turns_with_the_arm():
     assert (world.x_mm, world.y_mm, world.top_mm, world.bottom_mm) == pytest.approx((300.0, 110.0, 35.0, 20.0))
 
 
-EXPECTED = ItemSpot(300.0, 120.0, 20.0, 0.0, 100)
+S = PlaceCheckSettings(tolerance_mm=10.0, drift_mm=20.0, still_mm=2.0, rise_mm=20.0)
+RELEASED_AT = Pose(300.0, 120.0, 30.0, 0.0)
+HELD = ItemSpot(0.0, 0.0, -10.0, -25.0, 100)   # between the pads, its top 10 mm under the TCP
 
 
 def _at(dx: float = 0.0, dy: float = 0.0, top: float = 20.0) -> ItemSpot:
+    """A view after the rise (world): the item's top 20 mm above the table, as released."""
     return ItemSpot(300.0 + dx, 120.0 + dy, top, 0.0, 100)
 
 
+def _released(dx: float = 0.0, dy: float = 0.0) -> ItemSpot:
+    return ItemSpot(dx, dy, -10.0, -25.0, 100)
+
+
 def test_an_item_standing_where_it_was_set_down_is_placed():
-    v = judge_place(EXPECTED, _at(), [_at(1.0), _at(1.2), _at(1.1)], S)
-    assert v.ok and v.values["offset_mm"] == pytest.approx(1.1) and v.values["rose_mm"] == 0.0
+    v = judge_place(HELD, _released(1.0), RELEASED_AT, [_at(1.0), _at(1.2), _at(1.1)], S)
+    assert v.ok and v.values["offset_mm"] == pytest.approx(1.0) and v.values["rose_mm"] == 0.0
+    assert v.values["drift_mm"] == pytest.approx(0.1)
 
 
-@pytest.mark.parametrize(("before", "views", "reason"), [
-    (_at(), [None, None], "the item is not seen below the hand after the release"),
-    (_at(), [_at(top=35.0), _at(top=35.0)],
+@pytest.mark.parametrize(("released", "views", "reason"), [
+    (_released(), [None, None], "the item is not seen below the hand after the release"),
+    (_released(), [_at(top=35.0), _at(top=35.0)],
      "the item rose 15.0 mm with the hand (it rose 20 mm): still held by a finger"),
-    (_at(), [_at(0.0), _at(4.0)], "the item moved 4.0 mm while it was watched (at most 2 mm): it is rolling, sliding "
-                                  "or falling"),
-    (_at(), [_at(dy=14.0), _at(dy=14.0)], "the item stands 14.0 mm from where it was set down (at most 10 mm)"),
+    (_released(), [_at(0.0), _at(4.0)], "the item moved 4.0 mm while it was watched (at most 2 mm): it is rolling, "
+                                        "sliding or falling"),
+    (_released(dy=14.0), [_at(dy=14.0), _at(dy=14.0)],
+     "the item stands 14.0 mm from where it was carried (at most 10 mm)"),
+    (_released(), [_at(dx=25.0), _at(dx=25.0)], "the item moved 25.0 mm after the release (at most 20 mm)"),
+    (None, [_at(dy=14.0), _at(dy=14.0)], "the item stands 14.0 mm from where it was carried (at most 10 mm)"),
 ])
-def test_what_is_not_a_place_says_why(before, views, reason):
-    v = judge_place(EXPECTED, before, views, S)
+def test_what_is_not_a_place_says_why(released, views, reason):
+    v = judge_place(HELD, released, RELEASED_AT, views, S)
     assert not v.ok and v.reason == reason
 
 
 def test_a_frame_without_the_item_among_views_that_see_it_still_judges_on_those():
-    v = judge_place(EXPECTED, None, [None, _at(2.0), _at(2.0)], S)
-    assert v.ok and v.values["seen"] == 2 and "rose_mm" not in v.values
+    v = judge_place(HELD, None, RELEASED_AT, [None, _at(2.0), _at(2.0)], S)
+    assert v.ok and v.values["seen"] == 2 and v.values["offset_mm"] == pytest.approx(2.0)
+    assert "rose_mm" not in v.values

@@ -69,7 +69,8 @@ def item_spot(frame: Frame, obj: ObjectObservation, mount: CameraInHand) -> Item
 class PlaceCheckSettings:
     """`verify_place`'s thresholds (its parameters of the same names)."""
 
-    tolerance_mm: float   # farthest the item may stand from where it was carried at the place pose
+    tolerance_mm: float   # farthest the item may stand from where it was carried, seen from the place pose
+    drift_mm: float       # farthest it may have moved between the release and the views after the rise
     still_mm: float       # it moved less than this over the views: not rolling, sliding or falling
     rise_mm: float        # how far the hand rose: an item that rose half of it went with the hand
 
@@ -83,29 +84,42 @@ class PlaceVerdict:
     values: dict[str, float | int | None]
 
 
-def judge_place(expected: ItemSpot, before: ItemSpot | None, views: Sequence[ItemSpot | None],
+def judge_place(held: ItemSpot, released: ItemSpot | None, released_at: Pose, views: Sequence[ItemSpot | None],
                 s: PlaceCheckSettings) -> PlaceVerdict:
-    """Whether the item stands at `expected` (world, where it was carried at the place pose), from
-    the views after the hand rose (world; None: the item not measured in that frame) and the spot
-    just after the release (`before`, world; None: not measured)."""
+    """Whether the item stands where it was carried: `held` (hand frame, as the place began),
+    `released` (hand frame, just after the release with the hand still at `released_at`: the same
+    view as while carried; None: not measured) and the views after the hand rose (world; None: not
+    measured in that frame). Where it stands is judged from the release view (a view from higher
+    up sees more of a large item, and its parts' centre moves); the views after the rise say that
+    it stayed there (`drift_mm`), is still, and did not rise with the hand."""
     seen = [v for v in views if v is not None]
     values: dict[str, float | int | None] = {"views": len(views), "seen": len(seen)}
     if not seen:
         return PlaceVerdict(False, "the item is not seen below the hand after the release", values)
     last, first = seen[-1], seen[0]
-    offset = last.horizontal_mm(expected)
     moved = max(last.horizontal_mm(first), abs(last.top_mm - first.top_mm))
-    values.update(offset_mm=round(offset, 2), moved_mm=round(moved, 2), x_mm=round(last.x_mm, 2),
-                  y_mm=round(last.y_mm, 2), top_mm=round(last.top_mm, 2), points=last.points)
-    if before is not None:
-        values["rose_mm"] = round(last.top_mm - before.top_mm, 2)
-        if last.top_mm - before.top_mm > 0.5 * s.rise_mm:
-            return PlaceVerdict(False, f"the item rose {last.top_mm - before.top_mm:.1f} mm with the hand "
-                                       f"(it rose {s.rise_mm:g} mm): still held by a finger", values)
+    values.update(moved_mm=round(moved, 2), x_mm=round(last.x_mm, 2), y_mm=round(last.y_mm, 2),
+                  top_mm=round(last.top_mm, 2), points=last.points)
+    if released is not None:
+        offset = released.horizontal_mm(held)
+        before = to_world(released, released_at)
+        drift = last.horizontal_mm(before)
+        rose = last.top_mm - before.top_mm
+        values.update(offset_mm=round(offset, 2), drift_mm=round(drift, 2), rose_mm=round(rose, 2))
+        if rose > 0.5 * s.rise_mm:
+            return PlaceVerdict(False, f"the item rose {rose:.1f} mm with the hand (it rose {s.rise_mm:g} mm): "
+                                       f"still held by a finger", values)
+    else:
+        offset = last.horizontal_mm(to_world(held, released_at))
+        drift = 0.0
+        values["offset_mm"] = round(offset, 2)
     if moved > s.still_mm:
         return PlaceVerdict(False, f"the item moved {moved:.1f} mm while it was watched (at most {s.still_mm:g} mm): "
                                    f"it is rolling, sliding or falling", values)
     if offset > s.tolerance_mm:
-        return PlaceVerdict(False, f"the item stands {offset:.1f} mm from where it was set down (at most "
+        return PlaceVerdict(False, f"the item stands {offset:.1f} mm from where it was carried (at most "
                                    f"{s.tolerance_mm:g} mm)", values)
-    return PlaceVerdict(True, f"the item stands {offset:.1f} mm from where it was set down", values)
+    if drift > s.drift_mm:
+        return PlaceVerdict(False, f"the item moved {drift:.1f} mm after the release (at most {s.drift_mm:g} mm)",
+                            values)
+    return PlaceVerdict(True, f"the item stands {offset:.1f} mm from where it was carried", values)

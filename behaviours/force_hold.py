@@ -67,7 +67,13 @@ class ForceHold(VfBehaviour):
         Param("max_closure", float, 0.98, "1", (0.05, 1.0), "the servo never closes beyond this"),
         Param("open_margin", float, 0.05, "1", (0.0, 1.0), "the servo never opens more than this below contact"),
         Param("slip_boost", float, 0.25, "1", (0.0, 5.0),
-              "raise the target by this share on each drop-guard detection (up to the deformation limit)"),
+              "on each slip seen, raise the target by this share of it (at least `slip_step_n`), up to the "
+              "ceiling (the deformation limit, max_force_n): a drop or rotation guard detection (not an item "
+              "pushed up into the hand), or a grip force lost (`loss_share`)"),
+        Param("slip_step_n", float, 0.0, "N", (0.0, 50.0), "the least rise per slip seen"),
+        Param("loss_share", float, 0.0, "1", (0.0, 1.0),
+              "once settled, a grip force under this share of the target for `loss_s` is a slip (0: not watched)"),
+        Param("loss_s", float, 0.2, "s", (0.0, 10.0), "how long the grip force must stay low to count as a slip"),
         Param("lost_s", float, 0.4, "s", (0.05, 10.0),
               "fail when a finger is at the closure limit with under half the target this long"),
         Param("duration_s", float, 0.0, "s", (0.0, 600.0), "succeed after this long once settled (0: run on)"),
@@ -92,7 +98,8 @@ class ForceHold(VfBehaviour):
               choices=("fail", "spare", "present")),
     )
     reads = (K.HAND_STATE, K.FORCE_N)
-    optional_reads = (K.STIFFNESS, K.CONTACT_CLOSURE, K.HAND_SHIFT, K.GUARD_EVENTS, K.GRASP_DECISION)
+    optional_reads = (K.STIFFNESS, K.CONTACT_CLOSURE, K.HAND_SHIFT, K.GUARD_EVENTS, K.GRASP_DECISION,
+                      K.GRASP_PRESHAPE)
     writes = (K.FORCE_TARGET, K.FORCE_SERVO)
     uses = ("hand", "force")
 
@@ -118,6 +125,7 @@ class ForceHold(VfBehaviour):
         contact = self.read(K.CONTACT_CLOSURE) or {}
         floor = {f: max(0.0, float(contact.get(f, present[f])) - self.p.open_margin) for f in self.fingers}
         self.guard_seen = len(self.read(K.GUARD_EVENTS) or [])
+        self.low_since: float | None = None
         estimate = self.read(K.STIFFNESS)
         accepted = estimate is not None and estimate.accepted
         k = estimate.stiffness_n_per_mm if accepted else None
@@ -126,9 +134,10 @@ class ForceHold(VfBehaviour):
             self.emit("force_passive", "hard item: its grip stays at the closure the hand was last told "
                                        "(hard: closure)", closure={f: round(v, 4) for f, v in base.items()})
         forces = self.read(K.FORCE_N) or {}
+        preshape = self.read(K.GRASP_PRESHAPE)
         grip = PresentGrip((previous.target_n or None) if handed else None,
                            min((float(forces.get(f, 0.0)) for f in self.fingers), default=0.0),
-                           self.read(K.GRASP_DECISION) is not None)
+                           self.read(K.GRASP_DECISION) is not None, preshape is None or preshape.low)
         values = self.p.as_dict()
         try:
             chosen = hold_target(estimate, HoldRules.from_params(values), TargetPolicy.from_params(values), grip)
@@ -163,10 +172,15 @@ class ForceHold(VfBehaviour):
         self.last_t = now
         self._react_to_guards()
         forces = self.read(K.FORCE_N) or {}
+        acted = acted_force(forces, self.fingers, self.p.grip_force)
+        self._watch_force_loss(now, acted)
         target = self.target_n
-        step = self.servo.step(now, dt, target, acted_force(forces, self.fingers, self.p.grip_force),
-                               self.read(K.HAND_SHIFT) or {})
-        self.require_cell().hand.command(step.command)
+        step = self.servo.step(now, dt, target, acted, self.read(K.HAND_SHIFT) or {})
+        hand = self.require_cell().hand
+        hand.command(step.command)
+        sent = getattr(hand, "commanded", None)
+        if sent:
+            self.servo.sent(sent)
         self.write(K.FORCE_TARGET, PerFinger(dict.fromkeys(self.fingers, target)))
         if step.settled_now:
             self.emit("force_settled", f"within {100 * self.p.tolerance:.0f} % of {target:.2f} N after "
@@ -185,21 +199,41 @@ class ForceHold(VfBehaviour):
         return Status.RUNNING
 
     def _react_to_guards(self) -> None:
-        """Raise the target by `slip_boost` on each new guard detection, up to the deformation limit."""
+        """Raise the target on each new guard detection of the item slipping or turning in the hand (a
+        drop reading towards the palm is the item pushed up into the hand, not slipping out)."""
         events = self.read(K.GUARD_EVENTS) or []
         if len(events) < self.guard_seen:  # a new lift started its own list
             self.guard_seen = 0
         new = events[self.guard_seen:]
         self.guard_seen = len(events)
         for ev in new:
-            if self.p.slip_boost <= 0 or self.target_n >= self.target_max_n:
-                break
-            kind = ev.kind
-            old = self.target_n
-            self.target_n = min(self.target_max_n, self.target_n * (1.0 + self.p.slip_boost))
-            self.servo.restart_settling()
-            self.emit("force_boost", f"{kind or 'guard'} detection: target {old:.2f} -> {self.target_n:.2f} N",
-                      target_n=round(self.target_n, 3))
+            if ev.kind == "drop" and ev.value < 0:
+                continue
+            self._rise(f"{ev.kind} detection")
+
+    def _watch_force_loss(self, now: float, acted: dict[str, float]) -> None:
+        """A settled grip whose force stays under `loss_share` of the target for `loss_s` is slipping."""
+        if self.p.loss_share <= 0 or self.servo.settled_s is None:
+            return
+        if min(acted.values(), default=0.0) >= self.p.loss_share * self.target_n:
+            self.low_since = None
+            return
+        self.low_since = now if self.low_since is None else self.low_since
+        if now - self.low_since >= self.p.loss_s:
+            self.low_since = None
+            self._rise(f"grip force under {self.p.loss_share:g} of the target")
+
+    def _rise(self, why: str) -> None:
+        """One step up the target (`slip_boost`, at least `slip_step_n`), never past the ceiling."""
+        if (self.p.slip_boost <= 0 and self.p.slip_step_n <= 0) or self.target_n >= self.target_max_n:
+            return
+        old = self.target_n
+        step = max(self.p.slip_boost * old, self.p.slip_step_n)
+        self.target_n = min(self.target_max_n, old + step)
+        self.servo.restart_settling()
+        self.emit("force_boost", f"{why}: target {old:.2f} -> {self.target_n:.2f} N (at most "
+                                 f"{self.target_max_n:.2f} N)", target_n=round(self.target_n, 3),
+                  max_n=round(self.target_max_n, 3))
 
     def terminate(self, new_status: Status) -> None:
         # Leave the fingers where the servo had them: the hand holds its last command.

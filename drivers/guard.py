@@ -26,10 +26,10 @@ GRIP_RELIEF_STEP = 0.01
 """Closure a finger above the grip force limit is opened by per cycle: on the stiffest grip (the
 hand's own compliance, ~25 N per unit closure) about 0.25 N, so the force comes back under the limit
 within a few frames without letting go of the item."""
-GRIP_SLOW_FROM = 0.8
+GRIP_SLOW_FROM = 0.6
 GRIP_SLOW_STEP = 0.004
 """From this share of the grip force limit a finger closes at most GRIP_SLOW_STEP per cycle (~0.1 N
-on the stiffest grip): a large step asked just under the limit (a tightening, a servo's jump) would
+on the stiffest grip): a large step asked under the limit (a tightening, a servo's jump) would
 otherwise carry the force well past it before the next reading."""
 
 

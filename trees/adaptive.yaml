@@ -33,7 +33,9 @@ version: 1
 description: Stiffness recognition, then a force-servoed pick and place for any product.
 extends: base/food.yaml
 object: {sim: sausage}
-limits: {max_current_ma: 1000}   # the servo needs ~8 N per finger on heavy rigid items (pads get ~15 % of the tendon force)
+limits:
+  max_current_ma: 1000         # the servo needs ~8 N per finger on heavy rigid items (pads get ~15 % of the tendon force)
+  max_grip_force_n: 9          # per finger whatever a stage asks: the servo's ceiling (max_force_n) and its transients
 params:
   low_item_mm: 26             # items lower than this, flatter than 0.6 (height / width) and fitting the pre-shaped
                               # fingers are approached low (approach); the sausage (25 high, 30 wide) is not flat
@@ -43,6 +45,11 @@ params:
   friction: 0.3               # assumed pad / product friction (wet or fatty foods are lower)
   lift_accel_m_s2: 5.0        # the path's largest acceleration the grip must carry through
   max_force_n: 8.0            # most force per finger the servo may ask for
+  slip_boost: 0.5             # each slip seen (a guard detection, the grip force lost) raises the hold by half...
+  slip_step_n: 0.5            # ...and at least 0.5 N, up to the ceiling (the deformation limit, max_force_n)
+  lift_off_mm: 6              # the lift's first mm go slowly: an item held too weakly slides while still on
+  lift_off_speed_mm_s: 10     # the table, so the hold rises before it is carried
+  max_tightens: 8             # slips the lift and the place take (each raises the hold) before asking for a regrasp
   on_detection: tighten       # a guard detection tightens the grip: for a hard item (held by its closure, below)
                               # that stands; for the others the servo's command wins and it raises its target
   inward: note                # an item pushed up into the hand (squeezed out of the converging pads) is not
@@ -104,12 +111,14 @@ tree:
                       - include: subtrees/transport.yaml
                         with: {place_pose: $place_pose, lift_mm: $lift_mm, disturbance: $disturbance,
                                max_accel_mm_s2: $shake_accel_mm_s2, drop_px: $drop_px,
-                               rotation_deg: $rotation_deg, on_detection: $on_detection, inward: $inward}
+                               rotation_deg: $rotation_deg, on_detection: $on_detection, inward: $inward,
+                               lift_off_mm: $lift_off_mm, lift_off_speed_mm_s: $lift_off_speed_mm_s,
+                               max_tightens: $max_tightens, place_max_tightens: $max_tightens}
                       # ticked after the transport: lift and place command the grasp's closure each
                       # tick, and the hand sends the last command, so the servo's closure wins
                       - force_hold: {allowed_strain: $allowed_strain, friction: $friction,
                                      accel_m_s2: $lift_accel_m_s2, max_force_n: $max_force_n,
-                                     hard: closure, fallback: present, infeasible: present, grip_force: max,
-                                     current_ma: 1000}
+                                     slip_boost: $slip_boost, slip_step_n: $slip_step_n,
+                                     fallback: present, infeasible: present, grip_force: max, current_ma: 1000}
       - release: {}
       - verify_place: {}

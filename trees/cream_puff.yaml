@@ -7,7 +7,9 @@ version: 1
 description: Very soft choux pastry.
 extends: base/visual_grasp.yaml
 object: {sim: cream_puff}
-limits: {max_current_ma: 350}
+limits:
+  max_current_ma: 350
+  max_grip_force_n: 2.6        # crushed past ~4 N a pad (less for a softer puff); the squeeze ends at 1-2 N
 params:
   contact_stall_frames: 0     # soft / light: the finger never stalls before damage; vision alone
   contact_overlap_px: 40      # ... with a larger overlap, past the eye-in-hand perspective overlap

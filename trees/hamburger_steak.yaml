@@ -7,6 +7,7 @@ version: 1
 description: Heavy, slippery, soft patty.
 extends: base/visual_grasp.yaml
 object: {sim: hamburger_steak}
+limits: {max_grip_force_n: 12}   # it needs ~4 N a pad (and tightenings); damaged past ~20 N
 params:
   contact_stall_frames: 0     # soft / light: the finger never stalls before damage; vision alone
   contact_overlap_px: 40      # ... with a larger overlap, past the eye-in-hand perspective overlap

@@ -19,7 +19,9 @@ version: 1
 description: Light, brittle, curved chip.
 extends: base/visual_grasp.yaml
 object: {sim: potato_chip}
-limits: {max_current_ma: 300}   # caps the tendon at ~13 N whatever a behaviour asks
+limits:
+  max_current_ma: 300          # caps the tendon at ~13 N whatever a behaviour asks
+  max_grip_force_n: 1.8        # it breaks at ~3 N a pad (less for a weaker chip); carrying it needs ~0.03 N
 params:
   grasp_pose: {z_mm: 12}
   place_pose: {z_mm: 12}

@@ -10,6 +10,7 @@ version: 1
 description: Firm skin, slightly elastic; lying across the fingers.
 extends: base/visual_grasp.yaml
 object: {sim: sausage}
+limits: {max_grip_force_n: 10}   # the casing takes 25 N a pad; the grip it needs is ~3.5 N, tightenings add some
 params:
   # both fingers meet it at ~0.21 closure, then slow (0.004-0.006 per 3 frames) rather than stop while
   # they push and roll it into place, until it is clamped at ~0.276: with the stall test's default

@@ -7,6 +7,7 @@ version: 1
 description: Rigid layered toy cake, 55 x 60 x 50 mm.
 extends: base/visual_grasp.yaml
 object: {sim: toy_cake}
+limits: {max_grip_force_n: 20}   # rigid plastic (80 N); 0.5 N carries it
 params:
   grasp_pose: {z_mm: 25}      # pads at half the 50 mm height
   place_pose: {z_mm: 25}      # the grasp height: set down, not dropped

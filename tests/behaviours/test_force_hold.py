@@ -129,6 +129,58 @@ def test_drop_guard_detection_raises_the_target():
     assert [e.kind for e in hold.events].count("force_boost") == 1
 
 
+def test_each_slip_raises_the_target_a_step_up_to_the_deformation_limit():
+    # 0.5 N/mm, 6 % of 50 mm: the deformation allows 1.5 N; carrying 20 g needs 0.89 N
+    root, hold, rig, _world = make(0.5, accepted_estimate(0.5), slip_boost=0.1, slip_step_n=0.3)
+    tick(root, rig, 10)
+    targets = []
+    for i in range(4):
+        events = tuple(GuardEvent("rotation" if i % 2 else "drop", 0.3 + i, 9.0, 6.0, 0, "lift") for _ in range(i + 1))
+        BB.set(K.GUARD_EVENTS, events)
+        tick(root, rig, 1)
+        targets.append(BB.get(K.FORCE_TARGET)["left"])
+    assert targets == pytest.approx([0.8905 + 0.3, 0.8905 + 0.6, 1.5, 1.5], abs=1e-3)
+    boosts = [e for e in hold.events if e.kind == "force_boost"]
+    assert len(boosts) == 3 and boosts[-1].message == "drop detection: target 1.49 -> 1.50 N (at most 1.50 N)"
+
+
+def test_an_item_pushed_up_into_the_hand_does_not_raise_the_target():
+    root, hold, rig, _world = make(0.5, accepted_estimate(0.5), slip_boost=0.5)
+    tick(root, rig, 10)
+    BB.set(K.GUARD_EVENTS, (GuardEvent("drop", 0.3, -9.0, 6.0, 0, "lift"),))
+    tick(root, rig, 1)
+    assert BB.get(K.FORCE_TARGET)["left"] == pytest.approx(0.8905, abs=1e-3)
+    assert not [e for e in hold.events if e.kind == "force_boost"]
+
+
+def test_a_grip_force_that_stays_low_once_settled_is_a_slip():
+    root, hold, rig, world = make(0.5, accepted_estimate(0.5), slip_boost=0.2, loss_share=0.5, loss_s=0.2)
+    tick(root, rig, 20)
+    assert hold.servo.settled_s is not None
+    world.law = lambda _d: 0.2   # the item slides between the pads: the force no longer follows the closure
+    tick(root, rig, 8)           # 0.27 s under half the target
+    (boost,) = [e for e in hold.events if e.kind == "force_boost"]
+    assert boost.message.startswith("grip force under 0.5 of the target: target 0.89 -> 1.07 N")
+
+
+def test_the_guard_keeps_the_servo_under_the_recipes_grip_limit():
+    root, hold, rig, _world = make(0.5, None, target_n=3.0, servo_n_per_closure=60.0)
+    import dataclasses
+
+    from drivers.guard import GuardedHand
+    from vfgrasp_bt.core.limits import Limits
+
+    limits = Limits(max_grip_force_n=1.2, max_closure_speed_per_s=100.0)
+    cell = dataclasses.replace(hold.cell, hand=GuardedHand(rig.hand, limits, rig.clock,
+                                                           hold.cell.force))
+    for node in root.iterate():
+        node.setup(cell=cell)
+    forces = [max(f.values()) for _, f in tick(root, rig, 60)]
+    assert hold.status == Status.RUNNING
+    assert max(forces[10:]) <= 1.2 + 0.25, max(forces)   # about one slow step (0.24 N here) past the limit
+    assert cell.hand.clamps["max_grip_force_n"] > 0
+
+
 def test_fallback_holds_the_present_force_without_an_estimate():
     root, hold, rig, world = make(0.5, refused_estimate("poor fit"), fallback="present")
     for f in rig.hand.fingers:

@@ -117,3 +117,20 @@ def test_state_is_the_blackboard_value():
     assert state == ServoState(1.0, False, True, 1.0, step.error_n, step.command, 60.0)
     assert K.SCHEMA[K.FORCE_SERVO].resolve_type() is ServoState
     assert K.SCHEMA[K.FORCE_TARGET].resolve_type() is PerFinger and K.SCHEMA[K.FORCE_N].resolve_type() is PerFinger
+
+
+def test_a_command_held_back_below_the_tree_does_not_wind_the_integral_up():
+    """Back-calculation: told what the hand was sent, the servo continues from there; without it the
+    integral keeps growing against the limit and the command jumps once the limit lets go."""
+    held, free = servo(), servo()
+    for k in range(20):
+        for s in (held, free):
+            s.step(0.1 * k, 1 / 30, 2.0, both(0.5), {})
+        held.sent(both(0.31))   # a grip limit keeps both fingers at 0.31
+    assert held.command == pytest.approx(both(0.31))
+    after_held = held.step(2.0, 1 / 30, 2.0, both(0.5), {}).command
+    after_free = free.step(2.0, 1 / 30, 2.0, both(0.5), {}).command
+    # one step's worth past where it was held, not the wound-up integral
+    assert after_held["left"] - 0.31 < 0.1 * (after_free["left"] - 0.3)
+    held.sent(both(0.9))   # a command above the law's is not the servo's doing: ignored
+    assert held.command == after_held

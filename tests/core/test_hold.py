@@ -19,6 +19,7 @@ from vfgrasp_bt.core.hold import (
     hold_target,
     probe_peak_n,
     refused_slope_n_per_mm,
+    rise_ceiling,
 )
 from vfgrasp_bt.core.stiffness_probe import StiffnessEstimate
 
@@ -66,6 +67,33 @@ def test_plan_limit_is_the_hand_or_a_share_of_the_yield_force():
     assert hold_plan(accepted(5.0, yield_force_n=0.5), LIMITED).limit_n == pytest.approx(0.4)
     assert hold_plan(accepted(5.0, yield_force_n=0.1), LIMITED).limit_n == pytest.approx(0.4), "min_force_n"
     assert hold_plan(accepted(5.0, yield_force_n=0.5), UNLIMITED).limit_n == math.inf
+    # met at the grasp height a finger travelling past contact pushed the item along: no cap
+    assert hold_plan(accepted(5.0, yield_force_n=0.5), LIMITED, wedges=False).limit_n == 12.0
+
+
+def test_a_slip_may_raise_the_hold_to_the_deformation_limit_or_the_hand_limit():
+    # 0.5 N/mm over 6 % of 50 mm: 1.5 N; a hard item's bound: 20 N/mm x 3 mm = 60 N, the hand's 12 N
+    assert rise_ceiling(accepted(0.5), LIMITED, PresentGrip()) == pytest.approx(1.5)
+    assert rise_ceiling(accepted(20.0, bound=True), LIMITED, PresentGrip()) == 12.0
+    assert rise_ceiling(accepted(0.5), LIMITED, PresentGrip(least_n=2.4, squeezed=True)) == pytest.approx(2.4)
+    assert rise_ceiling(accepted(0.5), LIMITED, PresentGrip(least_n=2.4)) == pytest.approx(1.5), "not a squeeze's"
+    wedged = accepted(20.0, bound=True, yield_force_n=1.0)
+    assert rise_ceiling(wedged, LIMITED, PresentGrip()) == pytest.approx(0.8)
+    assert rise_ceiling(wedged, LIMITED, PresentGrip(met_low=False)) == 12.0
+    # a refused probe's slope (0.5 N/mm) over the allowance; without one, the hand's limit
+    curve = ((0.0, 0.1, 1), (1.0, 0.6, 1), (2.0, 1.1, 1), (3.0, 1.6, 1))
+    assert rise_ceiling(refused(curve=curve), LIMITED, PresentGrip()) == pytest.approx(1.5)
+    assert rise_ceiling(refused(), LIMITED, PresentGrip()) == 12.0
+    assert rise_ceiling(None, LIMITED, PresentGrip()) == 12.0
+
+
+def test_every_target_but_a_given_one_may_rise_to_the_ceiling():
+    present = hold_target(refused(), LIMITED, policy(fallback="present"), PresentGrip(least_n=1.2))
+    assert (present.target_n, present.max_n) == (1.2, 12.0)
+    chosen = hold_target(accepted(0.5), LIMITED, policy(), PresentGrip())
+    assert chosen.max_n == pytest.approx(1.5)
+    given = hold_target(accepted(0.5), LIMITED, policy(target_n=1.0), PresentGrip())
+    assert given.max_n == 1.0
 
 
 def test_choose_names_the_yield_force_when_it_limits():

@@ -28,6 +28,7 @@ description: Limits and parameters for food items on the visual-feedback cell.
 limits:
   max_closure: 0.95
   max_current_ma: 700
+  max_grip_force_n: 10         # per finger, from the cell's force estimate: a product recipe sets its own under its damage force
   max_closure_speed_per_s: 1.0
   max_arm_speed_mm_s: 400
 params:

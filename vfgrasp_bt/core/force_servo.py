@@ -113,6 +113,8 @@ class ForceServo:
         self.on_target = 0
         self.settled_s: float | None = None
         self.starved_since: float | None = None
+        self._error = dict.fromkeys(self.fingers, 0.0)
+        self._offset = dict.fromkeys(self.fingers, 0.0)
 
     def step(self, now_s: float, dt_s: float, target_n: float, measured: Mapping[str, float],
              shift: Mapping[str, float]) -> ServoStep:
@@ -124,6 +126,7 @@ class ForceServo:
             e = target_n - measured[f]
             errors[f] = e
             offset = float(shift.get(f, 0.0))
+            self._error[f], self._offset[f] = e, offset
             # an in-hand move retreats one finger on purpose: the floor moves with it
             lo, hi = max(0.0, self.floor[f] + min(0.0, offset)), s.max_closure
             base = self.base[f] + offset
@@ -151,6 +154,18 @@ class ForceServo:
         else:
             self.starved_since = None
         return ServoStep(PerFinger(self.command), PerFinger(errors), within, settled_now, starving, lost)
+
+    def sent(self, closure: Mapping[str, float]) -> None:
+        """What the hand was actually sent for the last step (a limit below the tree may have held a
+        finger back): the integral is recomputed so that this step's law gives that closure, so it
+        does not wind up against the limit and jump past it once the limit lets go (back-calculation)."""
+        s, g = self.s, self.plant_n_per_closure
+        for f in self.fingers:
+            actual = float(closure.get(f, self.command[f]))
+            if actual < self.command[f] - 1e-9 and s.ki > 0:
+                base = self.base[f] + self._offset[f]
+                self.integral[f] = ((actual - base) * g - s.kp * self._error[f]) / s.ki
+                self.command[f] = actual
 
     def restart_settling(self) -> None:
         """The target moved: count the ticks on target afresh."""

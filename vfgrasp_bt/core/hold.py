@@ -99,22 +99,29 @@ class HoldPlan:
         return S.gentlest_hold(self.stiffness_n_per_mm, self.allowed_mm, self.limit_n, rules.min_force_n)
 
 
-def hold_plan(estimate: StiffnessEstimate, rules: HoldRules) -> HoldPlan:
-    """The hold choice's inputs from an accepted stiffness estimate; ValueError naming what is
-    missing (width or mass unknown)."""
-    width = float(estimate.width_mm or 0.0)
-    allowed = rules.allowed_strain * width if width > 0 else 0.0
+def allowed_mm(rules: HoldRules, width_mm: float) -> float:
+    """The compression a hold may cause (mm): `allowed_strain` of the width, or `allowed_deformation_mm`
+    when it is set and tighter (or the width unknown); 0: neither known."""
+    allowed = rules.allowed_strain * width_mm if width_mm > 0 else 0.0
     if rules.allowed_deformation_mm > 0:
         allowed = min(allowed, rules.allowed_deformation_mm) if allowed > 0 else rules.allowed_deformation_mm
+    return allowed
+
+
+def hold_plan(estimate: StiffnessEstimate, rules: HoldRules, wedges: bool = True) -> HoldPlan:
+    """The hold choice's inputs from an accepted stiffness estimate; ValueError naming what is
+    missing (width or mass unknown). `wedges`: the pads met the item low (see `PresentGrip.met_low`)."""
+    allowed = allowed_mm(rules, float(estimate.width_mm or 0.0))
     if allowed <= 0:
         raise ValueError("no force target: the object's width is unknown; set allowed_deformation_mm")
     mass_g = rules.mass_for(estimate)
     if mass_g <= 0:
         raise ValueError("no force target: the object's mass is unknown; set mass_g")
-    # an item the probe saw move in the grip (a rigid item riding up between the pads) is held below
-    # that force: pressing harder moves it on, out of the grip
+    # an item the probe saw move in the grip where the pads met it low (a rigid item riding up between
+    # converging pads) is held below that force: pressing harder moves it on, out of the grip. Met
+    # higher up, a finger travelling past contact pushed the item along: no cap
     limit_n, gave = rules.max_force_n, estimate.yield_force_n
-    if gave and rules.yield_share is not None:
+    if gave and rules.yield_share is not None and wedges:
         limit_n = min(limit_n, max(rules.min_force_n, rules.yield_share * float(gave)))
     return HoldPlan(float(estimate.stiffness_n_per_mm or 0.0), allowed, mass_g, limit_n)
 
@@ -184,12 +191,15 @@ class TargetPolicy:
 @dataclass(frozen=True)
 class PresentGrip:
     """The grip the stage before left: the target of a force servo that handed over to this one
-    (None: none did), the least pad force measured now, and whether a squeeze ended on its grasp
-    index (it watched the deformation itself)."""
+    (None: none did), the least pad force measured now, whether a squeeze ended on its grasp index
+    (it watched the deformation itself), and whether the pads met the item low (an approach's
+    pre-shape; unknown counts as low): converging pads under a low item's equator wedge a rigid one
+    up, so the force at which the probe saw it move caps the hold."""
 
     handed_target_n: float | None = None
     least_n: float = 0.0
     squeezed: bool = False
+    met_low: bool = True
 
 
 @dataclass(frozen=True)
@@ -212,14 +222,42 @@ class HoldTarget:
 
 def hold_target(estimate: StiffnessEstimate | None, rules: HoldRules, policy: TargetPolicy,
                 grip: PresentGrip) -> HoldTarget:
-    """`force_hold`'s target; raises NoFeasibleForce (infeasible: fail) or ValueError (no target)
-    saying why."""
+    """`force_hold`'s target and the most a slip may raise it to (`rise_ceiling`; a given target is
+    fixed); raises NoFeasibleForce (infeasible: fail) or ValueError (no target) saying why."""
     if policy.target_n > 0:
         target = min(policy.target_n, rules.max_force_n)
         return HoldTarget(target, target)
+    chosen = _start_target(estimate, rules, policy, grip)
+    ceiling = rise_ceiling(estimate, rules, grip)
+    return dataclasses.replace(chosen, max_n=max(chosen.target_n, ceiling))
+
+
+def rise_ceiling(estimate: StiffnessEstimate | None, rules: HoldRules, grip: PresentGrip) -> float:
+    """The most a slip may raise a hold to: the force the deformation allowance permits where the probe
+    measured the item's stiffness (from a hard item's lower bound on k, a lower bound on that force),
+    else from a refused probe's slope; never below a grip a squeeze decided on its grasp index (it
+    watched the deformation itself), never past `max_force_n` (nor the share of the force at which
+    the probe saw the item move in the grip, `hold_plan`). Without any measure of the item: `max_force_n`."""
+    present = max(grip.least_n, grip.handed_target_n or 0.0) if grip.squeezed else 0.0
+    if estimate is not None and not estimate.refused and estimate.stiffness_n_per_mm:
+        try:
+            plan = hold_plan(estimate, rules, grip.met_low)
+        except ValueError:
+            return rules.max_force_n
+        return min(rules.max_force_n, max(plan.gentlest(rules).deform_max_n, present))
+    slope = refused_slope_n_per_mm(estimate)
+    allowed = allowed_mm(rules, float(estimate.width_mm or 0.0)) if estimate is not None else 0.0
+    if slope is None or allowed <= 0:
+        return rules.max_force_n
+    return min(rules.max_force_n, max(slope * allowed, present, rules.min_force_n))
+
+
+def _start_target(estimate: StiffnessEstimate | None, rules: HoldRules, policy: TargetPolicy,
+                  grip: PresentGrip) -> HoldTarget:
+    """Where the hold starts: from the estimate, or the `fallback` without a usable one."""
     if estimate is None or estimate.refused or not estimate.stiffness_n_per_mm:
         return _fallback_target(estimate, rules, policy, grip)
-    plan = hold_plan(estimate, rules)
+    plan = hold_plan(estimate, rules, grip.met_low)
     notices: list[Notice] = []
     try:
         hold = choose_or_explain(plan, estimate, rules)
@@ -237,10 +275,10 @@ def hold_target(estimate: StiffnessEstimate | None, rules: HoldRules, policy: Ta
             present = _present_target(estimate, rules, policy, grip, f"{e}", cap_n=cap)
             if present is None:
                 target = gentlest.force_n
-                return HoldTarget(target, max(target, deform_max), (Notice(
+                return HoldTarget(target, target, (Notice(
                     "force_infeasible", f"{e}; no grip to hold: holding at {target:.2f} N",
                     {"target_n": round(target, 3)}),))
-            return HoldTarget(present.target_n, max(present.target_n, deform_max), present.notices)
+            return present
         # the product comes first: hold at the most the deformation allows, and say so
         hold = gentlest
         notices.append(Notice("force_infeasible", f"{e}; holding at {hold.force_n:.2f} N",
@@ -253,7 +291,7 @@ def hold_target(estimate: StiffnessEstimate | None, rules: HoldRules, policy: Ta
                            "carry_min_n": None if math.isnan(hold.carry_min_n) else round(hold.carry_min_n, 3),
                            "deform_max_n": round(hold.deform_max_n, 3),
                            "predicted_deformation_mm": round(hold.predicted_deformation_mm, 3)}))
-    return HoldTarget(hold.force_n, hold.deform_max_n, tuple(notices))
+    return HoldTarget(hold.force_n, hold.force_n, tuple(notices))
 
 
 def _present_target(estimate: StiffnessEstimate | None, rules: HoldRules, policy: TargetPolicy, grip: PresentGrip,

@@ -87,10 +87,6 @@ class ForceHold(VfBehaviour):
               "larger of the fingers' readings (an item held between two fingers presses both equally, so a "
               "finger touching it off its sensing pad, reading low, would otherwise close on without end)",
               choices=("each", "max")),
-        Param("hard", str, "servo", doc="for an item recognised as hard: servo its force, or leave the grip "
-              "to the closure the hand was last told (a rigid item's force follows the closure; the servo's "
-              "corrections to a noisy, off-pad reading only jolt it, and a lift's tightenings then stand)",
-              choices=("servo", "closure")),
         Param("infeasible", str, "fail", doc="when no force both carries and spares the product: fail; hold at "
               "the deformation limit; or hold the present grip (e.g. what a visual squeeze reached after "
               "`hold_feasible` failed), raised towards carrying up to the probe's force; past the deformation "
@@ -129,10 +125,6 @@ class ForceHold(VfBehaviour):
         estimate = self.read(K.STIFFNESS)
         accepted = estimate is not None and estimate.accepted
         k = estimate.stiffness_n_per_mm if accepted else None
-        self.passive = self.p.hard == "closure" and accepted and estimate.klass == "hard"
-        if self.passive:
-            self.emit("force_passive", "hard item: its grip stays at the closure the hand was last told "
-                                       "(hard: closure)", closure={f: round(v, 4) for f, v in base.items()})
         forces = self.read(K.FORCE_N) or {}
         preshape = self.read(K.GRASP_PRESHAPE)
         grip = PresentGrip((previous.target_n or None) if handed else None,
@@ -164,9 +156,6 @@ class ForceHold(VfBehaviour):
     def update(self) -> Status:
         if self.problem:
             return self.fail(self.problem)
-        if self.passive:
-            self.feedback_message = "hard item: grip left to the closure"
-            return Status.RUNNING
         now = self.now()
         dt = max(0.0, now - self.last_t)
         self.last_t = now

@@ -1,9 +1,11 @@
 # Adaptive: ONE recipe for any product (method B on the two-finger cell). After contact a short
-# exploratory squeeze recognises the stiffness (Hooke's law, least squares); the hold force is
-# then chosen from it so that 2 mu F carries the item through the lift acceleration while the
-# predicted deformation F / k stays under the allowed strain, and a force servo keeps that force
-# while the arm lifts, carries and places. No per-product numbers: mass is estimated from the
-# item's size (density 1 g/cm^3), friction is a conservative food-on-rubber assumption.
+# exploratory squeeze recognises the stiffness (Hooke's law, least squares); the hold then starts at
+# the least force that carries the item through the lift acceleration (2 mu F against its weight and
+# inertia, with a margin) and rises only when the item is seen to slip (the drop and rotation guards,
+# a grip force lost), in steps, never past its ceiling: the force at which the predicted deformation
+# F / k reaches the allowed strain, the servo's max_force_n, and below the tree the recipe's
+# max_grip_force_n. No per-product numbers: mass is estimated from the item's size (density 1 g/cm^3),
+# friction is a conservative food-on-rubber assumption.
 # - Probe fit refused (poor R^2): the visual squeeze of method A establishes the grasp and the servo
 #   holds whatever force it reached. If that squeeze left no grip, the servo's carry-the-estimated-
 #   mass fallback is capped at the refused probe's peak force: a size-based mass is far too high for
@@ -16,10 +18,11 @@
 #   loosens a grip the squeeze made safely, while holding past the probe's force extrapolates its line.
 # - The servo acts on the larger pad reading (grip_force: max): a finger touching a round or thin item
 #   off its sensing pad reads ~0 N while the item, held between the two, presses both equally.
-# - An item recognised as hard is held by the closure the pre-lift servo reached (hard: closure): its
-#   force follows the closure, and servoing a noisy off-pad reading only jolts it; a guard detection in
-#   the lift or place then tightens that closure. Every servo takes over from the hand's last command:
-#   a loaded finger lags it, so restarting from the present closure would loosen the grip.
+# - An item recognised as hard is servoed like any other: its k is only a lower bound, so its ceiling
+#   is max_force_n. Every servo takes over from the hand's last command: a loaded finger lags it, so
+#   restarting from the present closure would loosen the grip.
+# - The lift's first mm go slowly (lift_off_mm): an item held too weakly slides while still on the
+#   table, where the drop guard sees it and the hold rises before the item is carried.
 # - Where the pads meet the item: `approach` measures it in depth before the grasp; a low, flat one (a
 #   curved chip: 22 mm high, 42 wide) is met under its equator with pre-shaped fingers 4 mm lower (met
 #   above it, the converging pads wedge it out downward). Low there, a rigid chip rides up between the
@@ -27,6 +30,7 @@
 #   then checked in the image (the pads' gap at the contact did not close: hard), the hold stays below
 #   the force at which the fingers began to travel past the contact (0.8 of it: pressing harder
 #   squeezes it up and out), and an item seen moving up into the hand is not tightened on.
+# - After the release the hand rises a little and looks: the item must stand where it was set down.
 # Per-product recipes may `extends: adaptive.yaml` and override a parameter.
 recipe: adaptive
 version: 1

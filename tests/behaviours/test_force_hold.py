@@ -305,28 +305,6 @@ def test_without_a_remembered_command_it_starts_from_the_present_closure():
     assert BB.get(K.FORCE_SERVO).closure == pytest.approx(dict.fromkeys(rig.hand.fingers, c0 + 0.02), abs=1e-3)
 
 
-def test_a_hard_item_is_left_to_the_closure_with_hard_closure():
-    hard = accepted_estimate(20.0, klass="hard", bound=True)
-    root, hold, rig, world = make(20.0, hard, hard="closure")
-    cell = guarded(root, rig)
-    c0 = world.contact_closure()
-    cell.hand.command(dict.fromkeys(rig.hand.fingers, c0 + 0.01))
-    rig.hand.flush()
-    before = len(rig.hand.commands)
-    tick(root, rig, 10)
-    assert hold.status == Status.RUNNING
-    assert len(rig.hand.commands) == before, "the servo sends nothing: the grip stays as commanded"
-    (ev,) = [e for e in hold.events if e.kind == "force_passive"]
-    assert ev.values["closure"] == {f: round(c0 + 0.01, 4) for f in rig.hand.fingers}
-
-
-def test_hard_closure_still_servos_a_soft_item():
-    root, hold, rig, _world = make(0.5, accepted_estimate(0.5), hard="closure")
-    tick(root, rig, 30)
-    assert not [e for e in hold.events if e.kind == "force_passive"]
-    assert BB.get(K.FORCE_N)["left"] == pytest.approx(0.8905, rel=0.1)
-
-
 def _grip_at(rig, world, compression_closure):
     for f in rig.hand.fingers:
         rig.hand.closure[f] = rig.hand.target[f] = world.contact_closure() + compression_closure

@@ -65,7 +65,8 @@ def test_item_options_and_their_defaults():
 
     p = _item_parser()
     args = p.parse_args([])
-    assert (args.objects_dir, args.family, args.count, args.family_seed, args.randomise) == (None, None, None, 0, True)
+    assert (args.objects_dir, args.family, args.count, args.family_seed, args.randomise) == (None, None, None, None,
+                                                                                             True)
     assert chosen_items(p, args) is None, "no choice: the bench's own items"
     assert p.parse_args(["--no-randomise"]).randomise is False
 
@@ -82,6 +83,11 @@ def test_a_family_draws_its_items_on_the_fly():
     assert len(chosen_items(p, p.parse_args(["--family", "soft_gels"]))) == DEFAULT_FAMILY_COUNT
     every = chosen_items(p, p.parse_args(["--family", "all", "--count", "1"]))
     assert [s.name for s in every] == [f"{f}_s0_0" for f in family_names()]
+    # without --family-seed the items are drawn with the first placement seed: held-out seeds, unseen items
+    held_out = chosen_items(p, p.parse_args(["--family", "fried_greasy", "--count", "2", "--first-seed", "1000"]))
+    assert [s.name for s in held_out] == ["fried_greasy_s1000_0", "fried_greasy_s1000_1"]
+    both = p.parse_args(["--family", "fried_greasy", "--count", "1", "--first-seed", "1000", "--family-seed", "3"])
+    assert [s.name for s in chosen_items(p, both)] == ["fried_greasy_s3_0"]
 
 
 def test_an_objects_dir_gives_every_file_and_a_broken_one_its_line(tmp_path):

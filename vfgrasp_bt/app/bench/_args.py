@@ -29,8 +29,8 @@ def sim_bench_parser(name: str, doc: str, seeds: int, timeout_s: float, what: st
     p.add_argument("--json", action="store_true", help="print the results as JSON")
     p.add_argument("--seeds", type=_positive, default=seeds, help=f"seeds per {what} (default {seeds})")
     p.add_argument("--first-seed", type=_non_negative, default=0,
-                   help="the first seed (default 0): e.g. 10 with --seeds 10 runs seeds 10-19, placements "
-                        "no recipe parameter was chosen on")
+                   help="the first seed (default 0): parameters are chosen on seeds below 1000, so e.g. 1000 with "
+                        "--seeds 10 runs seeds 1000-1009, placements no recipe parameter was chosen on")
     p.add_argument("--timeout-s", type=float, default=timeout_s,
                    help=f"cell-time limit per run (default {timeout_s:g} s)")
     p.add_argument("--keep", type=Path, help=keep_help)
@@ -83,8 +83,9 @@ def add_item_options(p: argparse.ArgumentParser) -> None:
                    help="items drawn on the fly from a product family (`vfgrasp sim families`), or 'all'")
     p.add_argument("--count", type=_positive, metavar="N",
                    help=f"items per family with --family (default {DEFAULT_FAMILY_COUNT})")
-    p.add_argument("--family-seed", type=_non_negative, default=0, metavar="S",
-                   help="the seed the family's items are drawn with (default 0)")
+    p.add_argument("--family-seed", type=_non_negative, default=None, metavar="S",
+                   help="the seed the family's items are drawn with (default: --first-seed, so that held-out "
+                        "placements, e.g. --first-seed 1000, also draw items no parameter was chosen on)")
     p.add_argument("--randomise", action=argparse.BooleanOptionalAction, default=True,
                    help="domain randomisation per seed: mass, friction, size, modulus, damage limits, colours, "
                         "lighting, camera noise (default: on; --no-randomise: the object files' own values)")
@@ -104,7 +105,8 @@ def chosen_items(p: argparse.ArgumentParser, args: argparse.Namespace) -> list[O
     if args.objects_dir is not None:
         return load_directory(args.objects_dir)
     if args.family:
-        return family_items(args.family, args.count or DEFAULT_FAMILY_COUNT, args.family_seed)
+        seed = args.first_seed if args.family_seed is None else args.family_seed
+        return family_items(args.family, args.count or DEFAULT_FAMILY_COUNT, seed)
     return None
 
 

@@ -6,7 +6,8 @@ as any is satisfied, and that index, its value and the closure held make the gra
   or a hand that has not started moving would count as stopped.
 - IfG2 = object centroid shift from the first squeeze frame (px): Euclidean by default, the
   paper's signed sum (x0 - xt) + (y0 - yt) with `signed_ifg2=True`; satisfied above.
-- IfG3 = mean 3D displacement per frame (mm) of tracked object points; satisfied above.
+- IfG3 = mean 3D displacement per frame (mm) of tracked object points; satisfied above, in a frame
+  where the hand itself hardly moved (a jump of the fingers carries the whole item along).
 - IfG4 = (A_hand(0) - A_hand(t)) / A_obj(0): hand area hidden by the object; satisfied above.
 """
 
@@ -158,7 +159,8 @@ class GraspIndexMonitor:
         s1 = (self._frames > self.settings.ifg1_warmup_frames
               and len(self._ifg1_recent) == self._ifg1_recent.maxlen
               and all(v is not None and v < th.ifg1 for v in self._ifg1_recent))
-        sat = (s1, v2 is not None and v2 > th.ifg2, v3 is not None and v3 > th.ifg3,
+        still = self.settings.ifg3_hand_still_px2 <= 0 or (v1 is not None and v1 < self.settings.ifg3_hand_still_px2)
+        sat = (s1, v2 is not None and v2 > th.ifg2, v3 is not None and v3 > th.ifg3 and still,
                v4 is not None and v4 > th.ifg4)
         fired = next((n for n, s in zip(INDEX_NAMES, sat, strict=True) if s), None)
         self._prev = obs

@@ -124,7 +124,7 @@ class Runner:
             from vfgrasp_bt.app.tree_view import TreeView
 
             self.bt.add_post_tick_handler(TreeView())
-        self.hand = GuardedHand(cell.hand, limits, cell.clock)
+        self.hand = GuardedHand(cell.hand, limits, cell.clock, cell.force)
         self.arm = GuardedArm(cell.arm, limits)
         self.camera = TimedCamera(cell.camera)
         self.view = replace(cell.for_behaviours(), hand=self.hand, arm=self.arm, camera=self.camera)

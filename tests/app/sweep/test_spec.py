@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 
+from vfgrasp_bt.app.recipe.paths import trees_root
 from vfgrasp_bt.app.sweep.spec import SweepSpecError, load_study
 
 
@@ -20,6 +21,14 @@ def problems(path: Path) -> list[str]:
     with pytest.raises(SweepSpecError) as e:
         load_study(path)
     return [str(p).removeprefix(f"{path}:") for p in e.value.problems]  # line:column message
+
+
+def where(tree: str, before: str = "squeeze_speed: ") -> str:
+    """line:column of the `$squeeze_speed` a shipped tree passes on (after `before`)."""
+    for n, line in enumerate((trees_root() / tree).read_text().splitlines(), 1):
+        if (at := line.find(before + "$squeeze_speed")) >= 0:
+            return f"{n}:{at + len(before) + 1}"
+    raise AssertionError(f"{tree} passes no $squeeze_speed")
 
 
 def test_a_study_with_units_reaches_the_declarations(tmp_path):
@@ -86,8 +95,8 @@ itemz: 3
     assert got == [
         "4:3 params.squeeze_thresholds.ifg5: params.squeeze_thresholds has no field 'ifg5' (did you mean 'ifg4'?)",
         "5:28 tree/sequence[1]/retry/sequence[0]/grasp/sequence[2]/squeeze: speed: '0.02 mm' is a length, expected "
-        "a rate in 1/s (via $squeeze_speed at trees/base/visual_grasp.yaml:25:82 -> $squeeze_speed at "
-        "trees/subtrees/grasp.yaml:32:59)",
+        f"a rate in 1/s (via $squeeze_speed at trees/base/visual_grasp.yaml:{where('base/visual_grasp.yaml')} "
+        f"-> $squeeze_speed at trees/subtrees/grasp.yaml:{where('subtrees/grasp.yaml', 'speed: ')})",
         "6:24 params.max_travel: random [low, high] needs low < high, got [0.3, 0.1]",
         "7:12 params.lift_mm: one of grid or random, alone (got grid, random)",
         "8:25 params.contact_speed: grid takes a list of values, got []",

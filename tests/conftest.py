@@ -1,8 +1,10 @@
-"""The suite's own setting: a developer's recipe search path must not change what the tests find.
-The fixtures (blackboard isolation, cells, emulators) come from vfgrasp_bt.app.pytest_plugin,
-which the package installs as a pytest plugin."""
+"""The suite's own setting: a developer's recipe search path must not change what the tests find,
+and `write` makes files under a test's folder. The fixtures (blackboard isolation, cells,
+emulators) come from vfgrasp_bt.app.pytest_plugin, which the package installs as a pytest plugin."""
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import pytest
 
@@ -12,3 +14,14 @@ from vfgrasp_bt.app.recipe.paths import ENV_VAR
 @pytest.fixture(autouse=True)
 def no_user_search_path(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.delenv(ENV_VAR, raising=False)
+
+
+@pytest.fixture
+def write(tmp_path: Path):
+    """write('trees/x.yaml', text) -> the path, folders created."""
+    def _write(rel: str, text: str) -> Path:
+        p = tmp_path / rel
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.write_text(text, encoding="utf-8")
+        return p
+    return _write

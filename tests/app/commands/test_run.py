@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import subprocess
-from pathlib import Path
 
 import pytest
 
@@ -13,17 +12,6 @@ from vfgrasp_bt.app import cli
 from vfgrasp_bt.app.commands.run import cell_config_for
 from vfgrasp_bt.app.recipe.loader import load_recipe
 from vfgrasp_bt.app.recipe.paths import trees_root
-
-
-@pytest.fixture
-def write(tmp_path: Path):
-    """write('trees/x.yaml', text) -> the path, folders created."""
-    def _write(rel: str, text: str) -> Path:
-        p = tmp_path / rel
-        p.parent.mkdir(parents=True, exist_ok=True)
-        p.write_text(text, encoding="utf-8")
-        return p
-    return _write
 
 
 def test_run_an_example_on_the_mock_cell(tmp_path, capsys):

@@ -130,13 +130,3 @@ def make_registry() -> Registry:
 def reg() -> Registry:
     return make_registry()
 
-
-@pytest.fixture
-def write(tmp_path: Path):
-    """write('trees/x.yaml', text) -> the path, folders created."""
-    def _write(rel: str, text: str) -> Path:
-        p = tmp_path / rel
-        p.parent.mkdir(parents=True, exist_ok=True)
-        p.write_text(text, encoding="utf-8")
-        return p
-    return _write

@@ -15,9 +15,7 @@ tree:
     memory: true
     children:
       - capture: {}
-      - retry:
-          attempts: 2
-          child: {detect: {}}
+      - retry: {attempts: 2, child: {detect: {}}}
       - parallel: {policy: success_on_one, children: [{detect: {}}, {grip: {name: hold}}]}
 """
 

@@ -43,7 +43,7 @@ AGGRESSIVE_HAMBURGER = ("  squeeze_thresholds: {ifg1: 0.01, ifg2: 8.0, ifg3: 0.6
                         "  lift_off_mm: 15\n  lift_off_speed_mm_s: 5\n  guard_settle_frames: 2\n"
                         "  tighten_step: 0.1\n  shake_accel_mm_s2: 20000\n  shake_cycles: 4\n")
 OFF_CENTRE_CHIP = {"seed": 2, "cell": {"placement_offset_mm": [0.0, 18.0]}}
-LEFT_BEHIND_CHIP = {"seed": 2, "cell": {"placement_offset_mm": [0.0, 22.0]}}
+LEFT_BEHIND_CHIP = {"seed": 2, "cell": {"placement_offset_mm": [0.0, 24.0]}}
 
 
 def run(recipe_path: str, run_dir: str, seed: int = 0, cell_overrides: dict | None = None) -> dict:

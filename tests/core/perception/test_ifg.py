@@ -97,19 +97,19 @@ def test_ifg3_known_3d_displacement_of_a_textured_surface(box_scene):
     assert still.ifg3 == pytest.approx(0.0, abs=0.05)
 
 
-def test_ifg3_does_not_count_in_a_frame_where_the_fingers_jump(box_scene):
-    """The same 1 mm move of the item reads as IfG3 while the hand is still, not while the fingers
-    jump (a grip relaxing carries the whole item along: no deformation)."""
+def test_ifg3_can_be_told_not_to_count_in_a_frame_where_the_fingers_jump(box_scene):
+    """The same 1 mm move of the item reads as IfG3 while the hand is still; with `ifg3_hand_still_px2`
+    set, not while the fingers jump (a grip relaxing carries the whole item along: no deformation)."""
     state = ObjectState(z_m=0.13)
     moved = state.moved(dz_m=0.001)
     still = Squeeze(box_scene, state, closure=0.1, thresholds=THRESHOLDS).step(0.1, moved)[0]
     assert still.ifg3 == pytest.approx(1.0, abs=0.1) and still.fired == "ifg3"
-    jumped = Squeeze(box_scene, state, closure=0.1, thresholds=THRESHOLDS).step(0.13, moved)[0]
+    still_only = PerceptionSettings(ifg3_hand_still_px2=1.0)
+    jumped = Squeeze(box_scene, state, closure=0.1, settings=still_only, thresholds=THRESHOLDS).step(0.13, moved)[0]
     assert jumped.ifg1 > 1.0 and jumped.ifg3 == pytest.approx(1.0, abs=0.15)
     assert not jumped.satisfied[2] and jumped.fired is None
-    always = PerceptionSettings(ifg3_hand_still_px2=0.0)
-    counted = Squeeze(box_scene, state, closure=0.1, settings=always, thresholds=THRESHOLDS).step(0.13, moved)[0]
-    assert counted.satisfied[2]
+    counted = Squeeze(box_scene, state, closure=0.1, thresholds=THRESHOLDS).step(0.13, moved)[0]
+    assert counted.satisfied[2], "by default IfG3 counts in every frame"
 
 
 def test_ifg4_known_occluded_area(box_scene):

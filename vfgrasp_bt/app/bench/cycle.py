@@ -461,8 +461,13 @@ def main(argv: list[str] | None = None) -> int:
     if args.recording is not None and args.recording.suffix != ".db3":
         p.error(f"--recording must be a .db3 file, got {args.recording}")
     # a retried hand transaction is counted in the result; one warning line each would bury the table
-    logging.getLogger("drivers.dynamixel_hand").setLevel(logging.ERROR)
-    r = measure(args.cycles, args.recording, lambda msg: print(msg, file=sys.stderr, flush=True))
+    hand_log = logging.getLogger("drivers.dynamixel_hand")
+    level = hand_log.level
+    hand_log.setLevel(logging.ERROR)
+    try:
+        r = measure(args.cycles, args.recording, lambda msg: print(msg, file=sys.stderr, flush=True))
+    finally:
+        hand_log.setLevel(level)
     print(json.dumps(r, indent=2) if args.json else format_report(r))
     return 0 if r["target"]["ok"] else 2
 

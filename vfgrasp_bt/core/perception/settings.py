@@ -79,9 +79,11 @@ class PerceptionSettings:
     ifg1_window_frames: int = param(
         3, "1", (1, 1000), "IfG1 must stay below its threshold this many frames in a row")
     ifg3_hand_still_px2: float = param(
-        1.0, "px^2", (0, None), "IfG3 counts only in frames where the hand's centroids moved less than this "
+        0.0, "px^2", (0, None), "IfG3 counts only in frames where the hand's centroids moved less than this "
         "(summed squares, as IfG1): fingers that jump (a grip relaxing as the squeeze starts) carry the whole "
-        "item along, which is no deformation (0: always counts)")
+        "item along, which is no deformation (0, the default: always counts; a squeeze stopped early is "
+        "safe, the hold rises when the item slips, while one that runs on past a fragile item's first "
+        "deformation crushes it)")
 
     def __post_init__(self) -> None:
         check_fields(self)

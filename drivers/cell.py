@@ -184,18 +184,7 @@ def _extends_chain(path: Path) -> list[yamlsafe.LocDict]:
 def merge_configs(base: yamlsafe.LocDict, top: yamlsafe.LocDict) -> yamlsafe.LocDict:
     """`top` over `base`: mappings merge key by key, any other value replaces. Every value keeps the
     YAML position of the file that set it, so a later problem names that file."""
-    out = yamlsafe.LocDict()
-    out.loc = top.loc
-    for k, v in base.items():
-        out[k] = v
-        out.key_locs[k], out.value_locs[k] = base.key_loc(k), base.value_loc(k)
-    for k, v in top.items():
-        if isinstance(out.get(k), yamlsafe.LocDict) and isinstance(v, yamlsafe.LocDict):
-            out[k] = merge_configs(out[k], v)
-        else:
-            out[k] = v
-        out.key_locs[k], out.value_locs[k] = top.key_loc(k), top.value_loc(k)
-    return out
+    return yamlsafe.located_overlay(base, top, deep=True)
 
 
 def parse_safe_state(config: yamlsafe.LocDict) -> SafeState:

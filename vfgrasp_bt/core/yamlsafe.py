@@ -74,6 +74,34 @@ def loc_of(container: Any, key: Any = None) -> Location:
     return Location("<memory>")
 
 
+def located_copy(src: Mapping[str, Any], drop: tuple[str, ...] = ()) -> LocDict:
+    """`src` without the keys `drop`, each value keeping the position it was read at."""
+    out = LocDict()
+    out.loc = loc_of(src)
+    for k, v in src.items():
+        if k in drop:
+            continue
+        out[k] = v
+        if isinstance(src, LocDict):
+            out.key_locs[k], out.value_locs[k] = src.key_loc(k), src.value_loc(k)
+    return out
+
+
+def located_overlay(base: Mapping[str, Any], top: Mapping[str, Any], deep: bool = False) -> LocDict:
+    """`top`'s keys over `base`'s, each value keeping the position of the file that set it; `deep`:
+    two mappings under one key merge key by key (else `top`'s replaces)."""
+    out = located_copy(base)
+    for k, v in top.items():
+        if deep and isinstance(out.get(k), Mapping) and isinstance(v, Mapping):
+            v = located_overlay(out[k], v, deep=True)
+        out[k] = v
+        if isinstance(top, LocDict):
+            out.key_locs[k], out.value_locs[k] = top.key_loc(k), top.value_loc(k)
+    if isinstance(top, LocDict):
+        out.loc = top.loc
+    return out
+
+
 def _mark(file: str, node: yaml.Node) -> Location:
     return Location(file, node.start_mark.line + 1, node.start_mark.column + 1)
 

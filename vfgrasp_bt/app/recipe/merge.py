@@ -11,18 +11,15 @@ from typing import Any
 
 from vfgrasp_bt.app.recipe.spec import Overridden, plain
 from vfgrasp_bt.core.errors import Location
-from vfgrasp_bt.core.yamlsafe import LocDict
+from vfgrasp_bt.core.yamlsafe import LocDict, located_copy
 
 History = dict[str, list[Overridden]]
 
 
 def deep_merge(base: LocDict, top: LocDict, prefix: str, history: History) -> LocDict:
     """`top` merged over `base`; `prefix` names the section ('limits') for history keys."""
-    out = LocDict()
+    out = located_copy(base)
     out.loc = top.loc
-    for k, v in base.items():
-        out[k] = v
-        out.key_locs[k], out.value_locs[k] = base.key_loc(k), base.value_loc(k)
     for k, v in top.items():
         key = f"{prefix}.{k}"
         if k in out and isinstance(out[k], LocDict) and isinstance(v, LocDict):

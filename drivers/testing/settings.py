@@ -9,9 +9,12 @@ from drivers.mg400 import MG400Settings
 from drivers.testing.dynamixel_emulator import DynamixelEmulator
 from drivers.testing.mg400_emulator import MG400Emulator
 
+OPEN_COUNTS, CLOSED_COUNTS = 205, 3071
+"""The emulated fingers' open and closed encoder counts (Yale's 0.05 and 0.75 of a turn)."""
 
 def hand_settings(port: str, **kw) -> DynamixelHandSettings:
-    fingers = {"left": FingerCalibration(1, 205, 3071), "right": FingerCalibration(2, 205, 3071)}
+    fingers = {"left": FingerCalibration(1, OPEN_COUNTS, CLOSED_COUNTS),
+               "right": FingerCalibration(2, OPEN_COUNTS, CLOSED_COUNTS)}
     # a loaded 2-core machine can starve the emulator thread past the SDK's ~34 ms reply deadline
     # several times in a row (docs/hardware.md §5): more retries here, still counted by the tests
     kw.setdefault("retries", 5)
@@ -38,8 +41,8 @@ hand:
   baud: 1000000
   retries: 5
   fingers:
-    left: {{id: 1, open_counts: 205, closed_counts: 3071}}
-    right: {{id: 2, open_counts: 205, closed_counts: 3071}}
+    left: {{id: 1, open_counts: {OPEN_COUNTS}, closed_counts: {CLOSED_COUNTS}}}
+    right: {{id: 2, open_counts: {OPEN_COUNTS}, closed_counts: {CLOSED_COUNTS}}}
 arm:
   driver: mg400
   host: 127.0.0.1

@@ -22,7 +22,7 @@ import time
 import traceback
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -35,6 +35,7 @@ from vfgrasp_bt.app.cycle_timing import CycleTimes, StepVisitor, TimedCamera
 from vfgrasp_bt.app.live import LiveError, LiveSink
 from vfgrasp_bt.app.record import RecordError, RunRecord, claim_run_dir, create_run_dir, to_jsonable
 from vfgrasp_bt.app.run_info import run_metadata
+from vfgrasp_bt.app.run_options import RunOptions, RunResult, StopRequested
 from vfgrasp_bt.app.run_summary import (
     StageRecord,
     fmt,
@@ -53,38 +54,6 @@ from vfgrasp_bt.core.limits import Limits
 log = logging.getLogger("vfgrasp.run")
 
 TickHandler = Callable[[py_trees.trees.BehaviourTree], None]
-
-
-@dataclass
-class RunOptions:
-    timeout_s: float = 120.0
-    run_dir: Path | None = None
-    runs_root: Path = Path("runs")
-    frames_every: int = 1
-    image_format: str = "png"
-    handle_signals: bool = True
-    quiet: bool = False
-    progress_period_s: float = 1.0
-    summary_period_s: float = 1.0
-    """Wall time between interim summary.json updates while nothing happens (events update it too)."""
-    live_port: int | None = None
-    tree_view: bool = False
-
-
-@dataclass
-class RunResult:
-    outcome: str
-    reason: str
-    run_dir: Path
-    summary: dict[str, Any] = field(default_factory=dict)
-
-    @property
-    def ok(self) -> bool:
-        return self.outcome == "success"
-
-
-class StopRequested(Exception):
-    """A signal asked the run to stop."""
 
 
 def implicit_children(perception_settings: Any = None) -> list[py_trees.behaviour.Behaviour]:

@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import json
 import logging
-import multiprocessing
 import queue
 import sys
 import tempfile
@@ -41,7 +40,6 @@ FPS, RESOLUTION = 90, "848x480"
 PERIOD_MS = 1000.0 / FPS
 TARGET_P95_MS = PERIOD_MS / 2
 STEPS = ("read", "perceive", "tick", "act", "total")
-OPEN_COUNTS = 205  # the fingers' open position in the emulated cell's config (drivers/testing/settings.py)
 RECIPE_TEXT = """\
 recipe: cycle-squeeze
 version: 1
@@ -237,66 +235,6 @@ def record_squeeze(recipe: Any, path: Path, run_dir: Path) -> dict[str, Any]:
             "path": str(path)}
 
 
-# -- the emulators, in a process of their own -----------------------------------------------------------
-
-
-def serve_emulators(conn: Any, home: tuple[float, float, float, float], open_counts: int) -> None:
-    """The emulator process: the two-servo bus (one servo step per sync read) and the MG400 at `home`;
-    sends their addresses, then answers 'reset' (fingers open, torque off) until 'stop'."""
-    from drivers.testing.dynamixel_emulator import DynamixelEmulator, Servo
-    from drivers.testing.mg400_emulator import MG400Emulator
-
-    with DynamixelEmulator([Servo(1), Servo(2)], auto_step=True) as bus, MG400Emulator(home=home) as robot:
-        conn.send({"port": bus.port, "ports": robot.ports})
-        while (command := conn.recv()) != "stop":
-            if command == "reset":
-                with bus.lock:
-                    for servo in bus.servos.values():
-                        servo.reset_ram(present_position=open_counts)
-            conn.send("ok")
-
-
-@dataclass(frozen=True)
-class Addresses:
-    """Where the emulators listen (what `lab_config_text` reads from them)."""
-
-    port: str
-    ports: dict[str, int]
-
-
-class Emulators:
-    """The emulator process, started and stopped with `with`."""
-
-    def __init__(self, home: tuple[float, float, float, float]):
-        ctx = multiprocessing.get_context("spawn")
-        self.conn, child = ctx.Pipe()
-        self.process = ctx.Process(target=serve_emulators, args=(child, home, OPEN_COUNTS), name="emulators",
-                                   daemon=True)
-
-    def __enter__(self) -> Emulators:
-        self.process.start()
-        try:
-            got = self.conn.recv()
-        except EOFError:
-            raise RuntimeError(f"the emulator process ended before it was ready (exit {self.process.exitcode})") \
-                from None
-        self.addresses = Addresses(got["port"], got["ports"])
-        return self
-
-    def reset(self) -> None:
-        self.conn.send("reset")
-        self.conn.recv()
-
-    def __exit__(self, *exc: object) -> None:
-        try:
-            self.conn.send("stop")
-        except OSError:
-            pass
-        self.process.join(timeout=10)
-        if self.process.is_alive():
-            self.process.kill()
-
-
 # -- the runs -------------------------------------------------------------------------------------------
 
 
@@ -353,6 +291,7 @@ def from_summaries(summaries: list[dict[str, Any]]) -> dict[str, list[float]] | 
 
 
 def measure(cycles: int, recording: Path | None, progress: Callable[[str], None]) -> dict[str, Any]:
+    from drivers.testing.emulator_process import Emulators
     from drivers.testing.settings import lab_config_text
     from vfgrasp_bt.app.recipe.loader import load_recipe
     from vfgrasp_bt.app.recipe.paths import trees_root

@@ -38,26 +38,10 @@ from typing import Any
 
 from drivers.sim.catalogue import AXES, load_each, load_named, read_yaml, yaml_names
 from drivers.sim.family_parse import parse_family
-from drivers.sim.family_types import (
-    AXIS_SHAPES,
-    MAX_MASS_G,
-    MAX_X_MM,
-    SIZE_RANGE_MM,
-    SOFT_KEYS,
-    ColourSource,
-    Family,
-    Properties,
-    SizeRule,
-    Span,
-    TextureRange,
-    Variant,
-    envelope_volume_cm3,
-    size_bounds,
-)
+from drivers.sim.family_types import AXIS_SHAPES, Family, Span, envelope_volume_cm3, size_bounds
 
-__all__ = ["AXIS_SHAPES", "FAMILIES_DIR", "MAX_MASS_G", "MAX_X_MM", "SIZE_RANGE_MM", "SOFT_KEYS", "ColourSource",
-           "Family", "Properties", "SizeRule", "Span", "TextureRange", "Variant", "describe", "envelope_volume_cm3",
-           "family_names", "load_families", "load_family", "load_family_file", "parse_family", "size_bounds"]
+__all__ = ["FAMILIES_DIR", "Family", "describe", "envelope_volume_cm3", "family_names", "load_families", "load_family",
+           "load_family_file", "parse_family", "size_bounds"]
 
 FAMILIES_DIR = Path(__file__).parent / "families"
 

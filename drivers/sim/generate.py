@@ -15,18 +15,9 @@ from typing import Any
 import numpy as np
 import yaml
 
+from drivers.sim import family_types as ranges
 from drivers.sim.catalogue import ObjectSpec, dot_color, in_hand_range, parse_object
-from drivers.sim.family import (
-    AXIS_SHAPES,
-    MAX_MASS_G,
-    MAX_X_MM,
-    SIZE_RANGE_MM,
-    SOFT_KEYS,
-    ColourSource,
-    Family,
-    Variant,
-    envelope_volume_cm3,
-)
+from drivers.sim.family_types import ColourSource, Family, Variant
 from vfgrasp_bt.core import yamlsafe
 from vfgrasp_bt.core.errors import ObjectFileError
 
@@ -90,20 +81,21 @@ def draw_object(family: Family, seed: int, k: int) -> dict[str, Any]:
     size: dict[str, float] = {}
     for ax, rule in v.sizes:
         raw = rule.span.draw(rng) if rule.span is not None else size[str(rule.of)] * rule.ratio.draw(rng)
-        size[ax] = min(max(_sig(raw), SIZE_RANGE_MM[0]), MAX_X_MM if ax == "x" else SIZE_RANGE_MM[1])
+        low, high = ranges.SIZE_RANGE_MM
+        size[ax] = min(max(_sig(raw), low), ranges.MAX_X_MM if ax == "x" else high)
     dims = (size["x"], size["y"], size["z"])
-    use_axis = shape in AXIS_SHAPES and axis != "z"
+    use_axis = shape in ranges.AXIS_SHAPES and axis != "z"
     if p.mass_g is not None:
         mass = p.mass_g.draw(rng)
     else:
-        mass = p.density_g_cm3.draw(rng) * envelope_volume_cm3(shape, axis if use_axis else "z", dims)  # type: ignore[union-attr]
+        mass = p.density_g_cm3.draw(rng) * ranges.envelope_volume_cm3(shape, axis if use_axis else "z", dims)  # type: ignore[union-attr]
     obj: dict[str, Any] = {"name": f"{family.name}_s{seed}_{k}",
                            "description": f"{v.label} ({family.name} family, seed {seed}, item {k})",
                            "shape": shape}
     if use_axis:
         obj["axis"] = axis
     obj["size_mm"] = list(dims)
-    obj["mass_g"] = min(max(_sig(mass), 0.1), MAX_MASS_G)
+    obj["mass_g"] = min(max(_sig(mass), 0.1), ranges.MAX_MASS_G)
     tex = p.texture
     texture = None
     if tex is not None:
@@ -115,7 +107,7 @@ def draw_object(family: Family, seed: int, k: int) -> dict[str, Any]:
     obj["appearance"] = {"colors_bgr": colours, "texture": texture if texture else "none"}
     if p.young_pa is not None:
         obj["young_pa"] = _sig(p.young_pa.draw(rng))
-        for key in SOFT_KEYS:
+        for key in ranges.SOFT_KEYS:
             span = getattr(p, key)
             if span is not None:
                 obj[key] = _sig(span.draw(rng), 2 if key != "damping" else 3)

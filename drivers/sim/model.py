@@ -124,35 +124,33 @@ GREY_RGBA = "0.55 0.55 0.57 1"
 def _finger(name: str, sign: int, h: HandGeometry) -> str:
     """One finger; sign -1 = left (at -x, closes towards +x), +1 = right."""
     axis = f"0 {sign} 0"    # positive angle = closing for both fingers
-    t, w = h.link_thickness_m / 2, h.link_width_m / 2
-    pad_x = -sign * (t + h.pad_thickness_m / 2)
-    pt = h.pad_thickness_m / 2
     joint = 'damping="0.004" armature="0.0001" limited="true"'
-    prox_pad_half = h.proximal_m / 2 - 0.006
-    dist_pad_half = h.distal_m / 2 - 0.004
+    proximal = _link(name, "proximal", h.proximal_m, h.proximal_m / 2 - 0.006, 0.02, sign, h)
+    distal = _link(name, "distal", h.distal_m, h.distal_m / 2 - 0.004, 0.015, sign, h)
     return f"""
         <body name="{name}_proximal" gravcomp="1" pos="{_f(sign * h.link_x_m, 0, h.hinge_z_m)}">
           <joint name="{name}_j1" type="hinge" axis="{axis}" range="0 {h.q1_max_rad}" {joint}
-                 stiffness="{h.k1_nm_rad}" springref="{-h.preload_rad}"/>
-          <geom name="{name}_proximal_link" type="box" size="{_f(t, w, h.proximal_m / 2)}"
-                pos="{_f(0, 0, -h.proximal_m / 2)}" mass="0.02" rgba="{HAND_RGBA}" class="hand"/>
-          <geom name="{name}_proximal_pad" type="box" size="{_f(pt, w * 0.9, prox_pad_half)}"
-                pos="{_f(pad_x, 0, -h.proximal_m / 2)}" mass="0.002" rgba="{HAND_RGBA}" class="pad"/>
-          <site name="{name}_proximal_touch" type="box"
-                size="{_f(pt + 0.004, w * 0.9 + 0.002, prox_pad_half + 0.002)}"
-                pos="{_f(pad_x - sign * 0.002, 0, -h.proximal_m / 2)}" rgba="0 0 0 0"/>
+                 stiffness="{h.k1_nm_rad}" springref="{-h.preload_rad}"/>{proximal}
           <body name="{name}_distal" gravcomp="1" pos="{_f(0, 0, -h.proximal_m)}">
             <joint name="{name}_j2" type="hinge" axis="{axis}" range="{-h.q2_out_rad} {h.q2_max_rad}" {joint}
-                   stiffness="{h.k2_nm_rad}" springref="0"/>
-            <geom name="{name}_distal_link" type="box" size="{_f(t, w, h.distal_m / 2)}"
-                  pos="{_f(0, 0, -h.distal_m / 2)}" mass="0.015" rgba="{HAND_RGBA}" class="hand"/>
-            <geom name="{name}_distal_pad" type="box" size="{_f(pt, w * 0.9, dist_pad_half)}"
-                  pos="{_f(pad_x, 0, -h.distal_m / 2)}" mass="0.002" rgba="{HAND_RGBA}" class="pad"/>
-            <site name="{name}_distal_touch" type="box"
-                  size="{_f(pt + 0.004, w * 0.9 + 0.002, dist_pad_half + 0.002)}"
-                  pos="{_f(pad_x - sign * 0.002, 0, -h.distal_m / 2)}" rgba="0 0 0 0"/>
+                   stiffness="{h.k2_nm_rad}" springref="0"/>{distal}
           </body>
         </body>"""
+
+
+def _link(name: str, part: str, length_m: float, pad_half_m: float, mass_kg: float, sign: int,
+          h: HandGeometry) -> str:
+    """One phalanx of a finger: the link, its pad on the closing side, and the touch sensor's site
+    (a little larger than the pad) that reads the pad's contact force."""
+    t, w, pt = h.link_thickness_m / 2, h.link_width_m / 2, h.pad_thickness_m / 2
+    pad_x, mid = -sign * (t + pt), -length_m / 2
+    return f"""
+          <geom name="{name}_{part}_link" type="box" size="{_f(t, w, length_m / 2)}"
+                pos="{_f(0, 0, mid)}" mass="{mass_kg:g}" rgba="{HAND_RGBA}" class="hand"/>
+          <geom name="{name}_{part}_pad" type="box" size="{_f(pt, w * 0.9, pad_half_m)}"
+                pos="{_f(pad_x, 0, mid)}" mass="0.002" rgba="{HAND_RGBA}" class="pad"/>
+          <site name="{name}_{part}_touch" type="box" size="{_f(pt + 0.004, w * 0.9 + 0.002, pad_half_m + 0.002)}"
+                pos="{_f(pad_x - sign * 0.002, 0, mid)}" rgba="0 0 0 0"/>"""
 
 
 def _object_assets(obj: ObjectSpec) -> str:

@@ -10,6 +10,7 @@ cell computer has two cores shared with librealsense and the controller).
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import platform
 import sys
@@ -99,53 +100,60 @@ class _Watch:
         self.turn.update(obs)
 
 
-def run_roi(seq: Sequence, points: int) -> tuple[dict[str, dict[str, float]], list[Observation], list]:
-    settings = PerceptionSettings(track_points=points)
-    perceiver = Perceiver(settings)
-    watch = _Watch(GraspIndexMonitor(BENCH_THRESHOLDS, settings))
-    times: dict[str, list[float]] = {k: [] for k in ROI_STAGES}
+def _timed_squeeze(seq: Sequence, watch: _Watch, observe: Any, stages: tuple[str, ...]
+                   ) -> tuple[dict[str, dict[str, float]], list[Observation], list]:
+    """Every frame through `observe(frame, lap)` (which calls `lap()` after each of its steps), then the
+    indices and the guards, each step timed: `stages` names the steps in that order, then the total."""
+    times: dict[str, list[float]] = {k: [] for k in stages}
     clock = time.perf_counter
+    marks: list[float] = []
+
+    def lap() -> None:
+        marks.append(clock())
+
     for i, frame in enumerate(seq.frames):
-        t0 = clock()
-        hand = perceiver.observe_hand(frame)
-        t1 = clock()
-        obj = perceiver.observe_object(frame, seq.model)
-        t2 = clock()
-        con = perceiver.contact(hand, obj, frame.shape)
-        t3 = clock()
-        obs = Observation(hand, obj, con, frame.index, frame.timestamp_s)
+        marks.clear()
+        lap()
+        obs = observe(frame, lap)
         if i == 0:
             watch.start(frame, obs)
             continue
         watch.indices(frame, obs)
-        t4 = clock()
+        lap()
         watch.guards(obs)
-        t5 = clock()
-        for k, dt in zip(ROI_STAGES, (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4, t5 - t0), strict=True):
+        lap()
+        steps = [b - a for a, b in itertools.pairwise(marks)] + [marks[-1] - marks[0]]
+        for k, dt in zip(stages, steps, strict=True):
             times[k].append(dt)
     return {k: _stats(v) for k, v in times.items()}, watch.observations, watch.values
+
+
+def run_roi(seq: Sequence, points: int) -> tuple[dict[str, dict[str, float]], list[Observation], list]:
+    settings = PerceptionSettings(track_points=points)
+    perceiver = Perceiver(settings)
+
+    def observe(frame: Any, lap: Any) -> Observation:
+        hand = perceiver.observe_hand(frame)
+        lap()
+        obj = perceiver.observe_object(frame, seq.model)
+        lap()
+        con = perceiver.contact(hand, obj, frame.shape)
+        lap()
+        return Observation(hand, obj, con, frame.index, frame.timestamp_s)
+
+    return _timed_squeeze(seq, _Watch(GraspIndexMonitor(BENCH_THRESHOLDS, settings)), observe, ROI_STAGES)
 
 
 def run_naive(seq: Sequence, points: int) -> tuple[dict[str, dict[str, float]], list[Observation], list]:
     settings = PerceptionSettings(track_points=points)
     perceiver = NaivePerceiver(settings)
-    watch = _Watch(NaiveGraspIndexMonitor(BENCH_THRESHOLDS, settings))
-    times: dict[str, list[float]] = {k: [] for k in NAIVE_STAGES}
-    clock = time.perf_counter
-    for i, frame in enumerate(seq.frames):
-        t0 = clock()
+
+    def observe(frame: Any, lap: Any) -> Observation:
         obs = perceiver.observe(frame, seq.model)
-        t1 = clock()
-        if i == 0:
-            watch.start(frame, obs)
-            continue
-        watch.indices(frame, obs)
-        t2 = clock()
-        watch.guards(obs)
-        t3 = clock()
-        for k, dt in zip(NAIVE_STAGES, (t1 - t0, t2 - t1, t3 - t2, t3 - t0), strict=True):
-            times[k].append(dt)
-    return {k: _stats(v) for k, v in times.items()}, watch.observations, watch.values
+        lap()
+        return obs
+
+    return _timed_squeeze(seq, _Watch(NaiveGraspIndexMonitor(BENCH_THRESHOLDS, settings)), observe, NAIVE_STAGES)
 
 
 def agreement(roi: tuple[list[Observation], list], naive: tuple[list[Observation], list]) -> dict[str, float]:

@@ -73,6 +73,20 @@ class _Checker:
             for key in getattr(cls, "writes", ()):
                 self.writers.setdefault(key, []).append(n.path)
 
+    def _in_turn(self, kids: list[NodeSpec], start: Keys, onward: str) -> tuple[Keys | None, list[Keys | None]]:
+        """Children ticked in turn, each from where the one before ended `onward` (a sequence goes on on
+        success, a selector on failure): the keys where the last one ends so, and each child's other end.
+        A child after one that never ends `onward` is unreachable."""
+        cur: Keys | None = start
+        others: list[Keys | None] = []
+        for c in kids:
+            if cur is None:
+                break
+            ends = self.visit(c, cur)
+            others.append(ends.failure if onward == "success" else ends.success)
+            cur = ends.success if onward == "success" else ends.failure
+        return cur, others
+
     def visit(self, node: NodeSpec, start: Keys) -> Ends:
         if node.kind == "behaviour":
             return self._leaf(node, start)
@@ -80,24 +94,10 @@ class _Checker:
         if not kids:
             return Ends(start, start)
         if node.tag == "sequence":
-            cur: Keys | None = start
-            fails: list[Keys | None] = []
-            for c in kids:
-                if cur is None:  # unreachable: an earlier child never succeeds
-                    break
-                ends = self.visit(c, cur)
-                fails.append(ends.failure)
-                cur = ends.success
+            cur, fails = self._in_turn(kids, start, onward="success")
             return Ends(cur, _inter(fails))
         if node.tag == "selector":
-            cur = start
-            succs: list[Keys | None] = []
-            for c in kids:
-                if cur is None:  # unreachable: an earlier child never fails
-                    break
-                ends = self.visit(c, cur)
-                succs.append(ends.success)
-                cur = ends.failure
+            cur, succs = self._in_turn(kids, start, onward="failure")
             return Ends(_inter(succs), cur)
         if node.tag == "parallel":
             ends_all = [self.visit(c, start) for c in kids]

@@ -17,6 +17,7 @@ import numpy as np
 from vfgrasp_bt.core.types import Frame, Intrinsics
 
 if TYPE_CHECKING:
+    from vfgrasp_bt.core.camera_mount import CameraInHand
     from vfgrasp_bt.core.perception.segmentation import ObjectObservation
 
 Rect = tuple[int, int, int, int]
@@ -166,6 +167,22 @@ def object_depth_pixels(frame: Frame, obs: ObjectObservation) -> tuple[np.ndarra
     uv = np.column_stack([xs + obs.roi[0], ys + obs.roi[1]])
     z, valid = sample_depth_m(frame, uv)
     return uv[valid], z[valid]
+
+
+def top_cap_mm(frame: Frame, obs: ObjectObservation, mount: CameraInHand, cap_share: float,
+               low_percentile: float = 2.0, min_points: int = 10) -> tuple[np.ndarray, float, float, int] | None:
+    """The item's top cap in the hand frame: its depth points (mm) within `cap_share` of its height from
+    its top, the height running from the `low_percentile` to the 98th percentile of hand z (all points
+    when fewer than 5 are in the cap). Returns (cap points, low z, top z, depth points); None with
+    fewer than `min_points`. An oblique camera sees the far side only above its grazing line; the top
+    cap it sees whole."""
+    uv, z = object_depth_pixels(frame, obs)
+    if len(z) < min_points:
+        return None
+    points = mount.pixels_to_hand_mm(frame.intrinsics, uv, z)
+    low_z, top_z = np.percentile(points[:, 2], [low_percentile, 98.0])
+    cap = points[points[:, 2] >= top_z - cap_share * (top_z - low_z)]
+    return (cap if len(cap) >= 5 else points), float(low_z), float(top_z), len(z)
 
 
 def object_width_mm(frame: Frame, obs: ObjectObservation, row_share: float = 0.9) -> float | None:

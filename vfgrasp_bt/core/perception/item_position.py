@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from vfgrasp_bt.core.camera_mount import CameraInHand
-from vfgrasp_bt.core.perception.geometry import object_depth_pixels, sample_depth_m
+from vfgrasp_bt.core.perception.geometry import object_depth_pixels, sample_depth_m, top_cap_mm
 from vfgrasp_bt.core.perception.segmentation import ObjectObservation
 from vfgrasp_bt.core.types import Frame, Pose
 
@@ -51,15 +51,10 @@ def across_centre_mm(frame: Frame, obj: ObjectObservation, mount: CameraInHand, 
     of its height. An oblique camera sees the near side down to the table but the far side only
     above its grazing line, so the whole region's extent (or mean) is pulled towards the camera;
     the top cap is seen whole. None with too little depth."""
-    uv, z = object_depth_pixels(frame, obj)
-    if len(z) < MIN_POINTS:
+    found = top_cap_mm(frame, obj, mount, cap_share, min_points=MIN_POINTS)
+    if found is None:
         return None
-    points = mount.pixels_to_hand_mm(frame.intrinsics, uv, z)
-    low_z, top_z = np.percentile(points[:, 2], [2.0, 98.0])
-    cap = points[points[:, 2] >= top_z - cap_share * (top_z - low_z)]
-    if len(cap) < 5:
-        cap = points
-    low, high = np.percentile(cap[:, 1], [2.0, 98.0])
+    low, high = np.percentile(found[0][:, 1], [2.0, 98.0])
     return float((low + high) / 2.0)
 
 

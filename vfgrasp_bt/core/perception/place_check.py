@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from vfgrasp_bt.core.camera_mount import CameraInHand
-from vfgrasp_bt.core.perception.geometry import object_depth_pixels
+from vfgrasp_bt.core.perception.geometry import top_cap_mm
 from vfgrasp_bt.core.perception.segmentation import ObjectObservation
 from vfgrasp_bt.core.types import Frame, Pose
 
@@ -52,17 +52,12 @@ def to_world(spot: ItemSpot, arm: Pose) -> ItemSpot:
 
 def item_spot(frame: Frame, obj: ObjectObservation, mount: CameraInHand) -> ItemSpot | None:
     """The item's spot in the hand frame from its depth points; None with too few of them."""
-    uv, z = object_depth_pixels(frame, obj)
-    if len(z) < MIN_POINTS:
+    found = top_cap_mm(frame, obj, mount, CAP_SHARE, low_percentile=5.0, min_points=MIN_POINTS)
+    if found is None:
         return None
-    points = mount.pixels_to_hand_mm(frame.intrinsics, uv, z)
-    low_z, top_z = np.percentile(points[:, 2], [5.0, 98.0])
-    cap = points[points[:, 2] >= top_z - CAP_SHARE * (top_z - low_z)]
-    if len(cap) < 5:
-        cap = points
+    cap, low_z, top_z, n = found
     (x_lo, y_lo), (x_hi, y_hi) = np.percentile(cap[:, :2], [2.0, 98.0], axis=0)
-    return ItemSpot(float((x_lo + x_hi) / 2.0), float((y_lo + y_hi) / 2.0), float(top_z), float(low_z),
-                    len(z))
+    return ItemSpot(float((x_lo + x_hi) / 2.0), float((y_lo + y_hi) / 2.0), top_z, low_z, n)
 
 
 @dataclass(frozen=True)

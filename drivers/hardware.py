@@ -95,6 +95,17 @@ class _Parser:
             return None
         return raw
 
+    def driver_section(self, key: str, driver: str) -> Mapping[str, Any] | None:
+        """The required section `key`, when its `driver` is the one this cell drives it with."""
+        sec = self.section(key)
+        if sec is None:
+            return None
+        if sec.get("driver") != driver:
+            self.problem(sec, "driver" if "driver" in sec else None,
+                         f"{key}.driver must be {driver}, got {sec.get('driver')!r}", f"{key}.driver")
+            return None
+        return sec
+
     def value(self, sec: Mapping[str, Any], key: str, kind: str, path: str, default: Any) -> Any:
         """Check one value against a settings field's type (as written in its annotation)."""
         if key not in sec:
@@ -180,12 +191,8 @@ class _Parser:
         return cls(**v)
 
     def hand(self) -> DynamixelHandSettings | None:
-        sec = self.section("hand")
+        sec = self.driver_section("hand", "dynamixel")
         if sec is None:
-            return None
-        if sec.get("driver") != "dynamixel":
-            self.problem(sec, "driver" if "driver" in sec else None,
-                         f"hand.driver must be dynamixel, got {sec.get('driver')!r}", "hand.driver")
             return None
         v = self.settings(DynamixelHandSettings, sec, "hand", skip=("fingers",))
         self.choice(sec, "model", v["model"], list(MODELS), "hand.model")
@@ -227,12 +234,8 @@ class _Parser:
         return DynamixelHandSettings(fingers=cal, **v)
 
     def arm(self) -> MG400Settings | None:
-        sec = self.section("arm")
+        sec = self.driver_section("arm", "mg400")
         if sec is None:
-            return None
-        if sec.get("driver") != "mg400":
-            self.problem(sec, "driver" if "driver" in sec else None,
-                         f"arm.driver must be mg400, got {sec.get('driver')!r}", "arm.driver")
             return None
         v = self.settings(MG400Settings, sec, "arm")
         if isinstance(v["speed_factor"], int) and not 1 <= v["speed_factor"] <= 100:

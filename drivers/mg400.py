@@ -31,6 +31,7 @@ from drivers.mg400_protocol import (
     ROBOT_MODES,
     CommandLink,
     Feedback,
+    connect,
     format_number,
     parse_feedback,
 )
@@ -190,11 +191,7 @@ class MG400Arm:
 
     def _open_feedback(self) -> None:
         s = self.settings
-        try:
-            sock = socket.create_connection((s.host, s.feedback_port), timeout=s.connect_timeout_s)
-        except OSError as e:
-            raise ConnectionLost(self.device, f"cannot connect to the feedback port {s.feedback_port}: "
-                                 f"{e.strerror or e}") from None
+        sock = connect(self.device, "feedback", s.host, s.feedback_port, s.connect_timeout_s)
         sock.settimeout(s.feedback_timeout_s)
         self._feedback_sock = sock
 

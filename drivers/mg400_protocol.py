@@ -113,6 +113,14 @@ class LinkSettings(Protocol):
     def reconnect_delay_s(self) -> float: ...
 
 
+
+def connect(device: str, role: str, host: str, port: int, timeout_s: float) -> socket.socket:
+    """A TCP connection to one of the controller's ports; ConnectionLost naming the port when refused."""
+    try:
+        return socket.create_connection((host, port), timeout=timeout_s)
+    except OSError as e:
+        raise ConnectionLost(device, f"cannot connect to the {role} port {port}: {e.strerror or e}") from None
+
 class CommandLink:
     """One request/reply TCP client (dashboard or motion) that reconnects on demand, up to
     `reconnect_attempts` times; `reconnects` counts the attempts."""
@@ -128,14 +136,9 @@ class CommandLink:
 
     def open(self) -> None:
         self.close()
-        s = self.settings
-        try:
-            sock = socket.create_connection((s.host, self.port), timeout=s.connect_timeout_s)
-        except OSError as e:
-            raise ConnectionLost(self.device, f"cannot connect to the {self.role} port {self.port}: "
-                                 f"{e.strerror or e}") from None
+        sock = connect(self.device, self.role, self.settings.host, self.port, self.settings.connect_timeout_s)
         sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
-        sock.settimeout(s.reply_timeout_s)
+        sock.settimeout(self.settings.reply_timeout_s)
         self.sock, self.buf = sock, b""
 
     def close(self) -> None:

@@ -36,6 +36,13 @@ def default_workers() -> int:
     except AttributeError:  # not on Linux
         return max(1, os.cpu_count() or 1)
 
+def add_ray_option(p: Any, what: str = "run") -> None:
+    """The `--ray ADDRESS` option of the commands that run cases on the executor."""
+    p.add_argument("--ray", metavar="ADDRESS",
+                   help=f"{what} on a Ray cluster: 'auto' (the one this machine belongs to), 'local' (a new local "
+                        "instance with --workers CPUs) or an address (pip install 'vfgrasp-bt[cluster]')")
+
+
 
 class ExecutorError(RuntimeError):
     """A case raised in a worker, or the cluster could not be reached."""

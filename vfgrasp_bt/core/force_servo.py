@@ -14,11 +14,10 @@ contact closure and `max_closure`; the integral integrates only while the comman
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
 
+from vfgrasp_bt.core.params import FromParams
 from vfgrasp_bt.core.types import PerFinger
 
 DEFAULT_SERVO_N_PER_CLOSURE = 25.0
@@ -65,7 +64,7 @@ def handed_over(previous: ServoState | None, now_s: float, handoff_s: float, fin
 
 
 @dataclass(frozen=True)
-class ServoSettings:
+class ServoSettings(FromParams):
     """`force_hold`'s law and bookkeeping parameters."""
 
     kp: float
@@ -76,9 +75,6 @@ class ServoSettings:
     max_closure: float
     lost_s: float
 
-    @classmethod
-    def from_params(cls, values: Mapping[str, Any]) -> ServoSettings:
-        return cls(**{f.name: values[f.name] for f in dataclasses.fields(cls)})
 
 
 @dataclass(frozen=True)

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from vfgrasp_bt.core import stiffness as S
-from vfgrasp_bt.core.params import Param
+from vfgrasp_bt.core.params import FromParams, Param
 from vfgrasp_bt.core.stiffness_probe import StiffnessEstimate
 
 CARRY_SPARE_PARAMS = (
@@ -50,7 +50,7 @@ HOLD_CHOICE_PARAMS = (
 
 
 @dataclass(frozen=True)
-class HoldRules:
+class HoldRules(FromParams):
     """The values of CARRY_SPARE_PARAMS and, for a limited hold, HOLD_CHOICE_PARAMS' limits: without
     them (`hold_feasible`) no hand limit applies and the probe's yield force does not cap the hold."""
 
@@ -64,10 +64,6 @@ class HoldRules:
     max_force_n: float = math.inf
     yield_share: float | None = None
 
-    @classmethod
-    def from_params(cls, values: Mapping[str, Any]) -> HoldRules:
-        """The rules from a behaviour's parameter values (the fields it declares)."""
-        return cls(**{f.name: values[f.name] for f in dataclasses.fields(cls) if f.name in values})
 
     def mass_for(self, estimate: StiffnessEstimate | None) -> float:
         """The mass to carry (g): `mass_g` when given, else the estimate's (0: unknown)."""
@@ -173,7 +169,7 @@ def refused_slope_n_per_mm(estimate: StiffnessEstimate | None) -> float | None:
 
 # force_hold's target --------------------------------------------------------------------------
 @dataclass(frozen=True)
-class TargetPolicy:
+class TargetPolicy(FromParams):
     """How `force_hold` picks its target: `target_n` when positive, else from the estimate; without a
     usable one the `fallback` (fail, present, carry); when no force carries and spares, `infeasible`
     (fail, spare, present); `grip_force` (each, max) says which probe reading a servo compares."""
@@ -183,9 +179,6 @@ class TargetPolicy:
     infeasible: str
     grip_force: str
 
-    @classmethod
-    def from_params(cls, values: Mapping[str, Any]) -> TargetPolicy:
-        return cls(**{f.name: values[f.name] for f in dataclasses.fields(cls)})
 
 
 @dataclass(frozen=True)

@@ -218,6 +218,15 @@ def param(default: Any, unit: str = "", range: tuple[float | None, float | None]
     return dataclasses.field(default=default, metadata=metadata)
 
 
+class FromParams:
+    """A dataclass of settings that a stage fills from its parameter values: `from_params(values)`
+    takes each field the values hold (the others keep their defaults)."""
+
+    @classmethod
+    def from_params(cls, values: Mapping[str, Any]) -> typing.Self:
+        return cls(**{f.name: values[f.name] for f in dataclasses.fields(cls) if f.name in values})  # type: ignore[arg-type]
+
+
 @functools.cache
 def _declared(cls: type) -> tuple[Param, ...]:
     hints = typing.get_type_hints(cls)

@@ -22,12 +22,12 @@ import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
 from vfgrasp_bt.core import stiffness as S
 from vfgrasp_bt.core.calibration import HandCalibration
+from vfgrasp_bt.core.params import FromParams
 from vfgrasp_bt.core.probe_geometry import ItemDims
 from vfgrasp_bt.core.types import PerFinger
 
@@ -104,7 +104,7 @@ def hand_compliance(given_n_per_closure: float, given_spread: float,
 
 
 @dataclass(frozen=True)
-class ProbeSettings:
+class ProbeSettings(FromParams):
     """The probe's steps, limits, fit criteria and class bounds (`estimate_stiffness`'s parameters)."""
 
     step: float
@@ -128,9 +128,6 @@ class ProbeSettings:
     pad_width_mm: float
     pad_length_mm: float
 
-    @classmethod
-    def from_params(cls, values: Mapping[str, Any]) -> ProbeSettings:
-        return cls(**{f.name: values[f.name] for f in dataclasses.fields(cls)})
 
     @property
     def checks_image(self) -> bool:

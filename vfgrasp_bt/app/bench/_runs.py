@@ -17,7 +17,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from vfgrasp_bt.app.executor import Progress, cpu_seconds, default_workers, run_cases
+from vfgrasp_bt.app.executor import Progress, add_ray_option, cpu_seconds, default_workers, run_cases
 
 if TYPE_CHECKING:
     from drivers.sim.catalogue import ObjectSpec
@@ -60,9 +60,7 @@ def add_executor_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--workers", type=_worker_counts, default=None, metavar="N[,N...]",
                    help=f"worker processes (default: the machine's cores, {default_workers()}); several, e.g. 1,2: "
                         "run the whole set once per count, print each wall time and check the rows agree")
-    p.add_argument("--ray", metavar="ADDRESS",
-                   help="run on a Ray cluster: 'auto' (the one this machine belongs to), 'local' (a new local "
-                        "instance with --workers CPUs) or an address (pip install 'vfgrasp-bt[cluster]')")
+    add_ray_option(p)
 
 
 def _worker_counts(text: str) -> tuple[int, ...]:

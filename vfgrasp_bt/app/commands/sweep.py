@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from vfgrasp_bt.app.executor import default_workers
+from vfgrasp_bt.app.executor import add_ray_option, default_workers
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -28,9 +28,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--workers", type=_positive, default=None, metavar="N",
                    help=f"worker processes (default: the machine's cores, {default_workers()}); with --ray local, "
                         "the local instance's CPUs")
-    p.add_argument("--ray", metavar="ADDRESS",
-                   help="run the cases on a Ray cluster: 'auto' (the one this machine belongs to), 'local' (a new "
-                        "local instance) or an address (pip install 'vfgrasp-bt[cluster]')")
+    add_ray_option(p, "run the cases")
     p.add_argument("--keep-runs", action="store_true", help="keep every case's run folder under DIR/runs/<case id>")
     p.add_argument("--summary", action="store_true", help="print success / damage / drop rates per parameter "
                                                           "value and per item at the end")

@@ -55,14 +55,16 @@ def damage_limit_n(item: Any) -> float:
 
 def recipe_row(recipe: str, item: Any, seed: int, run: dict[str, Any], run_dir: Path) -> dict[str, Any]:
     """One row of the table: the run's outcome, its peak pad force against the limit ground truth
-    judged with (the drawn one when randomised), and the squeeze's decision."""
+    judged with (the drawn one when randomised), the squeeze's decision, and what ground truth saw
+    (lifted, placed, dropped, damaged and how)."""
     peak = run.get("peak_pad_force_n")
     peak_n = max(peak.values()) if isinstance(peak, dict) and peak else peak
     drawn = run.get("randomised")
     limit = drawn["max_pad_force_n"]["drawn"] if drawn else damage_limit_n(item)
     row = {"recipe": recipe, "object": item_name(item), "seed": seed, "success": run["success"],
            "outcome": run["outcome"], "reason": run["reason"], "peak_pad_force_n": peak_n,
-           "limit_n": limit, "wall_s": run["wall_s"], **run_details(run_dir)}
+           "limit_n": limit, "wall_s": run["wall_s"], **run_details(run_dir),
+           **{k: run.get(k) for k in ("lifted", "placed", "dropped", "damaged", "damage")}}
     if drawn:
         row["randomised"] = drawn
     return row

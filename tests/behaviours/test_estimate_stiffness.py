@@ -7,9 +7,9 @@ import pytest
 from py_trees.common import Status
 
 from behaviours.estimate_stiffness import EstimateStiffness
-from behaviours.sense import Sense
 from drivers.mock import cell_from_rig, make_rig
 from tests.behaviours.force_world import squeeze_cell
+from tests.behaviours.rooted import behind_sense
 from vfgrasp_bt.core import keys as K
 from vfgrasp_bt.core.probe_geometry import PadGapGauge
 
@@ -18,10 +18,7 @@ def run_probe(cell, rig, start_closure, max_ticks=300, **params):
     for f in rig.hand.fingers:
         rig.hand.closure[f] = rig.hand.target[f] = start_closure
     probe = EstimateStiffness(name="probe", **params)
-    root = py_trees.composites.Sequence("root", memory=False, children=[Sense(name="sense"), probe])
-    for node in root.iterate():
-        node.setup(cell=cell)
-    rig.camera.start()
+    root = behind_sense(cell, probe)
     py_trees.blackboard.Blackboard.set(K.CONTACT_CLOSURE, dict.fromkeys(rig.hand.fingers, start_closure))
     for _ in range(max_ticks):
         root.tick_once()
@@ -183,10 +180,7 @@ def test_without_a_contact_closure_the_probe_starts_from_the_present_one():
     for f in rig.hand.fingers:
         rig.hand.closure[f] = rig.hand.target[f] = world.contact_closure()
     probe = EstimateStiffness(name="probe")
-    root = py_trees.composites.Sequence("root", memory=False, children=[Sense(name="sense"), probe])
-    for node in root.iterate():
-        node.setup(cell=cell)
-    rig.camera.start()
+    root = behind_sense(cell, probe)
     for _ in range(300):
         root.tick_once()
         cell.act()

@@ -7,8 +7,8 @@ import pytest
 from py_trees.common import Status
 
 from behaviours.force_hold import ForceHold
-from behaviours.sense import Sense
 from tests.behaviours.force_world import accepted_estimate, refused_estimate, squeeze_cell
+from tests.behaviours.rooted import behind_sense
 from vfgrasp_bt.core import keys as K
 from vfgrasp_bt.core.force_servo import ServoState
 from vfgrasp_bt.core.perception.grip_watch import GuardEvent
@@ -27,10 +27,7 @@ def make(k=0.5, stiffness_value=None, **params):
         BB.set(K.STIFFNESS, stiffness_value)
     params.setdefault("servo_n_per_closure", 1e4)  # the mock hand itself is rigid
     hold = ForceHold(name="hold", **params)
-    root = py_trees.composites.Sequence("root", memory=False, children=[Sense(name="sense"), hold])
-    for node in root.iterate():
-        node.setup(cell=cell)
-    rig.camera.start()
+    root = behind_sense(cell, hold)
     return root, hold, rig, world
 
 

@@ -7,9 +7,9 @@ import pytest
 from py_trees.common import Status
 
 from behaviours.grip_force_reached import GripForceReached
-from behaviours.sense import Sense
 from drivers.mock import cell_from_rig, make_rig
 from tests.behaviours.force_world import squeeze_cell
+from tests.behaviours.rooted import behind_sense
 
 BB = py_trees.blackboard.Blackboard
 
@@ -17,10 +17,7 @@ BB = py_trees.blackboard.Blackboard
 def make(**params):
     cell, rig, world = squeeze_cell(k_n_per_mm=0.5)
     node = GripForceReached(name="reached", **params)
-    root = py_trees.composites.Sequence("root", memory=False, children=[Sense(name="sense"), node])
-    for n in root.iterate():
-        n.setup(cell=cell)
-    rig.camera.start()
+    root = behind_sense(cell, node)
     return root, node, rig, world
 
 
@@ -78,10 +75,7 @@ def test_fails_without_a_force_source():
     rig.force = None  # type: ignore[assignment]
     cell = cell_from_rig(rig)
     node = GripForceReached(name="reached")
-    root = py_trees.composites.Sequence("root", memory=False, children=[Sense(name="sense"), node])
-    for n in root.iterate():
-        n.setup(cell=cell)
-    rig.camera.start()
+    root = behind_sense(cell, node)
     root.tick_once()
     assert node.status == Status.FAILURE
     assert "no force source" in node.feedback_message

@@ -7,8 +7,8 @@ import pytest
 from py_trees.common import Status
 
 from behaviours.move import Move
-from behaviours.sense import Sense
 from drivers.mock import Fault, MockRig, cell_from_rig, make_rig
+from tests.behaviours.rooted import behind_sense
 from vfgrasp_bt.core.errors import DeviceFault, ParameterError
 from vfgrasp_bt.core.types import Pose
 
@@ -20,9 +20,7 @@ def rooted(*stages: py_trees.behaviour.Behaviour) -> tuple[MockRig, py_trees.com
     rig = make_rig(width=32, height=24)
     cell = cell_from_rig(rig).for_behaviours()
     cell.connect()
-    root = py_trees.composites.Sequence("root", memory=False, children=[Sense(name="sense"), *stages])
-    for node in root.iterate():
-        node.setup(cell=cell)
+    root = behind_sense(cell, *stages, start_camera=False)
     return rig, root
 
 

@@ -7,8 +7,8 @@ import pytest
 from py_trees.common import Status
 
 from behaviours.release import Release
-from behaviours.sense import Sense
 from drivers.mock import MockRig, cell_from_rig, make_rig
+from tests.behaviours.rooted import behind_sense
 from vfgrasp_bt.core.errors import ParameterError
 
 
@@ -18,9 +18,7 @@ def rooted(release: Release, closed_at: float = 0.6) -> tuple[MockRig, py_trees.
     rig.hand.target = dict(rig.hand.closure)
     cell = cell_from_rig(rig).for_behaviours()
     cell.connect()
-    root = py_trees.composites.Sequence("root", memory=False, children=[Sense(name="sense"), release])
-    for node in root.iterate():
-        node.setup(cell=cell)
+    root = behind_sense(cell, release, start_camera=False)
     return rig, root
 
 

@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import py_trees
 import pytest
 from py_trees.common import Status
 
-from behaviours.sense import Sense
 from behaviours.wait import Wait
 from drivers.mock import cell_from_rig, make_rig
+from tests.behaviours.rooted import behind_sense
 from vfgrasp_bt.core.errors import ParameterError
 
 
@@ -34,9 +33,7 @@ def test_in_a_sequence_with_sense_counts_frames():
     cell = cell_from_rig(rig).for_behaviours()
     cell.connect()
     wait = Wait(duration_s="300 ms")
-    root = py_trees.composites.Sequence("root", memory=False, children=[Sense(name="sense"), wait])
-    for node in root.iterate():
-        node.setup(cell=cell)
+    root = behind_sense(cell, wait, start_camera=False)
     statuses = []
     for _ in range(6):
         root.tick_once()

@@ -55,18 +55,37 @@ def test_missing_yaml_path(tmp_path):
     assert messages(e) == [f"{tmp_path / 'lab.yaml'} file not found"]
 
 
-def test_yaml_problems_become_cell_config_errors(tmp_path):
-    p = write(tmp_path, "kind: mock\nkind: sim\n")
-    with pytest.raises(CellConfigError) as e:
-        load_cell_config(p)
-    assert messages(e) == [f"{p}:2:1 duplicate key 'kind' (first at line 1)"]
+BAD_CELL_FILES = [
+    ("kind: mock\nkind: sim\n", ["{p}:2:1 duplicate key 'kind' (first at line 1)"], ["kind"]),
+    ("- kind: mock\n", ["{p} a cell config must be a mapping"], [""]),
+    ("description: x\nkind: mokc\n", [f"{{p}}:2:7 'kind' must be one of {KINDS}, got 'mokc' (did you mean 'mock'?)"],
+     ["kind"]),
+    ("description: x\n", [f"{{p}}:1:1 'kind' must be one of {KINDS}, got None"], ["kind"]),
+    ("kind: mock\ncamera:\n  widht: 64\n  fps: 0\n  height: 2.5\nsafe_stat: {}\n",
+     ["{p}:3:3 unknown key 'camera.widht' (did you mean 'width'?)",
+      "{p}:4:8 camera.fps must be a positive number, got 0",
+      "{p}:5:11 camera.height must be a positive integer, got 2.5",
+      "{p}:6:1 unknown key 'safe_stat' (did you mean 'safe_state'?)"],
+     ["camera.widht", "camera.fps", "camera.height", "safe_stat"]),
+    ("kind: mock\ncamera: 30\n", ["{p}:2:9 camera must be a mapping, got 30"], ["camera"]),
+    ("kind: mock\nsafe_state:\n  hand: squeeze\n  current_ma: -5\n  curent_ma: 3\n",
+     ["{p}:3:9 safe_state.hand must be one of hold, open, relax, got 'squeeze'",
+      "{p}:4:15 safe_state.current_ma must be a positive number (mA), got -5",
+      "{p}:5:3 unknown key 'safe_state.curent_ma' (did you mean 'current_ma'?)"],
+     ["safe_state.hand", "safe_state.current_ma", "safe_state.curent_ma"]),
+    ("kind: mock\nsafe_state: {current_ma: true}\n",
+     ["{p}:2:26 safe_state.current_ma must be a positive number (mA), got True"], ["safe_state.current_ma"]),
+    ("kind: mock\nsafe_state: open\n", ["{p}:2:13 safe_state must be a mapping"], ["safe_state"]),
+]
 
 
-def test_config_must_be_a_mapping(tmp_path):
-    p = write(tmp_path, "- kind: mock\n")
+@pytest.mark.parametrize(("text", "expected", "keys"), BAD_CELL_FILES)
+def test_a_bad_cell_file_is_refused_with_every_problem_located(tmp_path, text, expected, keys):
+    p = write(tmp_path, text)
     with pytest.raises(CellConfigError) as e:
-        load_cell_config(p)
-    assert messages(e) == [f"{p} a cell config must be a mapping"]
+        make_cell(p)
+    assert messages(e) == [m.format(p=p) for m in expected]
+    assert [pr.key for pr in e.value.problems] == keys
 
 
 def test_cell_name_defaults_to_the_file_stem(tmp_path):
@@ -74,21 +93,6 @@ def test_cell_name_defaults_to_the_file_stem(tmp_path):
     assert cfg["cell"] == "bench3"
     assert make_cell(cfg).name == "bench3"
     assert load_cell_config(write(tmp_path, "kind: mock\ncell: left\n"))["cell"] == "left"
-
-
-def test_bad_kind_with_position_and_suggestion(tmp_path):
-    p = write(tmp_path, "description: x\nkind: mokc\n")
-    with pytest.raises(CellConfigError) as e:
-        make_cell(p)
-    assert messages(e) == [f"{p}:2:7 'kind' must be one of {KINDS}, got 'mokc' (did you mean 'mock'?)"]
-    assert e.value.problems[0].key == "kind"
-
-
-def test_missing_kind(tmp_path):
-    p = write(tmp_path, "description: x\n")
-    with pytest.raises(CellConfigError) as e:
-        make_cell(p)
-    assert messages(e) == [f"{p}:1:1 'kind' must be one of {KINDS}, got None"]
 
 
 def test_make_cell_from_name_path_and_mapping(tmp_path):
@@ -99,50 +103,6 @@ def test_make_cell_from_name_path_and_mapping(tmp_path):
     assert by_path.camera.intrinsics.width == 64 and by_path.camera.intrinsics.height == 48
     by_map = make_cell({"kind": "mock", "cell": "m2"})
     assert by_map.name == "m2"
-
-
-def test_mock_config_unknown_keys_and_bad_camera_values(tmp_path):
-    p = write(tmp_path, "kind: mock\ncamera:\n  widht: 64\n  fps: 0\n  height: 2.5\nsafe_stat: {}\n")
-    with pytest.raises(CellConfigError) as e:
-        make_cell(p)
-    assert messages(e) == [
-        f"{p}:3:3 unknown key 'camera.widht' (did you mean 'width'?)",
-        f"{p}:4:8 camera.fps must be a positive number, got 0",
-        f"{p}:5:11 camera.height must be a positive integer, got 2.5",
-        f"{p}:6:1 unknown key 'safe_stat' (did you mean 'safe_state'?)",
-    ]
-
-
-def test_mock_camera_must_be_a_mapping(tmp_path):
-    p = write(tmp_path, "kind: mock\ncamera: 30\n")
-    with pytest.raises(CellConfigError) as e:
-        make_cell(p)
-    assert messages(e) == [f"{p}:2:9 camera must be a mapping, got 30"]
-
-
-def test_safe_state_validation_messages_with_lines(tmp_path):
-    p = write(tmp_path, "kind: mock\nsafe_state:\n  hand: squeeze\n  current_ma: -5\n  curent_ma: 3\n")
-    with pytest.raises(CellConfigError) as e:
-        make_cell(p)
-    assert messages(e) == [
-        f"{p}:3:9 safe_state.hand must be one of hold, open, relax, got 'squeeze'",
-        f"{p}:4:15 safe_state.current_ma must be a positive number (mA), got -5",
-        f"{p}:5:3 unknown key 'safe_state.curent_ma' (did you mean 'current_ma'?)",
-    ]
-    assert [pr.key for pr in e.value.problems] == ["safe_state.hand", "safe_state.current_ma",
-                                                   "safe_state.curent_ma"]
-
-
-def test_safe_state_rejects_bool_current_and_non_mapping(tmp_path):
-    p = write(tmp_path, "kind: mock\nsafe_state: {current_ma: true}\n")
-    with pytest.raises(CellConfigError) as e:
-        make_cell(p)
-    assert messages(e) == [f"{p}:2:26 safe_state.current_ma must be a positive number (mA), got True"]
-    p = write(tmp_path, "kind: mock\nsafe_state: open\n")
-    with pytest.raises(CellConfigError) as e:
-        make_cell(p)
-    assert messages(e) == [f"{p}:2:13 safe_state must be a mapping"]
-
 
 
 def test_extends_merges_mappings_key_by_key_and_the_top_wins(tmp_path):

@@ -4,7 +4,7 @@ frame sizes and regions that reach the frame's borders, points on and off the ma
 from __future__ import annotations
 
 import numpy as np
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from vfgrasp_bt.core.perception.contact import finger_overlap_px
@@ -42,9 +42,14 @@ def regions(draw: st.DrawFn) -> tuple[int, int, tuple[int, int, int, int], np.nd
     return w, h, (x0, y0, x1, y1), mask
 
 
-def _object(region: tuple[int, int, tuple[int, int, int, int], np.ndarray]) -> ObjectObservation | None:
-    _, _, roi, mask = region
-    return object_observation(mask, roi, SETTINGS)
+@st.composite
+def seen(draw: st.DrawFn) -> tuple[int, int, tuple[int, int, int, int], np.ndarray, ObjectObservation]:
+    """A region (`regions`) whose mask makes an object observation, and that observation (a mask too
+    thin or small for one is drawn again)."""
+    w, h, roi, mask = draw(regions())
+    obj = object_observation(mask, roi, SETTINGS)
+    assume(obj is not None)
+    return w, h, roi, mask, obj
 
 
 def _frame(w: int, h: int, seed: int) -> Frame:
@@ -75,11 +80,9 @@ def _brute(mask: np.ndarray, origin: tuple[int, int], pts: np.ndarray) -> np.nda
 
 
 @settings(max_examples=150, deadline=None)
-@given(regions(), st.integers(1, 600), st.floats(0.0, 1.0))
-def test_seed_points_lie_on_the_mask_and_never_exceed_the_count(region, count, share):
-    obj = _object(region)
-    if obj is None:
-        return
+@given(seen(), st.integers(1, 600), st.floats(0.0, 1.0))
+def test_seed_points_lie_on_the_mask_and_never_exceed_the_count(case, count, share):
+    obj = case[-1]
     pts = seed_points(obj, count, share)
     assert pts.ndim == 2 and pts.shape[1] == 2
     assert len(pts) <= count
@@ -87,12 +90,9 @@ def test_seed_points_lie_on_the_mask_and_never_exceed_the_count(region, count, s
 
 
 @settings(max_examples=150, deadline=None)
-@given(regions(), st.integers(0, 2**16))
-def test_mask_at_and_on_object_match_a_pixel_by_pixel_lookup(region, seed):
-    w, h, roi, _ = region
-    obj = _object(region)
-    if obj is None:
-        return
+@given(seen(), st.integers(0, 2**16))
+def test_mask_at_and_on_object_match_a_pixel_by_pixel_lookup(case, seed):
+    w, h, roi, _, obj = case
     pts = _points(w, h, seed)
     expected = _brute(obj.mask, roi[:2], pts)
     assert (mask_at(obj.mask, roi[:2], pts) == expected).all()
@@ -102,12 +102,9 @@ def test_mask_at_and_on_object_match_a_pixel_by_pixel_lookup(region, seed):
 
 
 @settings(max_examples=100, deadline=None)
-@given(regions(), st.integers(0, 2**16))
-def test_frame_sized_masks_crops_and_border_checks_stay_in_bounds(region, seed):
-    w, h, roi, _ = region
-    obj = _object(region)
-    if obj is None:
-        return
+@given(seen(), st.integers(0, 2**16))
+def test_frame_sized_masks_crops_and_border_checks_stay_in_bounds(case, seed):
+    w, h, roi, _, obj = case
     frame = _frame(w, h, seed)
     full = object_mask(frame, obj)
     assert full.shape == (h, w)
@@ -122,12 +119,9 @@ def test_frame_sized_masks_crops_and_border_checks_stay_in_bounds(region, seed):
 
 
 @settings(max_examples=100, deadline=None)
-@given(regions(), st.integers(0, 2**16))
-def test_depth_and_contact_measures_on_any_region_are_finite_or_absent(region, seed):
-    w, h, roi, mask = region
-    obj = _object(region)
-    if obj is None:
-        return
+@given(seen(), st.integers(0, 2**16))
+def test_depth_and_contact_measures_on_any_region_are_finite_or_absent(case, seed):
+    w, h, roi, mask, obj = case
     frame = _frame(w, h, seed)
     width = object_width_mm(frame, obj)
     assert width is None or (np.isfinite(width) and width >= 0)

@@ -42,3 +42,13 @@ def test_a_family_item_runs_randomised_and_its_row_says_what_was_drawn(capsys):
     drawn = run["randomised"]
     assert drawn["seed"] == 0 and drawn["max_pad_force_n"]["drawn"] != pytest.approx(drawn["max_pad_force_n"]["file"])
     assert out["families"] == [{"family": "baked_fragile", "items": 1, "runs": 1, "successes": int(run["success"])}]
+
+
+def test_the_hand_calibration_before_the_bench_keeps_its_lines_off_stdout(capsys, tmp_path):
+    # `--json` without `--no-calibrate` must still print JSON alone on stdout
+    from vfgrasp_bt.app.bench.adaptive import calibrate_hand
+
+    out = calibrate_hand(tmp_path / "sim.hand.yaml")
+    captured = capsys.readouterr()
+    assert out.exists() and captured.out == ""
+    assert f"wrote {out}" in captured.err

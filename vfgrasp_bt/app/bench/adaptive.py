@@ -92,9 +92,12 @@ def by_family(rows: list[dict[str, Any]], families: list[str]) -> list[dict[str,
 
 def calibrate_hand(out: Path) -> Path:
     """Measure the simulated hand first (`vfgrasp calibrate hand --cell sim`): the hand may change."""
+    import contextlib
+
     from vfgrasp_bt.app.cli import main as cli_main
 
-    code = cli_main(["calibrate", "hand", "--cell", "sim", "--out", str(out)])
+    with contextlib.redirect_stdout(sys.stderr):  # the bench's stdout is its table or JSON alone
+        code = cli_main(["calibrate", "hand", "--cell", "sim", "--out", str(out)])
     if code != 0:
         raise SystemExit(f"error: hand calibration failed (exit {code})")
     return out

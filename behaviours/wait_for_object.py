@@ -10,12 +10,13 @@ from behaviours._common import settings_of
 from behaviours.base import AsyncAction, Param
 from vfgrasp_bt.core import keys as K
 from vfgrasp_bt.core.errors import PerceptionError
-from vfgrasp_bt.core.perception.background import detect_object
+from vfgrasp_bt.core.perception.background import find_change
 
 
 class WaitForObject(AsyncAction):
     """Request an item from the cell's feeder, then wait until the background difference shows
-    an object that has stopped moving; fails after a timeout."""
+    an object that has stopped moving; fails after a timeout. Only the change from the background
+    is looked for here; `detect_object` then learns the item's colours."""
 
     tag = "wait_for_object"
     params = (
@@ -48,7 +49,7 @@ class WaitForObject(AsyncAction):
         if frame is not None and background is not None and frame.index != self.last_index:
             self.last_index = frame.index
             try:
-                det = detect_object(background, frame, settings_of(self))
+                det = find_change(background, frame, settings_of(self))
             except PerceptionError as e:
                 return self.fail(f"object detection: {e}")
             if det is None:

@@ -109,17 +109,30 @@ class Detection:
     model: ObjectModel
 
 
-def detect_object(background: Background, frame: Frame, settings: PerceptionSettings,
-                  hand: HandAppearance = HAND_APPEARANCE) -> Detection | None:
-    """Find the object as the largest change from the background; None when nothing is there.
+@dataclass(frozen=True, eq=False)
+class Change:
+    """The largest change from the background: its contour, filled mask (frame sized), area and
+    centroid, with what `detect_object` goes on from (the frame's HSV and depth, the pixels left out
+    as the hand's)."""
+
+    contour: np.ndarray
+    mask: np.ndarray
+    centroid_px: tuple[float, float]
+    area_px: float
+    hsv: np.ndarray
+    depth_m: np.ndarray
+    excluded: np.ndarray
+
+
+def find_change(background: Background, frame: Frame, settings: PerceptionSettings,
+                hand: HandAppearance = HAND_APPEARANCE) -> Change | None:
+    """The largest change from the background, or None when nothing is there (no colour model: what
+    `wait_for_object` needs each frame, at a fraction of `detect_object`'s cost).
 
     Changed = grey difference above max(threshold, k * noise) or depth nearer by more than the depth
     threshold. Hand-coloured pixels (now or in the background) are left out, so fingers that moved
     between background and this frame are not taken for the object. Raises PerceptionError when
-    the object's colours overlap the hand's range (or a hand-coloured region appeared), or when no
-    colour tells it from the empty scene and depth does not either (too little of it stands out by
-    the depth threshold; `depth_model_min_share`). When depth does, the model is depth alone.
-    """
+    a hand-coloured region appeared (an object coloured like the hand)."""
     if frame.color_bgr.shape[:2] != background.shape:
         raise PerceptionError(f"frame {frame.index} is {frame.shape[1]}x{frame.shape[0]} px but the "
                               f"background is {background.shape[1]}x{background.shape[0]} px")
@@ -150,9 +163,26 @@ def detect_object(background: Background, frame: Frame, settings: PerceptionSett
         return None
     contour, filled = largest
     area, cx, cy, _ = region_moments(filled)
+    return Change(contour, filled, (cx, cy), area, hsv, depth, excluded)
+
+
+def detect_object(background: Background, frame: Frame, settings: PerceptionSettings,
+                  hand: HandAppearance = HAND_APPEARANCE) -> Detection | None:
+    """Find the object as the largest change from the background (`find_change`) and estimate its
+    colour model from the pixels inside it; None when nothing is there.
+
+    Raises PerceptionError when the object's colours overlap the hand's range (or a hand-coloured
+    region appeared), or when no colour tells it from the empty scene and depth does not either (too
+    little of it stands out by the depth threshold; `depth_model_min_share`). When depth does, the
+    model is depth alone.
+    """
+    change = find_change(background, frame, settings, hand)
+    if change is None:
+        return None
+    filled, area, depth = change.mask, change.area_px, change.depth_m
     inner = cv2.erode(filled, ellipse_kernel(3)) if area > 50 else filled
-    inner &= cv2.bitwise_not(excluded)
-    pixels = hsv[inner > 0]
+    inner &= cv2.bitwise_not(change.excluded)
+    pixels = change.hsv[inner > 0]
     bg_sample = _background_sample_outside(background, filled)
     try:
         model = ObjectModel.from_pixels(pixels, settings, hand, bg_sample)
@@ -165,7 +195,7 @@ def detect_object(background: Background, frame: Frame, settings: PerceptionSett
                                     f"{settings.diff_threshold_depth_mm:g} mm in depth (less than "
                                     f"depth_model_min_share {settings.depth_model_min_share:.0%})") from None
         model = ObjectModel((), DepthModel(background.depth_m, settings.diff_threshold_depth_mm))
-    return Detection(contour, filled, (cx, cy), area, model)
+    return Detection(change.contour, filled, change.centroid_px, area, model)
 
 
 def _background_sample_outside(background: Background, object_mask: np.ndarray) -> np.ndarray:

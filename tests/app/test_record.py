@@ -101,6 +101,7 @@ def test_run_folder_layout_and_summary(tmp_path):
     assert run.is_dir() and (run / "images").is_dir()
     rec.write_text("recipe.resolved.yaml", "tree: {}\n")
     rel = rec.image("001_contact.png", np.zeros((8, 8, 3), np.uint8))
+    rec.flush()
     assert rel == "images/001_contact.png" and (run / rel).stat().st_size > 0
     summary = {"outcome": "success", "pose": Pose(1, 2, 3), "ratio": math.nan}
     path = rec.close(summary)

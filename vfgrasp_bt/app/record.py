@@ -183,6 +183,7 @@ class RunRecord:
         self.failure: str | None = None
         self.frame_errors: list[str] = []
         self.images: list[str] = []
+        self.queued_images = 0
         self.closed = False
         self._lock = threading.Lock()
         try:
@@ -308,13 +309,27 @@ class RunRecord:
         ns = self.stamp_ns(float(payload.get("time_s", 0.0)))
         self.publisher.publish("/events", ns, ch.log_message(ns, str(line.get("stage", "")), text, level))
 
-    def image(self, name: str, bgr: np.ndarray) -> str | None:
+    def image(self, name: str, bgr: np.ndarray) -> str:
+        """Queue a picture for `images/NAME`: encoded as PNG and written on the record's worker thread,
+        so a key event's picture costs the control loop a copy, not an encode (~40 ms at 848x480).
+        Returns its path in the run folder; `images` lists the pictures written."""
         rel = f"images/{name}"
-        ok, png = cv2.imencode(".png", bgr)
-        if not ok or not self._write_file(rel, png.tobytes()):
-            return None
-        self.images.append(rel)
+        self.queued_images += 1
+        if self.closed:
+            self._write_image(rel, bgr)
+        else:
+            self._pool.submit(self._write_image, rel, bgr.copy())
         return rel
+
+    def _write_image(self, rel: str, bgr: np.ndarray) -> None:
+        ok, png = cv2.imencode(".png", bgr)
+        if ok and self._write_file(rel, png.tobytes()):
+            self.images.append(rel)
+
+    def flush(self) -> None:
+        """Wait until everything queued so far (frames, pictures, summaries) is written."""
+        if not self.closed:
+            self._pool.submit(lambda: None).result()
 
     # the summary ---------------------------------------------------------------------------------
     def write_summary(self, summary: dict[str, Any]) -> bool:

@@ -183,7 +183,7 @@ class Runner:
         finger = ev.values.get("finger")
         label = f"{short_name(ev.stage)}_{ev.kind}{f'_{finger}' if isinstance(finger, str) else ''}"
         safe = "".join(c if c.isalnum() or c in "-_" else "_" for c in label)[:60]
-        return record.image(f"{len(record.images):03d}_{safe}.png", image)
+        return record.image(f"{record.queued_images:03d}_{safe}.png", image)
 
     def _series(self, now_s: float) -> None:
         """The values the plots need (IfG, forces), kept in memory."""

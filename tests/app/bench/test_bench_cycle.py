@@ -67,6 +67,18 @@ def test_the_report_counts_overruns_against_the_period_and_judges_the_target():
     assert "MISS whole cycle p95 4.00 ms <= 5.56 ms" in C.format_report(r)
 
 
+def test_the_report_says_which_running_stage_each_overrun_fell_in():
+    timed, base = C.Timeline(), C.Timeline()
+    for s in C.STEPS:
+        timed.steps[s] = [4.0] * 8 + [12.0, 30.0]
+        base.steps[s] = [2.0] * 10
+    timed.cycle_stage = ["wait_for_object"] * 2 + ["squeeze"] * 6 + ["squeeze", "wait_for_object"]
+    runs = [{"outcome": "success", "reason": "", "cycles": 10, "hand_retries": 0}]
+    r = C.report(timed.steps, base, timed, runs, {"frames": 10}, "bench")
+    assert r["overruns_by_stage"] == {"squeeze": 1, "wait_for_object": 1}
+    assert "by running stage: squeeze 1, wait_for_object 1" in C.format_report(r)
+
+
 @pytest.mark.sim
 @pytest.mark.slow
 def test_a_short_run_on_the_hardware_path(tmp_path, capsys):

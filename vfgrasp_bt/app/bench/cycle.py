@@ -72,6 +72,7 @@ class Timeline:
     steps: dict[str, list[float]] = field(default_factory=lambda: {s: [] for s in STEPS})
     parts: dict[str, list[float]] = field(default_factory=dict)  # inside read and perceive (wall)
     stage_tick: dict[str, list[float]] = field(default_factory=dict)  # tick time by the running stage
+    cycle_stage: list[str] = field(default_factory=list)  # the running stage of each cycle, in order
     start: float | None = None  # this cycle's read began
     mark: float | None = None  # the last step of this cycle ended
 
@@ -270,7 +271,9 @@ def play(recipe: Any, config_path: Path, timeline: Timeline, run_dir: Path, base
         if timeline.mark is not None:  # the tree's tick: from the end of perceive (or read) to here
             tick_ms = timeline.step("tick", timeline.mark, t0)
             tip = tree.tip()
-            timeline.stage_tick.setdefault(getattr(tip, "tag", tip.name) if tip else "-", []).append(tick_ms)
+            stage = getattr(tip, "tag", tip.name) if tip else "-"
+            timeline.stage_tick.setdefault(stage, []).append(tick_ms)
+            timeline.cycle_stage.append(stage)
         act()
         timeline.step("act", t0, _now())
 
@@ -338,12 +341,18 @@ def report(series: dict[str, list[float]], baseline: Timeline, timed: Timeline, 
     steps = {s: stats(series[s]) for s in STEPS}
     base = {s: stats(baseline.steps[s]) for s in STEPS}
     overruns = sum(t > PERIOD_MS for t in series["total"])
+    by_stage: dict[str, int] = {}
+    if len(timed.cycle_stage) == len(series["total"]):  # where the overruns fell
+        for stage, t in zip(timed.cycle_stage, series["total"], strict=True):
+            if t > PERIOD_MS:
+                by_stage[stage] = by_stage.get(stage, 0) + 1
     p95 = steps["total"]["p95"]
     ratio = {s: round(steps[s]["p95"] / base[s]["p95"], 2) if steps[s]["p95"] and base[s]["p95"] else None
              for s in ("read", "act", "total")}
     return {
         "benchmark": "cycle", "resolution": RESOLUTION, "fps": FPS, "period_ms": round(PERIOD_MS, 3),
         "timing_from": source, "recording": recording, "cycles": len(series["total"]), "overruns": overruns,
+        "overruns_by_stage": by_stage,
         "steps_ms": steps,
         "baseline": {"what": "the same cycles without perception and the tree", "cycles": len(baseline.steps["total"]),
                      "overruns": sum(t > PERIOD_MS for t in baseline.steps["total"]), "steps_ms": base},
@@ -373,7 +382,9 @@ def format_report(r: dict[str, Any]) -> str:
                      f"{ms(b['p95']):>12}  {'' if ratio is None else f'{ratio:.2f}x'}")
     lines += ["", f"overruns (cycle > {r['period_ms']:.2f} ms): {r['overruns']} of {r['cycles']}; baseline "
                   f"{r['baseline']['overruns']} of {r['baseline']['cycles']}; hand transactions retried: "
-                  f"{r['hand_retries']}",
+                  f"{r['hand_retries']}"
+                  + (", by running stage: " + ", ".join(f"{k} {n}" for k, n in r["overruns_by_stage"].items())
+                     if r.get("overruns_by_stage") else ""),
               "inside the steps (p50 / p95 / max ms): " + "; ".join(
                   f"{k} {ms(v['p50']).strip()} / {ms(v['p95']).strip()} / {ms(v['max']).strip()}"
                   for k, v in r["parts_ms"].items()),

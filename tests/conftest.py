@@ -1,5 +1,6 @@
 """The suite's own setting: a developer's recipe search path must not change what the tests find,
-and `write` makes files under a test's folder. The fixtures (blackboard isolation, cells,
+property tests draw the same examples on every machine and every run (hypothesis derandomised, no
+example database), and `write` makes files under a test's folder. The fixtures (blackboard isolation, cells,
 emulators) come from vfgrasp_bt.app.pytest_plugin, which the package installs as a pytest plugin."""
 
 from __future__ import annotations
@@ -7,8 +8,12 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
 
 from vfgrasp_bt.app.recipe.paths import ENV_VAR
+
+settings.register_profile("deterministic", derandomize=True, database=None)
+settings.load_profile("deterministic")
 
 
 @pytest.fixture(autouse=True)

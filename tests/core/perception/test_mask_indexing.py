@@ -4,7 +4,7 @@ frame sizes and regions that reach the frame's borders, points on and off the ma
 from __future__ import annotations
 
 import numpy as np
-from hypothesis import assume, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 
 from vfgrasp_bt.core.perception.contact import finger_overlap_px
@@ -18,6 +18,8 @@ from vfgrasp_bt.core.perception.turn import object_mask
 from vfgrasp_bt.core.types import Frame, Intrinsics
 
 SETTINGS = PerceptionSettings(min_object_area_px=1.0, morph_kernel_px=1, min_finger_area_px=1.0)
+_EDGE_MASK = np.array([[255, 0, 0, 0], [0, 255, 0, 0], [255, 0, 0, 255], [0, 0, 0, 0], [0, 255, 255, 255],
+                       [0, 255, 0, 255], [255, 255, 255, 0]], np.uint8)
 
 
 @st.composite
@@ -81,6 +83,8 @@ def _brute(mask: np.ndarray, origin: tuple[int, int], pts: np.ndarray) -> np.nda
 
 @settings(max_examples=150, deadline=None)
 @given(seen(), st.integers(1, 600), st.floats(0.0, 1.0))
+@example(  # interior grid points a hair from a pixel's edge: tested on the mask in float64, returned in float32
+    (4, 7, (0, 0, 4, 7), _EDGE_MASK, object_observation(_EDGE_MASK, (0, 0, 4, 7), SETTINGS)), 233, 1.0)
 def test_seed_points_lie_on_the_mask_and_never_exceed_the_count(case, count, share):
     obj = case[-1]
     pts = seed_points(obj, count, share)

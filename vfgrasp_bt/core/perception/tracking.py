@@ -43,8 +43,8 @@ def seed_points(obj: ObjectObservation, count: int, contour_share: float) -> np.
     ys = np.arange(by + step / 2.0, by + bh, step)
     gx, gy = np.meshgrid(xs, ys)
     gx, gy = gx.ravel(), gy.ravel()
-    grid = np.stack([gx, gy], axis=1)
-    inner = grid[mask_at(obj.mask, (obj.roi[0], obj.roi[1]), grid)].astype(np.float32)
+    grid = np.stack([gx, gy], axis=1).astype(np.float32)  # tested on the mask as they are returned
+    inner = grid[mask_at(obj.mask, (obj.roi[0], obj.roi[1]), grid)]
     if len(inner) > n_inner:
         inner = inner[np.linspace(0, len(inner) - 1, n_inner).astype(np.intp)]
     return np.concatenate([on_contour, inner])

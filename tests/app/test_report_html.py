@@ -39,6 +39,14 @@ def test_the_page_shows_what_happened():
     assert "dropped" in page and "peak_pad_force_n" in page
 
 
+def test_an_event_picture_that_was_never_written_is_left_out():
+    # pictures are written after the event that names them; a full disk can stop one being written
+    written = render_html({**SUMMARY, "images": ["images/004_squeeze_grasp_complete.png"]})
+    unwritten = render_html({**SUMMARY, "images": []})
+    assert "src='images/004_squeeze_grasp_complete.png'" in written
+    assert "004_squeeze_grasp_complete" not in unwritten and "IFG3 = 0.9" in unwritten
+
+
 def test_write_html_reads_the_summary_from_the_folder(tmp_path):
     import json
 

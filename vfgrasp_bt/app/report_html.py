@@ -125,6 +125,8 @@ def render_html(summary: dict[str, Any], tree: str | None = None, timing_plot: s
                      "<th>picture</th></tr>")
         for ev in events:
             img = ev.get("image")
+            if img and img not in summary.get("images", [img]):  # queued, never written (the disk filled)
+                img = None
             pic = _picture(img, "thumb", f"{ev.get('kind')} at {ev.get('time_s')} s") if img else ""
             kcls = "bad" if ev.get("kind") == "failure" else ""
             values = _e(ev.get("values") or "")

@@ -41,8 +41,9 @@ from vfgrasp_bt.core.types import PerFinger
 class ForceHold(VfBehaviour):
     """Reach and keep a grip force per finger with a PI servo acting on finger closure; the target
     is chosen from the estimated stiffness (or given). Keeps running (for a parallel branch beside
-    the lift) unless `duration_s` is set; fails when the force cannot be reached within the hand
-    limits (object lost) or no target can be chosen."""
+    the lift) unless `duration_s` is set, and stops commanding the hand once a place beside it
+    starts setting the item down (`/place/setting_down`); fails when the force cannot be reached
+    within the hand limits (object lost) or no target can be chosen."""
 
     tag = "force_hold"
     params = (
@@ -95,7 +96,7 @@ class ForceHold(VfBehaviour):
     )
     reads = (K.HAND_STATE, K.FORCE_N)
     optional_reads = (K.STIFFNESS, K.CONTACT_CLOSURE, K.HAND_SHIFT, K.GUARD_EVENTS, K.GRASP_DECISION,
-                      K.GRASP_PRESHAPE)
+                      K.GRASP_PRESHAPE, K.SETTING_DOWN)
     writes = (K.FORCE_TARGET, K.FORCE_SERVO)
     uses = ("hand", "force")
 
@@ -156,6 +157,9 @@ class ForceHold(VfBehaviour):
     def update(self) -> Status:
         if self.problem:
             return self.fail(self.problem)
+        if self.read(K.SETTING_DOWN):  # the place opens the fingers onto the table: the hand is its now
+            self.feedback_message = "the place sets the item down: holding no longer"
+            return Status.RUNNING
         now = self.now()
         dt = max(0.0, now - self.last_t)
         self.last_t = now

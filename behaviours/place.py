@@ -50,10 +50,11 @@ class Place(AsyncAction):
     )
     reads = (K.HAND_STATE,)
     optional_reads = (K.OBSERVATION, K.CAMERA_FRAME, K.HELD_GRIP, K.GRASP_DECISION, K.GRASP_PRESHAPE)
-    writes = (K.GUARD_EVENTS, K.REGRASP_REQUEST, K.HELD_GRIP, K.ITEM_DROPPED, K.PLACE_HELD_AT)
+    writes = (K.GUARD_EVENTS, K.REGRASP_REQUEST, K.HELD_GRIP, K.ITEM_DROPPED, K.PLACE_HELD_AT, K.SETTING_DOWN)
     uses = ("arm", "hand", "camera")
 
     def start(self) -> Status | None:
+        self.write(K.SETTING_DOWN, False)
         choice = self.read(K.GRASP_PRESHAPE) or Preshape()
         self.to = to = self.p.to.offset(dz_mm=choice.dz_mm)
         self.set_down_closure = max(self.p.set_down_closure, preshape_closure(choice))
@@ -136,6 +137,7 @@ class Place(AsyncAction):
         now = self.now()
         target = self.set_down_closure
         if self.opening is None:
+            self.write(K.SETTING_DOWN, True)  # a force servo beside the place stops commanding the hand
             held = self.watch.grip if self.watch is not None else closures(self.read(K.HAND_STATE), fingers)
             self.opening = ClosureRamp(held, dict.fromkeys(held, target), self.set_down_speed, now, closing=False)
             self.feedback_message = "placing: setting down"

@@ -74,6 +74,19 @@ def test_holds_through_a_disturbance():
     assert abs(trace[-1][1]["left"] - 0.8905) <= 0.1 * 0.8905
 
 
+def test_the_servo_lets_go_once_the_place_sets_the_item_down():
+    # beside a place that opens the fingers onto the table, the servo's closure would win every tick
+    root, hold, rig, _world = make(0.5, accepted_estimate(0.5))
+    tick(root, rig, 20)
+    held = dict(rig.hand.target)
+    BB.set(K.SETTING_DOWN, True)
+    opening = {f: c - 0.05 for f, c in held.items()}
+    rig.hand.command(opening)  # the place's command this tick, before the servo's
+    tick(root, rig, 5)
+    assert hold.status == Status.RUNNING and rig.hand.target == pytest.approx(opening)
+    assert "sets the item down" in hold.feedback_message
+
+
 def test_explicit_target_and_duration():
     root, hold, rig, _world = make(0.5, None, target_n=1.0, duration_s=0.6, servo_n_per_closure=60.0)
     tick(root, rig, 30)

@@ -9,6 +9,7 @@ from py_trees.common import Status
 
 from behaviours.place import Place
 from tests.behaviours.conftest import make_bench
+from vfgrasp_bt.core import keys as K
 from vfgrasp_bt.core.types import Pose
 
 TO = {"x_mm": 250, "y_mm": 60, "z_mm": 30}
@@ -73,6 +74,7 @@ def test_set_down_opens_the_fingers_slowly_at_the_place_pose():
     assert len(set(round(c, 3) for c in opening)) > 10, "a ramp (0.3 at 0.5/s over ~0.6 s), not one jump"
     (event,) = bench.events("placed")
     assert "fingers opened to 0.1 at 0.5/s" in event.message
+    assert bench.get(K.SETTING_DOWN) is True, "a force servo beside the place is told to let go"
 
 
 def test_without_set_down_the_place_keeps_the_grip():
@@ -80,12 +82,12 @@ def test_without_set_down_the_place_keeps_the_grip():
     bench = make_bench([place])
     assert bench.run(300) == Status.SUCCESS
     assert not bench.rig.hand.commands, "release opens the hand, not place"
+    assert bench.get(K.SETTING_DOWN) is False
 
 
 def test_after_a_low_approach_it_sets_down_at_the_pick_height_and_opens_to_the_pre_shape():
     import py_trees
 
-    from vfgrasp_bt.core import keys as K
     from vfgrasp_bt.core.preshape import Preshape
 
     place = Place(name="place", to=TO, above_mm=20, watch=False)   # no set-down of its own

@@ -78,6 +78,7 @@ HELD_GRIP = "/hand/held_grip"
 ITEM_DROPPED = "/grasp/item_dropped"
 ITEM_RISE_MM = "/grasp/item_rise_mm"
 PLACE_HELD_AT = "/place/held_at"
+SETTING_DOWN = "/place/setting_down"
 # stiffness recognition and the force servo
 STIFFNESS = "/object/stiffness"
 FORCE_TARGET = "/force/target_n"
@@ -121,6 +122,8 @@ for _k in (
     Key(ITEM_DROPPED, "str", "why the item was seen leaving the hand after the lift began ('' when not)"),
     Key(ITEM_RISE_MM, "float", "how far the item's top rose above the table during the lift (mm, from depth "
         "through the camera mount; absent without one)"),
+    Key(SETTING_DOWN, "bool", "the place has begun opening the fingers onto the table: a grip servo running "
+        "beside it lets the hand go"),
     Key(PLACE_HELD_AT, f"{_P}.place_check.ItemSpot",
         "where the item was in the hand frame (mm) as the place began, carried: where it should stand once set "
         "down at the place pose (absent without a camera mount or depth)"),

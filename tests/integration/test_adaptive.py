@@ -132,3 +132,22 @@ def test_adaptive_recipe_never_holds_a_cream_puff_past_what_it_was_seen_to_take(
     pressed = max(float(p.get("peak_pad_n") or 0.0) for p in probes)
     targets = [d["values"]["target_n"] for d in decisions if d["kind"] == "force_target"]
     assert targets and max(targets) <= pressed + 1e-3, (targets, pressed)
+
+
+def test_adaptive_recipe_lets_the_place_set_a_low_approached_chip_down(tmp_path):
+    """Potato chip, seed 1: approached low, the place ends by opening the fingers slowly onto the table.
+    The force servo runs beside the place; it lets the hand go once the set-down starts, so the fingers
+    open and the chip is placed (holding its closure, it kept them shut until the run timed out)."""
+    import json
+
+    from vfgrasp_bt.app.bench.adaptive import run_one
+    from vfgrasp_bt.app.recipe.loader import load_recipe
+    from vfgrasp_bt.app.recipe.paths import trees_root
+
+    row = run_one(load_recipe(trees_root() / "adaptive.yaml"), "potato_chip", 1, tmp_path / "chip", 30.0)
+    assert row["success"] and not row["damaged"], row
+    decisions = json.loads((tmp_path / "chip" / "summary.json").read_text())["decisions"]
+    (approach,) = [d for d in decisions if d["kind"] == "approach"]
+    assert approach["values"]["low"] is True
+    (placed,) = [d for d in decisions if d["kind"] == "placed"]
+    assert "fingers opened to" in placed["message"]

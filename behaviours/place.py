@@ -154,4 +154,5 @@ class Place(AsyncAction):
     def cancel(self) -> None:
         if getattr(self, "motion", None) is not None:
             self.motion.cancel()
+        self.write(K.SETTING_DOWN, False)  # a retry's force servo must hold again before its own place
 

@@ -77,6 +77,19 @@ def test_set_down_opens_the_fingers_slowly_at_the_place_pose():
     assert bench.get(K.SETTING_DOWN) is True, "a force servo beside the place is told to let go"
 
 
+def test_a_place_stopped_while_setting_down_withdraws_the_notice():
+    # a retry's next grasp runs a force servo again before its own place starts
+    place = Place(name="place", to=TO, above_mm=0, watch=False, set_down_speed_per_s=0.05, set_down_closure=0.1)
+    bench = make_bench([place])
+    hand = bench.rig.hand
+    hand.closure, hand.target = dict.fromkeys(hand.fingers, 0.4), dict.fromkeys(hand.fingers, 0.4)
+    while bench.get(K.SETTING_DOWN) is not True and bench.ticks < 300:
+        bench.tick()
+    assert bench.get(K.SETTING_DOWN) is True and place.status == Status.RUNNING
+    bench.root.stop(Status.INVALID)
+    assert bench.get(K.SETTING_DOWN) is False
+
+
 def test_without_set_down_the_place_keeps_the_grip():
     place = Place(name="place", to=TO, above_mm=0, watch=False)
     bench = make_bench([place])

@@ -6,8 +6,8 @@ import py_trees
 from py_trees.common import Status
 
 from behaviours.capture_background import CaptureBackground
-from drivers.mock import cell_from_rig, make_rig
 from tests.behaviours.conftest import make_bench
+from tests.behaviours.rooted import set_up_alone
 from vfgrasp_bt.core import keys as K
 
 
@@ -30,9 +30,8 @@ def test_default_frame_count_comes_from_the_perception_settings():
 
 
 def test_fails_without_a_frame():
-    rig = make_rig()
     bg = CaptureBackground(name="bg")
-    bg.setup(cell=cell_from_rig(rig))
+    set_up_alone(bg)
     tree = py_trees.composites.Sequence("t", memory=True, children=[bg])
     tree.tick_once()
     assert bg.status == Status.FAILURE

@@ -53,6 +53,30 @@ def run(root, stage, rig, n=200):
     return forces
 
 
+class Eye(py_trees.behaviour.Behaviour):
+    """Writes the camera frame and the object's observation as the 1-D world's object moves."""
+
+    def __init__(self, world, seen=True):
+        super().__init__("eye")
+        self.world, self.seen = world, seen
+
+    def update(self):
+        frame = fake_frame()
+        BB.set(K.CAMERA_FRAME, frame)
+        BB.set(K.OBJECT_OBS, fake_object(frame.intrinsics.ppx + self.world.centre_mm / MM_PER_PX, self.seen))
+        return Status.SUCCESS
+
+
+class StuckEye(Eye):
+    """The object stays where it was in the image whatever the fingers do."""
+
+    def update(self):
+        frame = fake_frame()
+        BB.set(K.CAMERA_FRAME, frame)
+        BB.set(K.OBJECT_OBS, fake_object(frame.intrinsics.ppx))
+        return Status.SUCCESS
+
+
 @pytest.mark.parametrize("distance_mm", [10.0, -10.0])
 def test_shift_lands_within_2_mm_with_the_force_kept(distance_mm):
     root, stage, shift, hold, rig, world = make(distance_mm)
@@ -66,14 +90,6 @@ def test_shift_lands_within_2_mm_with_the_force_kept(distance_mm):
     assert ev.values["measured_mm"] == pytest.approx(distance_mm, abs=0.5)
     assert all(abs(f[s] - 1.0) <= 0.2 for f in forces for s in f), "grip force within 20 % of target"
     assert BB.get(K.HAND_SHIFT)["left"] == pytest.approx(-BB.get(K.HAND_SHIFT)["right"])
-
-
-def test_without_a_force_servo_it_fails_clearly():
-    root, stage, shift, _hold, rig, _world = make(10.0, with_servo=False)
-    run(root, stage, rig, 5)
-    assert shift.status == Status.FAILURE
-    assert shift.feedback_message == ("no force servo is running: run in_hand_shift beside force_hold in "
-                                      "a parallel")
 
 
 def test_times_out_when_the_fingers_cannot_follow():
@@ -98,20 +114,26 @@ def test_waits_for_the_grip_force_to_settle():
     assert shift.feedback_message == "the grip force did not settle within 0.5 s"
 
 
+# a shift of +10 mm set up (make's keywords) so that it must fail, the ticks it gets, and what it says
+FAILS_CLEARLY = [
+    pytest.param({"with_servo": False}, 5,
+                 "no force servo is running: run in_hand_shift beside force_hold in a parallel",
+                 id="without-a-force-servo"),
+    pytest.param({"eye": lambda w: Eye(w, seen=False), "measure": "vision"}, 200,
+                 "measure: vision needs the object, both fingers and depth in the image; none at the start",
+                 id="vision-required-but-unseen"),
+    pytest.param({"eye": StuckEye, "max_travel_mm": 5.0}, 400,
+                 "the object did not follow the fingers: commanded +5.0 mm, measured +0.00 mm of +10.0 mm (vision)",
+                 id="object-does-not-follow-the-fingers"),
+]
 
 
-class Eye(py_trees.behaviour.Behaviour):
-    """Writes the camera frame and the object's observation as the 1-D world's object moves."""
-
-    def __init__(self, world, seen=True):
-        super().__init__("eye")
-        self.world, self.seen = world, seen
-
-    def update(self):
-        frame = fake_frame()
-        BB.set(K.CAMERA_FRAME, frame)
-        BB.set(K.OBJECT_OBS, fake_object(frame.intrinsics.ppx + self.world.centre_mm / MM_PER_PX, self.seen))
-        return Status.SUCCESS
+@pytest.mark.parametrize(("setup", "ticks", "message"), FAILS_CLEARLY)
+def test_fails_clearly(setup, ticks, message):
+    root, stage, shift, _hold, rig, _world = make(10.0, **setup)
+    run(root, stage, rig, ticks)
+    assert shift.status == Status.FAILURE
+    assert shift.feedback_message == message
 
 
 @pytest.mark.parametrize("distance_mm", [10.0, -10.0])
@@ -125,14 +147,6 @@ def test_vision_closes_the_loop_when_the_hand_constant_is_wrong(distance_mm):
     assert ev.values["measured_by"] == "vision"
     assert world.centre_mm - centre0 == pytest.approx(distance_mm, abs=0.5 + 1e-9)
     assert ev.values["commanded_mm"] == pytest.approx(2.5 * distance_mm, rel=0.1)
-
-
-def test_vision_required_but_unseen_fails_clearly():
-    root, stage, shift, _hold, rig, _world = make(10.0, eye=lambda w: Eye(w, seen=False), measure="vision")
-    run(root, stage, rig, 200)
-    assert shift.status == Status.FAILURE
-    assert shift.feedback_message == ("measure: vision needs the object, both fingers and depth in the image; "
-                                      "none at the start")
 
 
 def test_without_an_image_auto_measures_by_the_closures():
@@ -156,17 +170,3 @@ def test_the_travel_comes_from_the_hand_calibration(tmp_path):
     assert (ev.values["travel_from"], ev.values["travel_mm_per_closure"]) == ("hand calibration", 60.0)
     assert world.centre_mm - centre0 == pytest.approx(10.0, abs=0.5 + 1e-9)
 
-
-def test_fails_when_the_object_does_not_follow_the_fingers():
-    class Stuck(Eye):  # the object stays where it was in the image
-        def update(self):
-            frame = fake_frame()
-            BB.set(K.CAMERA_FRAME, frame)
-            BB.set(K.OBJECT_OBS, fake_object(frame.intrinsics.ppx))
-            return Status.SUCCESS
-
-    root, stage, shift, _hold, rig, _world = make(10.0, eye=Stuck, max_travel_mm=5.0)
-    run(root, stage, rig, 400)
-    assert shift.status == Status.FAILURE
-    assert shift.feedback_message == ("the object did not follow the fingers: commanded +5.0 mm, measured "
-                                      "+0.00 mm of +10.0 mm (vision)")

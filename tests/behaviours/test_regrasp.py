@@ -141,21 +141,23 @@ def test_an_item_that_rose_before_it_was_lost_is_a_drop(rise_mm):
 DOWN_MOUNT = {"camera_in_hand": {"position_mm": [0.0, 0.0, 130.0], "look_at_mm": [0.0, 0.0, 0.0]}}
 
 
-def _off_centre_both_axes(config):
-    regrasp = Regrasp(name="regrasp", min_shift_mm=1.0)
+def _regrasped_off_centre_both_axes(config, **params):
+    """Runs the grasp loop on an object off centre in both axes until it is held after one regrasp;
+    returns the bench, the arm's pose before and that regrasp's event."""
+    regrasp = Regrasp(name="regrasp", min_shift_mm=1.0, **params)
     # 6 mm right of the fingers' midline (it turns when squeezed) and 8 mm low in the image
     obj = MockObject(spec=UPRIGHT, start=ObjectState(x_m=0.006, y_m=0.008))
     bench = make_scripted_bench(_loop(regrasp), obj, config=config)
     bench.world.turn_deg_per_frame = 0.8
     bench.world.track_arm_y = True
-    return regrasp, bench
-
-
-def test_with_the_camera_mount_the_regrasp_also_centres_across_the_fingers():
-    _, bench = _off_centre_both_axes(DOWN_MOUNT)
     start = bench.rig.arm.pose()
     assert bench.run(1500) == Status.SUCCESS
     (event,) = bench.events("regrasp")
+    return bench, start, event
+
+
+def test_with_the_camera_mount_the_regrasp_also_centres_across_the_fingers():
+    bench, start, event = _regrasped_off_centre_both_axes(DOWN_MOUNT)
     assert event.values["across"] == "centred"
     dx, dy = bench.rig.arm.pose().x_mm - start.x_mm, bench.rig.arm.pose().y_mm - start.y_mm
     assert 4.0 < dx < 8.0, f"closing axis: moved {dx:.1f} mm (6 mm off)"
@@ -167,10 +169,7 @@ def test_with_the_camera_mount_the_regrasp_also_centres_across_the_fingers():
 
 
 def test_without_a_camera_mount_only_the_closing_axis_is_corrected():
-    _, bench = _off_centre_both_axes(None)
-    start = bench.rig.arm.pose()
-    assert bench.run(1500) == Status.SUCCESS
-    (event,) = bench.events("regrasp")
+    bench, start, event = _regrasped_off_centre_both_axes(None)
     assert event.values["across"] == "no camera_in_hand mount or depth"
     assert event.values["shift_y_mm"] == 0.0 and event.values["offset_y_mm"] is None
     assert bench.rig.arm.pose().y_mm == start.y_mm
@@ -178,11 +177,7 @@ def test_without_a_camera_mount_only_the_closing_axis_is_corrected():
 
 
 def test_across_can_be_turned_off():
-    regrasp, bench = _off_centre_both_axes(DOWN_MOUNT)
-    regrasp.p.across = False
-    start = bench.rig.arm.pose()
-    assert bench.run(1500) == Status.SUCCESS
-    (event,) = bench.events("regrasp")
+    bench, start, event = _regrasped_off_centre_both_axes(DOWN_MOUNT, across=False)
     assert event.values["across"] == "off"
     assert bench.rig.arm.pose().y_mm == start.y_mm
 

@@ -8,7 +8,7 @@ from py_trees.common import Status
 
 from behaviours.release import Release
 from drivers.mock import MockRig, cell_from_rig, make_rig
-from tests.behaviours.rooted import behind_sense
+from tests.behaviours.rooted import behind_sense, set_up_alone
 from vfgrasp_bt.core.errors import ParameterError
 
 
@@ -90,9 +90,8 @@ def test_interrupt_leaves_the_hand_to_the_safe_state():
 
 
 def test_without_a_hand_state_it_waits_then_times_out():
-    rig = make_rig()
     release = Release(timeout_s=0.2)
-    release.setup(cell=cell_from_rig(rig))
+    rig = set_up_alone(release)
     release.tick_once()
     assert release.status == Status.RUNNING
     rig.clock.advance(0.3)

@@ -7,15 +7,13 @@ from py_trees.common import Status
 
 from behaviours.wait import Wait
 from drivers.mock import cell_from_rig, make_rig
-from tests.behaviours.rooted import behind_sense
+from tests.behaviours.rooted import behind_sense, set_up_alone
 from vfgrasp_bt.core.errors import ParameterError
 
 
 def test_waits_on_the_cell_clock_without_the_camera():
-    rig = make_rig()
-    cell = cell_from_rig(rig).for_behaviours()
     wait = Wait(name="settle", duration_s=0.5)
-    wait.setup(cell=cell)
+    rig = set_up_alone(wait)
     rig.clock.advance(10.0)
     wait.tick_once()
     assert wait.status == Status.RUNNING and wait.started_s == 10.0
@@ -44,17 +42,15 @@ def test_in_a_sequence_with_sense_counts_frames():
 
 
 def test_zero_duration_succeeds_at_once():
-    rig = make_rig()
     wait = Wait(duration_s=0)
-    wait.setup(cell=cell_from_rig(rig))
+    set_up_alone(wait)
     wait.tick_once()
     assert wait.status == Status.SUCCESS
 
 
 def test_restarts_its_timer_and_interrupts_cleanly():
-    rig = make_rig()
     wait = Wait(duration_s=1.0)
-    wait.setup(cell=cell_from_rig(rig))
+    rig = set_up_alone(wait)
     wait.tick_once()
     rig.clock.advance(0.7)
     wait.tick_once()

@@ -123,7 +123,13 @@ def test_a_missed_reply_is_retried_and_counted(dynamixel_bus, dynamixel_hand):
     assert dynamixel_hand.retry_count - before >= 2
 
 
-def _assert_safe(dynamixel_bus, mg400_emulator):
+def _fails_then_goes_safe(lab_cell, dynamixel_bus, mg400_emulator, error: type[Exception], message: str):
+    """Reading the hand raises `error` with `message`; then the cell's safe state holds the fingers
+    where they are at the safe current and resets the arm with nothing queued."""
+    with pytest.raises(error) as e:
+        lab_cell.hand.state()
+    assert str(e.value) == message
+    assert lab_cell.make_safe() == []
     for sid in (1, 2):
         s = dynamixel_bus.servos[sid]
         assert dynamixel_bus.wait_until(lambda s=s: s.goal_current == SAFE_LSB and s.goal_position == s.position)
@@ -132,22 +138,16 @@ def _assert_safe(dynamixel_bus, mg400_emulator):
 
 def test_servo_timeout_is_a_device_error_then_safe_state(dynamixel_bus, mg400_emulator, lab_cell):
     dynamixel_bus.drop(1, 6)
-    with pytest.raises(DeviceTimeout) as e:
-        lab_cell.hand.state()
-    assert str(e.value) == ("hand/left (Dynamixel id 1): sync read: no status packet after 6 tries "
-                            "(check power, cable, id and baud rate)")
-    assert lab_cell.make_safe() == []
-    _assert_safe(dynamixel_bus, mg400_emulator)
+    _fails_then_goes_safe(lab_cell, dynamixel_bus, mg400_emulator, DeviceTimeout,
+                          "hand/left (Dynamixel id 1): sync read: no status packet after 6 tries "
+                          "(check power, cable, id and baud rate)")
 
 
 def test_corrupt_packets_are_a_device_error_then_safe_state(dynamixel_bus, mg400_emulator, lab_cell):
     dynamixel_bus.corrupt(2, 6)
-    with pytest.raises(DeviceFault) as e:
-        lab_cell.hand.state()
-    assert str(e.value) == ("hand/right (Dynamixel id 2): sync read: corrupt status packet after 6 tries "
-                            "(CRC or length mismatch: check the cable and termination)")
-    assert lab_cell.make_safe() == []
-    _assert_safe(dynamixel_bus, mg400_emulator)
+    _fails_then_goes_safe(lab_cell, dynamixel_bus, mg400_emulator, DeviceFault,
+                          "hand/right (Dynamixel id 2): sync read: corrupt status packet after 6 tries "
+                          "(CRC or length mismatch: check the cable and termination)")
 
 
 def test_overload_alert_names_servo_and_bit_then_safe_state_and_reboot(dynamixel_bus, mg400_emulator, lab_cell):
@@ -155,12 +155,9 @@ def test_overload_alert_names_servo_and_bit_then_safe_state_and_reboot(dynamixel
     lab_cell.hand.flush()
     dynamixel_bus.step(3)
     dynamixel_bus.servos[1].alert(1 << 5)
-    with pytest.raises(DeviceFault) as e:
-        lab_cell.hand.state()
-    assert str(e.value) == ("hand/left (Dynamixel id 1): hardware error alert: overload (bit 5); "
-                            "torque is off until reboot")
-    assert lab_cell.make_safe() == []
-    _assert_safe(dynamixel_bus, mg400_emulator)
+    _fails_then_goes_safe(lab_cell, dynamixel_bus, mg400_emulator, DeviceFault,
+                          "hand/left (Dynamixel id 1): hardware error alert: overload (bit 5); "
+                          "torque is off until reboot")
     assert dynamixel_bus.servos[1].table[TORQUE_ENABLE] == 0 and dynamixel_bus.servos[2].table[TORQUE_ENABLE] == 1
     lab_cell.hand.reboot(("left",))
     assert dynamixel_bus.wait_until(lambda: dynamixel_bus.servos[1].table[TORQUE_ENABLE] == 1)

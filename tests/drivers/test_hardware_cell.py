@@ -28,38 +28,39 @@ def test_the_documented_example_builds_without_touching_hardware():
     assert mount is not None and mount.position_mm == (0.0, -95.0, 75.0), "the documented camera mount"
 
 
-def test_a_bad_camera_mount_is_reported_with_its_line(tmp_path):
-    path = tmp_path / "bad.yaml"
-    path.write_text("kind: hardware\ncamera: {driver: playback, path: x.db3}\n"
-                    "hand: {driver: dynamixel, port: /dev/null, fingers: {left: {id: 1}, right: {id: 2}}}\n"
-                    "arm: {driver: mg400}\n"
-                    "camera_in_hand: {position_mm: [0, -95]}\n")
-    with pytest.raises(CellConfigError) as e:
-        make_cell(load_cell_config(path))
-    assert str(e.value).splitlines() == [
-        f"{path}:5:17 camera_in_hand: position_mm and look_at_mm must be [x, y, z] in mm"]
+# a hardware config with mistakes, and the problems make_cell reports ({path}: the config's path)
+BAD_CONFIGS = [
+    pytest.param("kind: hardware\ncamera: {driver: playback, path: x.db3}\n"
+                 "hand: {driver: dynamixel, port: /dev/null, fingers: {left: {id: 1}, right: {id: 2}}}\n"
+                 "arm: {driver: mg400}\n"
+                 "camera_in_hand: {position_mm: [0, -95]}\n",
+                 ["{path}:5:17 camera_in_hand: position_mm and look_at_mm must be [x, y, z] in mm"],
+                 id="a-bad-camera-mount"),
+    pytest.param("kind: hardware\n"
+                 "camera: {driver: realsens}\n"
+                 "hand:\n"
+                 "  driver: dynamixel\n"
+                 "  port: /dev/ttyUSB0\n"
+                 "  retires: 3\n"
+                 "  current_limit_ma: lots\n"
+                 "  fingers: {left: {id: 1}, right: {id: 1}}\n"
+                 "arm: {driver: mg400, speed_factor: 300}\n",
+                 ["{path}:2:18 camera.driver must be one of realsense, playback, got 'realsens'",
+                  "{path}:6:3 unknown key 'hand.retires' (did you mean 'retries'?)",
+                  "{path}:7:21 hand.current_limit_ma must be a number, got 'lots'",
+                  "{path}:8:35 hand.fingers: both fingers use Dynamixel id 1",
+                  "{path}:9:36 arm.speed_factor must be 1-100 %, got 300"],
+                 id="every-problem-at-once"),
+]
 
 
-def test_every_config_problem_is_reported_with_its_line(tmp_path):
+@pytest.mark.parametrize(("text", "problems"), BAD_CONFIGS)
+def test_config_problems_are_reported_with_their_lines(tmp_path, text, problems):
     path = tmp_path / "bad.yaml"
-    path.write_text("kind: hardware\n"
-                    "camera: {driver: realsens}\n"
-                    "hand:\n"
-                    "  driver: dynamixel\n"
-                    "  port: /dev/ttyUSB0\n"
-                    "  retires: 3\n"
-                    "  current_limit_ma: lots\n"
-                    "  fingers: {left: {id: 1}, right: {id: 1}}\n"
-                    "arm: {driver: mg400, speed_factor: 300}\n")
+    path.write_text(text)
     with pytest.raises(CellConfigError) as e:
         make_cell(load_cell_config(path))
-    assert str(e.value).splitlines() == [
-        f"{path}:2:18 camera.driver must be one of realsense, playback, got 'realsens'",
-        f"{path}:6:3 unknown key 'hand.retires' (did you mean 'retries'?)",
-        f"{path}:7:21 hand.current_limit_ma must be a number, got 'lots'",
-        f"{path}:8:35 hand.fingers: both fingers use Dynamixel id 1",
-        f"{path}:9:36 arm.speed_factor must be 1-100 %, got 300",
-    ]
+    assert str(e.value).splitlines() == [p.format(path=path) for p in problems]
 
 
 def test_relative_paths_are_relative_to_the_config(tmp_path):

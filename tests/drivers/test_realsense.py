@@ -4,6 +4,8 @@ software device, recorded to .db3 with rs.recorder and played back through our d
 from __future__ import annotations
 
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 
 import numpy as np
 import pytest
@@ -21,6 +23,17 @@ from drivers.testing.realsense_recording import INTRINSICS, record_synthetic, sy
 from vfgrasp_bt.core.errors import ConnectionLost, DependencyNotInstalled, DeviceTimeout
 
 
+@contextmanager
+def playing(path, **settings) -> Iterator[PlaybackCamera]:
+    """A started playback of the recording at `path`, stopped again however the block ends."""
+    cam = PlaybackCamera(PlaybackSettings(str(path), **settings))
+    cam.start()
+    try:
+        yield cam
+    finally:
+        cam.stop()
+
+
 def read_all(cam: PlaybackCamera) -> list:
     out = []
     with pytest.raises(DeviceTimeout) as e:
@@ -30,12 +43,8 @@ def read_all(cam: PlaybackCamera) -> list:
 
 
 def test_playback_returns_every_recorded_frame_exactly(realsense_recording):
-    cam = PlaybackCamera(PlaybackSettings(str(realsense_recording)))
-    cam.start()
-    try:
+    with playing(realsense_recording) as cam:
         frames, end = read_all(cam)
-    finally:
-        cam.stop()
     # the syncer may deliver frame 0's depth and colour apart; at most that first frame is lost
     assert [f.index for f in frames] in ([*range(12)], [*range(1, 12)])
     assert end == f"camera (playback {realsense_recording}): the recording ended after {len(frames)} frames"
@@ -49,12 +58,8 @@ def test_playback_returns_every_recorded_frame_exactly(realsense_recording):
 
 def test_depth_scale_is_read_from_the_device(tmp_path):
     path = record_synthetic(tmp_path / "mm.db3", n=3, depth_scale_m=1e-3)
-    cam = PlaybackCamera(PlaybackSettings(str(path)))
-    cam.start()
-    try:
+    with playing(path) as cam:
         assert cam.read(2.0).depth_scale_m == pytest.approx(1e-3)
-    finally:
-        cam.stop()
 
 
 def test_playback_passes_conformance(realsense_recording):
@@ -62,13 +67,8 @@ def test_playback_passes_conformance(realsense_recording):
 
 
 def test_filters_and_forced_alignment_run(realsense_recording):
-    cam = PlaybackCamera(PlaybackSettings(str(realsense_recording), align="always",
-                                          filters=("spatial", "hole_filling")))
-    cam.start()
-    try:
+    with playing(realsense_recording, align="always", filters=("spatial", "hole_filling")) as cam:
         f = cam.read(2.0)
-    finally:
-        cam.stop()
     assert f.depth.shape == (48, 64) and f.depth[2, 3] != 0  # the hole was filled
 
 
@@ -97,12 +97,8 @@ def test_an_uncompressed_recording_plays_back_the_same_frames(tmp_path):
     small, raw = tmp_path / "small.db3", tmp_path / "raw.db3"
     assert record_frames(frames, small) == record_frames(frames, raw, compress=False) == 6
     assert raw.stat().st_size > small.stat().st_size
-    cam = PlaybackCamera(PlaybackSettings(str(raw)))
-    cam.start()
-    try:
+    with playing(raw) as cam:
         got, _ = read_all(cam)
-    finally:
-        cam.stop()
     assert len(got) >= 5
     for f in got:
         assert np.array_equal(f.color_bgr, frames[f.index].color_bgr) and np.array_equal(f.depth, frames[f.index].depth)

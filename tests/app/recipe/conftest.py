@@ -41,6 +41,13 @@ class Scripted(VfBehaviour):
         return {"R": Status.RUNNING, "S": Status.SUCCESS, "F": Status.FAILURE}[c]
 
 
+class Succeeds(VfBehaviour):
+    """A test behaviour that only declares: every tick it succeeds (subclasses set tag, params, keys)."""
+
+    def update(self) -> Status:
+        return Status.SUCCESS
+
+
 class Capture(VfBehaviour):
     """Learn the background."""
 
@@ -67,7 +74,7 @@ class Detect(VfBehaviour):
         return Status.SUCCESS
 
 
-class Grip(VfBehaviour):
+class Grip(Succeeds):
     """Squeeze until the grasp indices say stop."""
 
     tag = "grip"
@@ -81,39 +88,27 @@ class Grip(VfBehaviour):
     writes = (K.GRASP_DECISION,)
     uses = ("hand",)
 
-    def update(self) -> Status:
-        return Status.SUCCESS
 
-
-class Watch(VfBehaviour):
+class Watch(Succeeds):
     """Watch the finger contact."""
 
     tag = "watch"
     reads = (K.CONTACT,)
 
-    def update(self) -> Status:
-        return Status.SUCCESS
 
-
-class Go(VfBehaviour):
+class Go(Succeeds):
     """Move somewhere."""
 
     tag = "go"
     params = (Param("to", Pose, doc="target pose"),)
     uses = ("arm",)
 
-    def update(self) -> Status:
-        return Status.SUCCESS
 
-
-class Decide(VfBehaviour):
+class Decide(Succeeds):
     """Use the grasp decision."""
 
     tag = "decide"
     reads = (K.GRASP_DECISION,)
-
-    def update(self) -> Status:
-        return Status.SUCCESS
 
 
 TEST_BEHAVIOURS = (Scripted, Capture, Detect, Grip, Watch, Go, Decide)

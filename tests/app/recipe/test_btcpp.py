@@ -8,37 +8,30 @@ import json
 import xml.etree.ElementTree as ET
 
 import pytest
-from py_trees.common import Status
 
 from behaviours.base import Param, VfBehaviour
 from behaviours.registry import Registry
-from tests.app.recipe.conftest import make_registry
+from tests.app.recipe.conftest import Succeeds, make_registry
 from vfgrasp_bt.app.recipe.btcpp import entry_name, key_ports, to_xml
 from vfgrasp_bt.app.recipe.loader import load_recipe
 from vfgrasp_bt.core import keys as K
 from vfgrasp_bt.core.types import Pose
 
 
-class Ready(VfBehaviour):
+class Ready(Succeeds):
     """Check that the grasp decision is there."""
 
     tag = "ready"
     kind = "condition"
     reads = (K.GRASP_DECISION,)
 
-    def update(self) -> Status:
-        return Status.SUCCESS
 
-
-class Aim(VfBehaviour):
+class Aim(Succeeds):
     """Aim somewhere, or straight ahead when no target is given."""
 
     tag = "aim"
     params = (Param("target", Pose, None, doc="where to aim (unset: straight ahead)"),
               Param("gain", float, 1.0, "1", (0.0, 2.0), "loop gain"))
-
-    def update(self) -> Status:
-        return Status.SUCCESS
 
 
 RECIPE = """\

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
 from vfgrasp_bt.app.recipe.context import Context
 from vfgrasp_bt.app.recipe.nodes import locate, parse_node
 from vfgrasp_bt.app.recipe.refs import Scope
@@ -61,106 +63,74 @@ def test_reference_values_note_the_reference(reg):
     assert node.origins["speed"] == Origin(Location("r.yaml", 1, 1), "via $s at r.yaml:2:17")
 
 
-def test_unknown_behaviour_suggests_the_near_miss(reg):
-    _, got = parse("tree:\n  sequence:\n    memory: true\n    children:\n      - grpi: {}\n", reg)
-    assert got == ["5:9 tree/sequence[0]/grpi grpi: unknown behaviour 'grpi' (did you mean 'grip'?)"]
-
-
-def test_unknown_parameter_points_at_the_key(reg):
-    _, got = parse("tree:\n  grip:\n    sped: 1\n", reg)
-    assert got == ["3:5 tree/grip sped: unknown parameter 'sped' for 'grip' (did you mean 'speed'?)"]
-
-
-def test_out_of_range_points_at_the_value(reg):
-    _, got = parse("tree:\n  grip:\n    speed: 9\n", reg)
-    assert got == ["3:12 tree/grip speed: speed: 9 1/s is above the maximum 2 1/s"]
-
-
-def test_bad_nested_field_points_inside_the_mapping(reg):
-    _, got = parse("tree:\n  grip:\n    thresholds: {ifg1: 1, ifg5: 2}\n", reg)
-    assert got == ["3:27 tree/grip thresholds.ifg5: thresholds.ifg5: unknown field 'ifg5' (did you mean 'ifg4'?)"]
-
-
-def test_a_node_must_be_a_one_tag_mapping(reg):
-    _, got = parse("tree:\n  grip: {}\n  capture: {}\n", reg)
-    assert got == ["2:3 tree : a node must have exactly one tag, got 'grip', 'capture' "
-                   "(are the parameters indented under the tag?)"]
-    _, got = parse("tree: [grip]\n", reg)
-    assert got == ["1:7 tree : a node must be a mapping 'tag: {parameters}', got a list"]
-    _, got = parse("tree: grip\n", reg)
-    assert got == ["1:7 tree : a node must be a mapping 'tag: {parameters}', got 'grip'"]
-
-
-def test_parameters_must_be_a_mapping(reg):
-    _, got = parse("tree:\n  grip: fast\n", reg)
-    assert got == ["2:9 tree/grip grip: the parameters of 'grip' must be a mapping, got 'fast'"]
-
-
-def test_a_bare_tag_takes_the_defaults(reg):
-    node, got = parse("tree:\n  capture:\n", reg)
-    assert got == [] and node.tag == "capture" and node.params == {}
-
-
-def test_behaviours_have_no_children(reg):
-    _, got = parse("tree:\n  grip: {children: []}\n", reg)
-    assert got == ["2:10 tree/grip children: unknown parameter 'children' for 'grip' "
-                   "('grip' is a behaviour and has no children)"]
-
-
-def test_composites_need_memory_and_children(reg):
-    _, got = parse("tree:\n  sequence: {}\n", reg)
-    assert got == [
-        "2:3 tree/sequence memory: 'sequence' needs an explicit 'memory: true' (resume at the running child) "
-        "or 'memory: false' (re-tick from the first child every tick)",
-        "2:3 tree/sequence children: 'sequence' needs 'children:' (a list of at least one node)"]
-
-
-def test_empty_or_wrong_children(reg):
-    _, got = parse("tree:\n  selector: {memory: true, children: []}\n", reg)
-    assert got == ["2:38 tree/selector children: 'selector' needs at least one child"]
-    _, got = parse("tree:\n  selector: {memory: true, children: {grip: {}}}\n", reg)
-    assert got == ["2:38 tree/selector children: 'children' of 'selector' must be a list of nodes"]
-
-
-def test_composite_given_child_gets_a_hint(reg):
-    _, got = parse("tree:\n  parallel: {policy: success_on_all, child: {grip: {}}}\n", reg)
-    assert got == ["2:38 tree/parallel child: unknown parameter 'child' for 'parallel' "
-                   "('parallel' takes 'children:', a list of nodes)"]
-
-
-def test_parallel_policy_and_synchronise(reg):
-    _, got = parse("tree:\n  parallel: {children: [{grip: {}}]}\n", reg)
-    assert got == ["2:3 tree/parallel policy: 'parallel' needs 'policy: success_on_all' or "
-                   "'policy: success_on_one'"]
-    _, got = parse("tree:\n  parallel: {policy: success_on_one, synchronise: true, children: [{grip: {}}]}\n",
-                   reg)
-    assert got == ["2:38 tree/parallel synchronise: 'synchronise' only applies to policy success_on_all"]
-
-
-def test_decorators_take_exactly_one_child(reg):
-    _, got = parse("tree:\n  inverter: {}\n", reg)
-    assert got == ["2:3 tree/inverter child: 'inverter' needs 'child:' (exactly one node)"]
-    _, got = parse("tree:\n  inverter: {child: [{grip: {}}, {capture: {}}]}\n", reg)
-    assert got == ["2:21 tree/inverter child: 'child' of 'inverter' must be one node, got a list of 2"]
-    _, got = parse("tree:\n  inverter: {children: [{grip: {}}]}\n", reg)
-    assert got == ["2:14 tree/inverter children: unknown parameter 'children' for 'inverter' "
-                   "('inverter' decorates exactly one node: use 'child:')"]
-
-
-def test_missing_required_parameter_names_its_doc(reg):
-    _, got = parse("tree:\n  retry: {child: {grip: {}}}\n", reg)
-    assert got == ["2:3 tree/retry attempts: missing required parameter 'attempts' for 'retry' "
-                   "(runs in all, the first included)"]
-
-
-def test_node_names_must_be_words(reg):
-    node, got = parse("tree:\n  grip: {name: 'two words'}\n", reg)
-    assert got == ["2:16 tree/grip name: node name must be a word (letters, digits, _ . -), got 'two words'"]
-    assert node.path == "tree/grip" and node.label == ""
-
-
-def test_problems_deep_in_the_tree_carry_the_full_path(reg):
-    _, got = parse("""\
+# a tree with one kind of mistake, and every problem reported for it
+MISTAKES = [
+    pytest.param("tree:\n  sequence:\n    memory: true\n    children:\n      - grpi: {}\n",
+                 ["5:9 tree/sequence[0]/grpi grpi: unknown behaviour 'grpi' (did you mean 'grip'?)"],
+                 id="unknown-behaviour-suggests-the-near-miss"),
+    pytest.param("tree:\n  grip:\n    sped: 1\n",
+                 ["3:5 tree/grip sped: unknown parameter 'sped' for 'grip' (did you mean 'speed'?)"],
+                 id="unknown-parameter-points-at-the-key"),
+    pytest.param("tree:\n  grip:\n    speed: 9\n",
+                 ["3:12 tree/grip speed: speed: 9 1/s is above the maximum 2 1/s"],
+                 id="out-of-range-points-at-the-value"),
+    pytest.param("tree:\n  grip:\n    thresholds: {ifg1: 1, ifg5: 2}\n",
+                 ["3:27 tree/grip thresholds.ifg5: thresholds.ifg5: unknown field 'ifg5' (did you mean 'ifg4'?)"],
+                 id="bad-nested-field-points-inside-the-mapping"),
+    pytest.param("tree:\n  grip: {}\n  capture: {}\n",
+                 ["2:3 tree : a node must have exactly one tag, got 'grip', 'capture' "
+                  "(are the parameters indented under the tag?)"],
+                 id="a-node-has-one-tag"),
+    pytest.param("tree: [grip]\n",
+                 ["1:7 tree : a node must be a mapping 'tag: {parameters}', got a list"],
+                 id="a-node-is-a-mapping-not-a-list"),
+    pytest.param("tree: grip\n",
+                 ["1:7 tree : a node must be a mapping 'tag: {parameters}', got 'grip'"],
+                 id="a-node-is-a-mapping-not-a-string"),
+    pytest.param("tree:\n  grip: fast\n",
+                 ["2:9 tree/grip grip: the parameters of 'grip' must be a mapping, got 'fast'"],
+                 id="parameters-must-be-a-mapping"),
+    pytest.param("tree:\n  grip: {children: []}\n",
+                 ["2:10 tree/grip children: unknown parameter 'children' for 'grip' "
+                  "('grip' is a behaviour and has no children)"],
+                 id="behaviours-have-no-children"),
+    pytest.param("tree:\n  sequence: {}\n",
+                 ["2:3 tree/sequence memory: 'sequence' needs an explicit 'memory: true' (resume at the running "
+                  "child) or 'memory: false' (re-tick from the first child every tick)",
+                  "2:3 tree/sequence children: 'sequence' needs 'children:' (a list of at least one node)"],
+                 id="composites-need-memory-and-children"),
+    pytest.param("tree:\n  selector: {memory: true, children: []}\n",
+                 ["2:38 tree/selector children: 'selector' needs at least one child"],
+                 id="empty-children"),
+    pytest.param("tree:\n  selector: {memory: true, children: {grip: {}}}\n",
+                 ["2:38 tree/selector children: 'children' of 'selector' must be a list of nodes"],
+                 id="children-not-a-list"),
+    pytest.param("tree:\n  parallel: {policy: success_on_all, child: {grip: {}}}\n",
+                 ["2:38 tree/parallel child: unknown parameter 'child' for 'parallel' "
+                  "('parallel' takes 'children:', a list of nodes)"],
+                 id="composite-given-child-gets-a-hint"),
+    pytest.param("tree:\n  parallel: {children: [{grip: {}}]}\n",
+                 ["2:3 tree/parallel policy: 'parallel' needs 'policy: success_on_all' or "
+                  "'policy: success_on_one'"],
+                 id="parallel-needs-a-policy"),
+    pytest.param("tree:\n  parallel: {policy: success_on_one, synchronise: true, children: [{grip: {}}]}\n",
+                 ["2:38 tree/parallel synchronise: 'synchronise' only applies to policy success_on_all"],
+                 id="synchronise-only-with-success-on-all"),
+    pytest.param("tree:\n  inverter: {}\n",
+                 ["2:3 tree/inverter child: 'inverter' needs 'child:' (exactly one node)"],
+                 id="decorator-without-a-child"),
+    pytest.param("tree:\n  inverter: {child: [{grip: {}}, {capture: {}}]}\n",
+                 ["2:21 tree/inverter child: 'child' of 'inverter' must be one node, got a list of 2"],
+                 id="decorator-given-a-list"),
+    pytest.param("tree:\n  inverter: {children: [{grip: {}}]}\n",
+                 ["2:14 tree/inverter children: unknown parameter 'children' for 'inverter' "
+                  "('inverter' decorates exactly one node: use 'child:')"],
+                 id="decorator-given-children"),
+    pytest.param("tree:\n  retry: {child: {grip: {}}}\n",
+                 ["2:3 tree/retry attempts: missing required parameter 'attempts' for 'retry' "
+                  "(runs in all, the first included)"],
+                 id="missing-required-parameter-names-its-doc"),
+    pytest.param("""\
 tree:
   sequence:
     memory: true
@@ -172,8 +142,26 @@ tree:
             selector:
               memory: false
               children: [{detect: {attempts: 0}}]
-""", reg)
-    assert got == ["11:46 tree/sequence[1]/timeout/selector[0]/detect attempts: attempts: 0 is below the minimum 1"]
+""", ["11:46 tree/sequence[1]/timeout/selector[0]/detect attempts: attempts: 0 is below the minimum 1"],
+                 id="problems-deep-in-the-tree-carry-the-full-path"),
+]
+
+
+@pytest.mark.parametrize(("text", "problems"), MISTAKES)
+def test_each_mistake_is_reported_where_it_was_written(reg, text, problems):
+    _, got = parse(text, reg)
+    assert got == problems
+
+
+def test_a_bare_tag_takes_the_defaults(reg):
+    node, got = parse("tree:\n  capture:\n", reg)
+    assert got == [] and node.tag == "capture" and node.params == {}
+
+
+def test_node_names_must_be_words(reg):
+    node, got = parse("tree:\n  grip: {name: 'two words'}\n", reg)
+    assert got == ["2:16 tree/grip name: node name must be a word (letters, digits, _ . -), got 'two words'"]
+    assert node.path == "tree/grip" and node.label == ""
 
 
 def test_every_problem_is_reported_in_one_pass(reg):

@@ -22,7 +22,8 @@ class Regrasp(AsyncAction):
     points taken into the hand frame through the cell's `camera_in_hand` mount. An item dropped
     after the lift began ends the run (unless `recover_drops`), except one the lift left on the
     table (its top never rose `left_behind_mm`). Fails when the object is not seen or after
-    `max_regrasps`."""
+    `max_regrasps`. With `centre_first` the first run centres the open hand the same way before the
+    fingers first close (no regrasp is counted)."""
 
     tag = "regrasp"
     params = (
@@ -30,6 +31,10 @@ class Regrasp(AsyncAction):
         Param("open_closure", float, 0.0, "1", (0.0, 1.0),
               "closure the hand opens to (after a low `approach`, at least its pre-shape)"),
         Param("centre", bool, True, doc="shift the approach to centre the fingers on the object"),
+        Param("centre_first", bool, False,
+              doc="centre on the first attempt too, before the fingers first close: an item lying off the "
+                  "fingers' midline is pushed by the first finger to touch it, and one held off its centre "
+                  "of mass along the pads pivots out of them when lifted"),
         Param("across", bool, True,
               doc="also centre across the fingers (hand y, the pads' width) from the depth image; needs "
                   "the cell config's camera_in_hand mount (without it only the closing axis is corrected)"),
@@ -64,10 +69,17 @@ class Regrasp(AsyncAction):
         self.runs += 1
         count = int(self.read(K.REGRASP_COUNT) or 0)
         self.write(K.REGRASP_COUNT, count)
-        if self.runs == 1:
+        self.first = self.runs == 1
+        if self.first:
             self.write(K.REGRASP_REQUEST, "")
-            self.feedback_message = "first attempt: nothing to redo"
-            return Status.SUCCESS
+            if not (self.p.centre_first and self.p.centre):
+                self.feedback_message = "first attempt: nothing to redo"
+                return Status.SUCCESS
+            self.reason, self.dropped, self.left_on_table = "", "", False
+            self._prepare(self.require_cell())
+            self.phase = "look"  # the hand waits open at the grasp pose
+            self.feedback_message = "first attempt: centring on the item"
+            return None
         self.reason = self.read(K.REGRASP_REQUEST) or "the previous attempt failed"
         self.dropped = self.read(K.ITEM_DROPPED) or ""
         self.left_on_table = bool(self.dropped) and self._left_behind()
@@ -77,18 +89,21 @@ class Regrasp(AsyncAction):
         if count >= self.p.max_regrasps:
             return self.fail(f"regrasp limit {self.p.max_regrasps} reached (last: {self.reason})")
         cell = self.require_cell()
-        self.fingers = tuple(cell.hand.fingers)
-        self.open_closure = max(self.p.open_closure, preshape_closure(self.read(K.GRASP_PRESHAPE)))
+        self._prepare(cell)
         cell.hand.command(dict.fromkeys(self.fingers, self.open_closure))
         self.phase = "open"
+        self.feedback_message = f"regrasp {count + 1}: opening ({self.reason})"
+        return None
+
+    def _prepare(self, cell) -> None:
+        self.fingers = tuple(cell.hand.fingers)
+        self.open_closure = max(self.p.open_closure, preshape_closure(self.read(K.GRASP_PRESHAPE)))
         self.motion = None
         self.frames = 0
         self.last_index = None
         self.shift_mm = 0.0
         self.shift_y_mm = 0.0
         self.mount = camera_in_hand_of(cell.config)
-        self.feedback_message = f"regrasp {count + 1}: opening ({self.reason})"
-        return None
 
     def _left_behind(self) -> bool:
         """The lost item never rose more than left_behind_mm (as the lift followed it in depth)."""
@@ -161,6 +176,15 @@ class Regrasp(AsyncAction):
         return across_centre_mm(frame, obj, self.mount, self.p.cap_share)
 
     def _done(self, offset_px: float, across_mm: float | None = None) -> Status:
+        where = {"shift_mm": round(self.shift_mm, 2), "shift_y_mm": round(self.shift_y_mm, 2),
+                 "offset_px": round(offset_px, 1) if math.isfinite(offset_px) else None,
+                 "offset_y_mm": round(across_mm, 1) if across_mm is not None else None,
+                 "across": "centred" if across_mm is not None else
+                 ("off" if not (self.p.centre and self.p.across) else "no camera_in_hand mount or depth")}
+        if self.first:
+            self.emit("centred", f"centred on the item before the first grasp: moved {self.shift_mm:.1f} mm "
+                      f"along the closing axis, {self.shift_y_mm:.1f} mm across", snapshot=True, **where)
+            return Status.SUCCESS
         count = int(self.read(K.REGRASP_COUNT) or 0) + 1
         self.write(K.REGRASP_COUNT, count)
         self.write(K.REGRASP_REQUEST, "")
@@ -174,11 +198,7 @@ class Regrasp(AsyncAction):
                 self.emit("recovered_from_drop", f"recovered from a drop (recover_drops): regrasping after "
                           f"{self.dropped}", snapshot=False)
         self.emit("regrasp", f"regrasp {count}/{self.p.max_regrasps}: {self.reason}", snapshot=True,
-                  count=count, shift_mm=round(self.shift_mm, 2), shift_y_mm=round(self.shift_y_mm, 2),
-                  offset_px=round(offset_px, 1) if math.isfinite(offset_px) else None,
-                  offset_y_mm=round(across_mm, 1) if across_mm is not None else None,
-                  across="centred" if across_mm is not None else
-                  ("off" if not (self.p.centre and self.p.across) else "no camera_in_hand mount or depth"))
+                  count=count, **where)
         return Status.SUCCESS
 
     def cancel(self) -> None:

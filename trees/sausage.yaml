@@ -22,3 +22,7 @@ params:
   # IfG3 reads as deformation (0.8-0.9 mm) that would end the squeeze with ~1 N per pad; the indices
   # start on the resting item
   squeeze_settle_frames: 6
+  # a sausage held off its centre of mass along the pads pivots out of them when lifted, and one off
+  # the fingers' midline is rolled by the first finger to touch it: the open hand centres on it
+  # (image offset along the closing axis, depth across) before the fingers first close
+  centre_first: true

@@ -182,6 +182,34 @@ def test_across_can_be_turned_off():
     assert bench.rig.arm.pose().y_mm == start.y_mm
 
 
+def test_centre_first_centres_the_open_hand_before_the_first_close_without_counting_a_regrasp():
+    regrasp = Regrasp(name="regrasp", min_shift_mm=1.0, centre_first=True)
+    # off centre in both axes; it does not turn, so the first grasp holds
+    obj = MockObject(spec=UPRIGHT, start=ObjectState(x_m=0.006, y_m=0.008))
+    bench = make_scripted_bench(_loop(regrasp), obj, config=DOWN_MOUNT)
+    bench.world.track_arm_y = True
+    start = bench.rig.arm.pose()
+    assert bench.run(1500) == Status.SUCCESS
+    assert regrasp.runs == 1 and not bench.events("regrasp")
+    assert bench.get(K.REGRASP_COUNT) == 0, "centring is not a regrasp"
+    (event,) = bench.events("centred")
+    dx, dy = bench.rig.arm.pose().x_mm - start.x_mm, bench.rig.arm.pose().y_mm - start.y_mm
+    assert 4.0 < dx < 8.0 and -10.0 < dy < -6.0, f"moved {dx:.1f}, {dy:.1f} mm (6 and 8 mm off)"
+    assert event.values["across"] == "centred" and abs(event.values["offset_y_mm"]) < 2.0
+    first_close = next(i for i, (_, c) in enumerate(bench.rig.hand.commands) if max(c.values()) > 0.0)
+    assert bench.rig.arm.moves and all(t <= bench.rig.hand.commands[first_close][0] for t, *_ in bench.rig.arm.moves), \
+        "the arm moved before the fingers closed"
+
+
+def test_without_centre_first_the_first_attempt_keeps_the_pose():
+    regrasp = Regrasp(name="regrasp", min_shift_mm=1.0)
+    bench = make_scripted_bench(_loop(regrasp), MockObject(spec=UPRIGHT, start=ObjectState(x_m=0.006)),
+                                config=DOWN_MOUNT)
+    start = bench.rig.arm.pose()
+    assert bench.run(1500) == Status.SUCCESS
+    assert not bench.events("centred") and bench.rig.arm.pose() == start
+
+
 def test_after_a_low_approach_the_regrasp_opens_only_to_the_pre_shape():
     regrasp = Regrasp(name="regrasp", min_shift_mm=1.0)
     bench = make_scripted_bench(_loop(regrasp), MockObject(spec=UPRIGHT, start=ObjectState(x_m=0.006)))

@@ -49,6 +49,7 @@ params:
   squeeze_settle_frames: null  # frames after contact before the indices start (the item settles)
   # regrasp
   max_regrasps: null
+  centre_first: null           # centre the open hand on the item before the fingers first close
   regrasp_max_shift_mm: null
   left_behind_mm: null         # an item lost in the lift that never rose this far was left on the table
   # lift

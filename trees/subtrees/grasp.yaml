@@ -17,6 +17,7 @@ params:
   rotation_from: null         # how the squeeze measures that turn
   settle_frames: null         # frames after contact before the squeeze's indices start (the item settles)
   max_regrasps: null
+  centre_first: null          # centre the open hand on the item before the first close too
   open_closure: null          # how far a regrasp opens the fingers
   max_shift_mm: null          # the regrasp's largest re-centring move
   left_behind_mm: null        # an item lost in the lift that never rose this far is regrasped
@@ -25,7 +26,7 @@ tree:
     memory: true
     children:
       - regrasp: {max_regrasps: $max_regrasps, open_closure: $open_closure, max_shift_mm: $max_shift_mm,
-                  left_behind_mm: $left_behind_mm}
+                  left_behind_mm: $left_behind_mm, centre_first: $centre_first}
       - close_until_contact: {speed: $contact_speed, stall_frames: $contact_stall_frames,
                               stall_closure: $contact_stall_closure, overlap_px: $contact_overlap_px,
                               rotation_deg: $rotation_deg}

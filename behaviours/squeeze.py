@@ -16,7 +16,9 @@ from vfgrasp_bt.core.perception.ifg import (
     threshold_values,
 )
 from vfgrasp_bt.core.perception.turn import AxisTurn, TurnTracker
+from vfgrasp_bt.core.probe_geometry import StrainWatch
 from vfgrasp_bt.core.ramp import ClosureRamp
+from vfgrasp_bt.core.types import PerFinger
 
 
 class Squeeze(AsyncAction):
@@ -25,7 +27,11 @@ class Squeeze(AsyncAction):
     when the closure travel or time limit comes first, or when the object turns by more than
     `rotation_deg` (its posture changed: a regrasp is requested). The turn is watched on every
     frame from the contact frame on, the settling frames included; `rotation_from` says how it is
-    read: the region's principal axis, or the object's tracked texture in the hand frame."""
+    read: the region's principal axis, or the object's tracked texture in the hand frame.
+
+    With `max_strain` the item's compression since contact is watched too (the pads' gap in the
+    image, or its width from depth): where it reaches the limit the squeeze holds there, whatever
+    the indices say, and records the grasp as completed by `strain`."""
 
     tag = "squeeze"
     params = (
@@ -49,6 +55,12 @@ class Squeeze(AsyncAction):
         Param("settle_frames", int, 0, "1", (0, 100),
               "frames after contact before the indices start (baselines taken then): an item settling "
               "between the pads moves as a whole, which IfG2/IfG3 would read as a push or a deformation"),
+        Param("max_strain", float, 0.0, "1", (0.0, 0.9),
+              "hold where the item's compression since contact reaches this share of its width (0: not "
+              "watched): a deformation limit under the product's damage strain, for an index that fires late"),
+        Param("strain_from", str, "image", choices=("image", "width"),
+              doc="how max_strain measures the width: `image`, the pads' gap at their contact band; "
+                  "`width`, the item's extent along the closing axis from depth"),
         Param("timeout_s", float, 20.0, "s", (0.1, 300.0), "fail when no index is satisfied by then"),
     )
     reads = (K.CAMERA_FRAME, K.OBSERVATION, K.HAND_STATE, K.CONTACT_CLOSURE, K.OBJECT_MODEL)
@@ -83,6 +95,10 @@ class Squeeze(AsyncAction):
             self.turn = AxisTurn(self.p.min_elongation)
         if self.turn is not None:
             self.turn.start(frame, obs.obj)
+        self.strain = StrainWatch(self.p.strain_from) if self.p.max_strain > 0 else None
+        if self.strain is not None:
+            self.strain.update(frame, obs.obj)
+        self.frames = 0
         self.feedback_message = f"squeezing from {fmt_closures(base)}"
         return None
 
@@ -95,9 +111,15 @@ class Squeeze(AsyncAction):
             self.require_cell().hand.command(self.ramp.closure)
             return Status.RUNNING
         self.last_index = frame.index
+        self.frames += 1
         turned = self._turn(frame, obs)
         if turned is not None:
             return turned
+        if self.strain is not None and obs.obj is not None:
+            strain = self.strain.update(frame, obs.obj)
+            if strain is not None and strain >= self.p.max_strain:
+                return self._complete(GraspDecision("strain", strain, self.p.max_strain, self.p.thresholds,
+                                                    self.frames, PerFinger(self.ramp.closure)))
         if self.settling > 0:
             self.settling -= 1
             if self.settling == 0:
@@ -142,10 +164,14 @@ class Squeeze(AsyncAction):
         self.write(K.GRASP_DECISION, decision)
         self.require_cell().hand.command(decision.closure)  # hold: squeezing on would only add force
         name, value, th = decision.index, decision.value, threshold_values(decision.thresholds)
-        side = "below" if name == "ifg1" else "above"
-        self.emit("grasp_complete", f"{name.upper()} = {value:.3g} {side} its threshold {th[name]:g}",
-                  snapshot=True, index=name, value=value, threshold=th[name], thresholds=th,
-                  frames=decision.frames)
+        if name == "strain":
+            message = f"compression {value:.3f} reached max_strain {decision.threshold:g}: holding there"
+        else:
+            side = "below" if name == "ifg1" else "above"
+            message = f"{name.upper()} = {value:.3g} {side} its threshold {th[name]:g}"
+        watched = {} if self.strain is None else {"strain": round(self.strain.strain, 4)}
+        self.emit("grasp_complete", message, snapshot=True, index=name, value=value, threshold=decision.threshold,
+                  thresholds=th, frames=decision.frames, **watched)
         self.feedback_message = f"grasp complete by {name}"
         return Status.SUCCESS
 

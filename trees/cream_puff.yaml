@@ -20,3 +20,4 @@ params:
   # lower threshold ends the squeeze at ~1.3 N, a grip that slips out in the lift; at 0.45 the bulge
   # (IfG4) ends it
   squeeze_thresholds: {ifg1: 0.01, ifg3: 0.45, ifg4: 0.08}
+  squeeze_max_strain: 0.15

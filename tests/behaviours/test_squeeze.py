@@ -109,3 +109,21 @@ def test_the_tracked_turn_needs_the_camera_mount():
     bench = make_bench(_grasp(squeeze))
     assert bench.run(400) == Status.FAILURE
     assert squeeze.feedback_message == "rotation_from tracked needs the cell config's camera_in_hand mount"
+
+
+@pytest.mark.parametrize("strain_from", ["image", "width"])
+def test_max_strain_holds_a_squashing_object_before_it_is_crushed(strain_from):
+    # no index can fire: without the strain watch this squeeze crushes the object (the test above)
+    squeeze = Squeeze(name="squeeze", speed=0.2, thresholds=OUT_OF_REACH, max_travel=0.3, max_strain=0.1,
+                      strain_from=strain_from)
+    bench = make_bench(_grasp(squeeze), MockObject(max_squash=0.6, damage_squash=0.3))
+    assert bench.run(600) == Status.SUCCESS, squeeze.feedback_message
+    decision = bench.get(K.GRASP_DECISION)
+    assert decision.index == "strain" and decision.threshold == 0.1 and 0.1 <= decision.value < 0.2
+    (event,) = bench.events("grasp_complete")
+    assert event.values["index"] == "strain" and event.values["strain"] == pytest.approx(decision.value, abs=1e-4)
+    assert "reached max_strain 0.1" in event.message
+    held = dict(bench.rig.hand.target)
+    bench.tick(5)
+    assert bench.rig.hand.target == held, "held where the limit was reached"
+    assert bench.world.ground_truth()["damaged"] is False

@@ -46,6 +46,7 @@ params:
   max_travel: 0.3
   squeeze_rotation_deg: null   # an object turn while closing or squeezing that asks for a regrasp (null: off)
   squeeze_rotation_from: null
+  squeeze_max_strain: null     # hold where the item's compression since contact reaches this share of its width
   squeeze_settle_frames: null  # frames after contact before the indices start (the item settles)
   # regrasp
   max_regrasps: null

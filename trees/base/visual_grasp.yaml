@@ -26,6 +26,7 @@ tree:
                          contact_overlap_px: $contact_overlap_px, squeeze_speed: $squeeze_speed,
                          max_travel: $max_travel, rotation_deg: $squeeze_rotation_deg,
                          rotation_from: $squeeze_rotation_from, settle_frames: $squeeze_settle_frames,
+                         max_strain: $squeeze_max_strain,
                          max_regrasps: $max_regrasps, centre_first: $centre_first, open_closure: $preshape_closure,
                          max_shift_mm: $regrasp_max_shift_mm, left_behind_mm: $left_behind_mm}
                 - include: subtrees/transport.yaml

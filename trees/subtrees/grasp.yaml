@@ -15,6 +15,7 @@ params:
   max_travel: null
   rotation_deg: null          # an object turn while closing or squeezing that asks for a regrasp (0: off)
   rotation_from: null         # how the squeeze measures that turn
+  max_strain: null            # the squeeze holds where the item's compression since contact reaches this
   settle_frames: null         # frames after contact before the squeeze's indices start (the item settles)
   max_regrasps: null
   centre_first: null          # centre the open hand on the item before the first close too
@@ -31,4 +32,5 @@ tree:
                               stall_closure: $contact_stall_closure, overlap_px: $contact_overlap_px,
                               rotation_deg: $rotation_deg}
       - squeeze: {thresholds: $squeeze_thresholds, speed: $squeeze_speed, max_travel: $max_travel,
-                  rotation_deg: $rotation_deg, rotation_from: $rotation_from, settle_frames: $settle_frames}
+                  rotation_deg: $rotation_deg, rotation_from: $rotation_from, settle_frames: $settle_frames,
+                  max_strain: $max_strain}

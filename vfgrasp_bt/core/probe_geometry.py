@@ -134,3 +134,27 @@ def compression_width_mm(measure: str, frame: Any, obs: Any, gauge: PadGapGauge)
     if measure != "width" or frame is None or obs is None:
         return None
     return object_width_mm(frame, obs)
+
+
+class StrainWatch:
+    """The item's compression between the pads since the first width measured: 1 - width / width0,
+    the width from the pads' gap in the image (`image`) or the item's width from depth (`width`)
+    (see `compression_width_mm`). `update` gives the strain so far (0 at the baseline), or None
+    while no width is measured."""
+
+    def __init__(self, measure: str):
+        if measure not in ("image", "width"):
+            raise ValueError(f"a strain watch measures `image` or `width`, not {measure!r}")
+        self.measure = measure
+        self.gauge = PadGapGauge()
+        self.width0_mm: float | None = None
+        self.strain = 0.0
+
+    def update(self, frame: Any, obs: Any) -> float | None:
+        width = compression_width_mm(self.measure, frame, obs, self.gauge)
+        if width is None or width <= 0.0:
+            return None
+        if self.width0_mm is None:
+            self.width0_mm = width
+        self.strain = max(self.strain, 1.0 - width / self.width0_mm)
+        return self.strain

@@ -65,8 +65,9 @@ class IfGValues:
 
 @dataclass(frozen=True)
 class GraspDecision:
-    """Which index ended the squeeze: its value and threshold, every threshold, the frames the
-    indices ran for, and the closure the hand holds from then on."""
+    """Which index ended the squeeze (ifg1..ifg4, or `strain` where the squeeze's deformation limit
+    came first): its value and threshold, every threshold, the frames the indices ran for, and the
+    closure the hand holds from then on."""
 
     index: str
     value: float

@@ -4,14 +4,18 @@ closures, and reading the latest observation."""
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
-from typing import Any
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, Any
 
 from behaviours.base import VfBehaviour
 from vfgrasp_bt.core import keys as K
+from vfgrasp_bt.core.lift_paths import Waypoint
 from vfgrasp_bt.core.perception.settings import PerceptionSettings
 from vfgrasp_bt.core.preshape import Preshape
 from vfgrasp_bt.core.types import HandState
+
+if TYPE_CHECKING:
+    from drivers.protocols import Motion
 
 DEFAULT_SETTINGS = PerceptionSettings()
 
@@ -48,3 +52,12 @@ def preshape_closure(choice: Preshape | None) -> float:
 
 def fmt_closures(values: Mapping[str, float]) -> str:
     return ", ".join(f"{f} {v:.3f}" for f, v in values.items())
+
+
+def start_leg(b: VfBehaviour, legs: Sequence[Waypoint], leg: int) -> Motion | None:
+    """Send the arm of stage `b` along leg `leg` of `legs` (an acceleration of 0: the arm's own);
+    None past the last leg."""
+    if leg >= len(legs):
+        return None
+    w = legs[leg]
+    return b.require_cell().arm.move_to(w.pose, w.speed_mm_s, w.accel_mm_s2 or None)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from py_trees.common import Status
 
-from behaviours._common import closures
+from behaviours._common import closures, start_leg
 from behaviours._guard import GUARD_PARAMS, react, watch_settings
 from behaviours.base import AsyncAction, Param
 from vfgrasp_bt.core import keys as K
@@ -89,11 +89,10 @@ class Lift(AsyncAction):
 
     def _next_leg(self) -> bool:
         self.leg += 1
-        if self.leg >= len(self.waypoints):
-            self.motion = None
+        self.motion = start_leg(self, self.waypoints, self.leg)
+        if self.motion is None:
             return False
         w = self.waypoints[self.leg]
-        self.motion = self.require_cell().arm.move_to(w.pose, w.speed_mm_s, w.accel_mm_s2)
         self.feedback_message = f"leg {self.leg + 1}/{len(self.waypoints)} to {w.pose}"
         return True
 

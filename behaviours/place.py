@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from py_trees.common import Status
 
-from behaviours._common import closures, preshape_closure
+from behaviours._common import closures, preshape_closure, start_leg
 from behaviours._guard import GUARD_PARAMS, react, watch_settings
 from behaviours.base import AsyncAction, Param
 from vfgrasp_bt.core import keys as K
@@ -96,11 +96,9 @@ class Place(AsyncAction):
 
     def _next(self) -> bool:
         self.leg += 1
-        if self.leg >= len(self.legs):
-            self.motion = None
+        self.motion = start_leg(self, self.legs, self.leg)
+        if self.motion is None:
             return False
-        w = self.legs[self.leg]
-        self.motion = self.require_cell().arm.move_to(w.pose, w.speed_mm_s, w.accel_mm_s2 or None)
         self.feedback_message = "placing: " + ("above the place" if self.leg < len(self.legs) - 1 else "down")
         return True
 

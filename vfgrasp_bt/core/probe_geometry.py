@@ -104,19 +104,15 @@ class PadGapGauge:
             return None
         split = float(obs.centroid_px[0]) if obs is not None else float(frame.intrinsics.ppx)
         if obs is not None:
-            at_contact = contact_gap(frame, obs.full_mask(frame.color_bgr.shape), split)
-            if at_contact is None:
-                return None
-            if self.mm_per_px is None:
-                if at_contact.mm_per_px is None:
-                    return None
-                self.mm_per_px = at_contact.mm_per_px
-            return at_contact.gap_px * self.mm_per_px
+            return self._in_mm(contact_gap(frame, obs.full_mask(frame.color_bgr.shape), split))
         if self.pad_rows is None:
             self.pad_rows = contact_rows(frame.color_bgr, None, split)
             if self.pad_rows is None:
                 return None
-        gap = measure_pad_gap(frame, split, self.pad_rows)
+        return self._in_mm(measure_pad_gap(frame, split, self.pad_rows))
+
+    def _in_mm(self, gap: Any) -> float | None:
+        """A measured gap (`gap_px`, `mm_per_px`) in mm on the first frame's scale."""
         if gap is None:
             return None
         if self.mm_per_px is None:

@@ -23,6 +23,7 @@ pytestmark = [pytest.mark.sim, pytest.mark.slow]
 TREES = Path(__file__).resolve().parents[2] / "trees"
 OBJECTS = ("toy_cake", "toy_cupcake", "sausage", "potato_chip", "cream_puff", "hamburger_steak")
 NO_IFG_STOP = "  squeeze_thresholds: {ifg1: 0, ifg2: 1.0e6, ifg3: 1.0e6, ifg4: 1.0e6}\n"
+NO_STRAIN_LIMIT = "  squeeze_max_strain: 0\n"
 NO_GUARD = "  drop_px: 0\n  place_drop_px: 0\n"   # the lift's and the place's drop guards off
 # The off-centre chip: placed 18 mm across the fingers (the pads' 20 mm width meets it near one end
 # of its 55 mm length, off the pads' centre line), seed 2: the first finger to touch it pivots it
@@ -74,7 +75,8 @@ def summaries(tmp_path_factory) -> dict[str, dict]:
     root = tmp / "trees"
     shutil.copytree(TREES, root)
     runs = {name: root / f"{name}.yaml" for name in OBJECTS}
-    runs["cream_puff_no_ifg"] = variant(root, "cream_puff", "cream_puff_no_ifg", NO_IFG_STOP)
+    runs["cream_puff_no_ifg"] = variant(root, "cream_puff", "cream_puff_no_ifg", NO_IFG_STOP + NO_STRAIN_LIMIT)
+    runs["cream_puff_strain_only"] = variant(root, "cream_puff", "cream_puff_strain_only", NO_IFG_STOP)
     runs["hamburger_aggressive"] = variant(root, "hamburger_steak", "hamburger_aggressive", AGGRESSIVE_HAMBURGER)
     runs["hamburger_aggressive_no_guard"] = variant(root, "hamburger_steak", "hamburger_aggressive_no_guard",
                                                     AGGRESSIVE_HAMBURGER + NO_GUARD)
@@ -142,11 +144,20 @@ def test_no_run_reports_success_against_ground_truth(summaries):
 
 
 def test_without_the_ifg_stop_a_soft_object_is_damaged(summaries):
-    # same cream puff recipe, thresholds out of reach: the squeeze only ends at its travel limit
+    # same cream puff recipe, thresholds out of reach and no strain limit: the squeeze only ends at
+    # its travel limit
     s = summaries["cream_puff_no_ifg"]
     assert not kinds(s, "grasp_complete")
     assert s["ground_truth"]["damaged"], s["ground_truth"]
     assert not summaries["cream_puff"]["ground_truth"]["damaged"]
+
+
+def test_without_the_ifg_stop_the_strain_limit_holds_the_cream_puff_undamaged(summaries):
+    # the recipe's squeeze_max_strain alone: the squeeze holds where the pads' gap closed by 0.15
+    s = summaries["cream_puff_strain_only"]
+    (done,) = kinds(s, "grasp_complete")
+    assert done["values"]["index"] == "strain" and done["values"]["value"] >= 0.15, done
+    assert not s["ground_truth"]["damaged"], s["ground_truth"]
 
 
 def after(summary: dict, event: dict) -> list[dict]:

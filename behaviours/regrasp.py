@@ -141,7 +141,8 @@ class Regrasp(AsyncAction):
                 return Status.RUNNING
             obj, hand = self.read(K.OBJECT_OBS), self.read(K.HAND_OBS)
             if obj is None or hand is None or hand.mean_centroid_px is None:
-                return self.fail("object not seen again after opening: cannot regrasp")
+                return self.fail("object not seen: cannot centre on it" if self.first else
+                                 "object not seen again after opening: cannot regrasp")
             offset_px = obj.centroid_px[0] - hand.mean_centroid_px[0]
             shift = along_mm(frame, obj, offset_px) if self.p.centre and frame is not None else 0.0
             self.shift_mm = correction_mm(shift, self.p.max_shift_mm, self.p.min_shift_mm)

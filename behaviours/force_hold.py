@@ -97,7 +97,7 @@ class ForceHold(VfBehaviour):
     reads = (K.HAND_STATE, K.FORCE_N)
     optional_reads = (K.STIFFNESS, K.CONTACT_CLOSURE, K.HAND_SHIFT, K.GUARD_EVENTS, K.GRASP_DECISION,
                       K.GRASP_PRESHAPE, K.SETTING_DOWN)
-    writes = (K.FORCE_TARGET, K.FORCE_SERVO)
+    writes = (K.FORCE_TARGET, K.FORCE_SERVO, K.HOLD_AT_CEILING)
     uses = ("hand", "force")
 
     def initialise(self) -> None:
@@ -175,6 +175,7 @@ class ForceHold(VfBehaviour):
         if sent:
             self.servo.sent(sent)
         self.write(K.FORCE_TARGET, PerFinger(dict.fromkeys(self.fingers, target)))
+        self.write(K.HOLD_AT_CEILING, self._at_ceiling())
         if step.settled_now:
             self.emit("force_settled", f"within {100 * self.p.tolerance:.0f} % of {target:.2f} N after "
                                        f"{now - self.started_s:.2f} s", target_n=round(target, 3),
@@ -216,9 +217,13 @@ class ForceHold(VfBehaviour):
             self.low_since = None
             self._rise(f"grip force under {self.p.loss_share:g} of the target")
 
+    def _at_ceiling(self) -> bool:
+        """A slip can no longer raise the target: it is at its ceiling, or the hold does not rise."""
+        return (self.p.slip_boost <= 0 and self.p.slip_step_n <= 0) or self.target_n >= self.target_max_n - 1e-9
+
     def _rise(self, why: str) -> None:
         """One step up the target (`slip_boost`, at least `slip_step_n`), never past the ceiling."""
-        if (self.p.slip_boost <= 0 and self.p.slip_step_n <= 0) or self.target_n >= self.target_max_n:
+        if self._at_ceiling():
             return
         old = self.target_n
         step = max(self.p.slip_boost * old, self.p.slip_step_n)

@@ -23,6 +23,9 @@ PATH_PARAMS: tuple[Param, ...] = (
           "slides at the lift-off speed while still on the table, so the drop guard sees it and "
           "tightens before it is carried, instead of after it has fallen"),
     Param("lift_off_speed_mm_s", float, 5.0, "mm/s", (1.0, 1000.0), "speed of the slow start"),
+    Param("reseat", bool, True, doc="a tightening in the slow start stops the arm and lowers the item back onto "
+          "the table before the slow start begins again with the tighter grip: an item still sliding at the end "
+          "of the slow start would be carried on the pads' last millimetres, or left behind at the fast lift"),
     Param("disturbance", str, "none", doc="none: one move; fast: at the top speed and acceleration; "
           "shake: lift, quick strokes, on; paper: fast lift, sideways and vertical shakes, on",
           choices=("none", "fast", "shake", "paper")),
@@ -46,13 +49,20 @@ class Lift(AsyncAction):
     flips when it is squashed. Fails when the object is lost from view or leaves the fingers.
     With the cell's camera mount it also follows how far the item's top rises in the world (arm
     height plus the top of its depth points in the hand frame): an item that never rose was left on
-    the table by fingers sliding up over it, not dropped (`regrasp` can tell the two apart)."""
+    the table by fingers sliding up over it, not dropped (`regrasp` can tell the two apart).
+    A tightening during the slow start (`lift_off_mm`) re-seats the item (`reseat`): the arm stops,
+    goes back down to where the lift began with the guards paused (only the lost checks run: the
+    pads slide down the resting item), and the slow start begins again, each time with the tighter
+    grip, until the item follows the hand or the tightenings run out. A slip there while a force
+    servo beside the lift holds at its ceiling (`/force/at_ceiling`) ends the lift: no grip the
+    limits allow carries the item, and `regrasp` will not press it again (`/grasp/grip_exhausted`)."""
 
     tag = "lift"
     params = (*PATH_PARAMS, *GUARD_PARAMS)
     reads = (K.OBSERVATION, K.HAND_STATE, K.ARM_STATE, K.CAMERA_FRAME)
-    optional_reads = (K.GRASP_DECISION,)
-    writes = (K.GUARD_EVENTS, K.REGRASP_REQUEST, K.HELD_GRIP, K.ITEM_DROPPED, K.ITEM_RISE_MM)
+    optional_reads = (K.GRASP_DECISION, K.HOLD_AT_CEILING)
+    writes = (K.GUARD_EVENTS, K.REGRASP_REQUEST, K.HELD_GRIP, K.ITEM_DROPPED, K.ITEM_RISE_MM,
+              K.GRIP_EXHAUSTED)
     uses = ("arm", "hand", "camera")
 
     def start(self) -> Status | None:
@@ -82,10 +92,31 @@ class Lift(AsyncAction):
             lift_off_mm=p.lift_off_mm, lift_off_speed_mm_s=p.lift_off_speed_mm_s, speed_mm_s=p.speed_mm_s,
             accel_mm_s2=p.accel_mm_s2, max_speed_mm_s=p.max_speed_mm_s, max_accel_mm_s2=p.max_accel_mm_s2,
             amplitude_mm=p.amplitude_mm, cycles=p.cycles, axis=p.axis)
+        self.start_pose = start_pose
+        self.lift_off_leg = 0 if p.lift_off_mm > 0 else None
+        self.returning = False
+        self.reseats = 0
         self.leg = -1
         self.motion = None
         self._next_leg()
         return None
+
+    def _reseat(self) -> None:
+        """Stop the slow start, go back down to where the lift began, then start it again."""
+        assert self.lift_off_leg is not None
+        if self.motion is not None:
+            self.motion.cancel()
+        self.require_cell().arm.stop()
+        off = self.waypoints[self.lift_off_leg]
+        back = Waypoint(self.start_pose, off.speed_mm_s, off.accel_mm_s2)
+        self.waypoints.insert(self.leg, back)
+        self.lift_off_leg = self.leg + 1
+        self.reseats += 1
+        self.returning = True
+        self.leg -= 1
+        self._next_leg()
+        self.emit("reseat", f"slipping in the slow start: back down to re-seat the item ({self.reseats})",
+                  reseats=self.reseats)
 
     def _next_leg(self) -> bool:
         self.leg += 1
@@ -103,17 +134,28 @@ class Lift(AsyncAction):
         if frame is not None and frame.index != self.last_index and obs is not None:
             self.last_index = frame.index
             self._follow_rise(frame, obs)
-            status = react(self, self.watch, self.watch.update(obs, self.now(), self.leg + 1))
+            verdict = self.watch.update(obs, self.now(), self.leg + 1, watch_guards=not self.returning)
+            status = react(self, self.watch, verdict)
             if status is not None:
                 return status
+            if verdict.tightened and self.p.reseat and self.leg == self.lift_off_leg:
+                if self.read(K.HOLD_AT_CEILING):
+                    why = ("the item slips in the slow start with the force servo's hold at its ceiling: no grip "
+                           "the limits allow carries it")
+                    self.write(K.GRIP_EXHAUSTED, why)
+                    return self.fail(why)
+                self._reseat()
         if self.motion is not None:
             if self.motion.error is not None:
                 return self.fail(f"arm move failed: {self.motion.error}")
-            if self.motion.done() and not self._next_leg():
-                tightens = self.watch.tightens
-                self.emit("lifted", f"path done, {len(self.watch.detections)} guard detection(s), "
-                          f"{tightens} tightening(s)", tightens=tightens)
-                return Status.SUCCESS
+            if self.motion.done():
+                self.returning = False
+                if not self._next_leg():
+                    tightens = self.watch.tightens
+                    self.emit("lifted", f"path done, {len(self.watch.detections)} guard detection(s), "
+                              f"{tightens} tightening(s), {self.reseats} re-seat(s)", tightens=tightens,
+                              reseats=self.reseats)
+                    return Status.SUCCESS
         if self.elapsed_s() > self.p.timeout_s:
             return self.fail(f"path not finished within {self.p.timeout_s:g} s")
         return Status.RUNNING

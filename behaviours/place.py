@@ -11,6 +11,7 @@ from vfgrasp_bt.core import keys as K
 from vfgrasp_bt.core.camera_mount import camera_in_hand_of
 from vfgrasp_bt.core.lift_paths import Waypoint
 from vfgrasp_bt.core.perception.grip_watch import GripWatch
+from vfgrasp_bt.core.perception.guards import finger_object_distance_px
 from vfgrasp_bt.core.perception.place_check import item_spot
 from vfgrasp_bt.core.preshape import Preshape
 from vfgrasp_bt.core.ramp import ClosureRamp
@@ -31,7 +32,10 @@ class Place(AsyncAction):
 
     After a low `approach` (`/grasp/preshape`) the item is set down at the height it was picked
     from (the place pose lowered by the approach's descent), opening slowly (the approach's
-    set-down speed unless one is given) to no wider than the pre-shape."""
+    set-down speed unless one is given) to no wider than the pre-shape.
+
+    With `touchdown_px` the final descent ends where the item meets the table, seen as the item
+    pushed up into the hand, rather than at the place pose."""
 
     tag = "place"
     params = (
@@ -46,10 +50,15 @@ class Place(AsyncAction):
               "after the descent, open the fingers at this closure speed to set the item down "
               "(0: keep the grip; `release` opens it)"),
         Param("set_down_closure", float, 0.0, "1", (0.0, 1.0), "closure the slow set-down opens to"),
+        Param("touchdown_px", float, 0.0, "px", (0.0, 200.0),
+              "on the final descent, the item pushed this far up into the hand (the object-to-fingers "
+              "distance shrank since the descent began) has met the table: the arm stops there and the item "
+              "is set down (0: descend to the place pose whatever it meets). An item that slid down in the "
+              "grip meets the table early; driven on, the fingers are dragged down it under load"),
         *(p for p in GUARD_PARAMS if p.name != "rotation_deg"),
     )
     reads = (K.HAND_STATE,)
-    optional_reads = (K.OBSERVATION, K.CAMERA_FRAME, K.HELD_GRIP, K.GRASP_DECISION, K.GRASP_PRESHAPE)
+    optional_reads = (K.OBSERVATION, K.CAMERA_FRAME, K.HELD_GRIP, K.GRASP_DECISION, K.GRASP_PRESHAPE, K.ARM_STATE)
     writes = (K.GUARD_EVENTS, K.REGRASP_REQUEST, K.HELD_GRIP, K.ITEM_DROPPED, K.PLACE_HELD_AT, K.SETTING_DOWN)
     uses = ("arm", "hand", "camera")
 
@@ -66,6 +75,7 @@ class Place(AsyncAction):
         self.watch: GripWatch | None = None
         self.motion = None
         self.last_index = None
+        self.descent_d0: float | None = None
         self._note_held_at()
         if self.p.watch:
             obs = self.read(K.OBSERVATION)
@@ -116,16 +126,44 @@ class Place(AsyncAction):
                 status = react(self, self.watch, verdict)
                 if status is not None:
                     return status
+                if descending and self._touched_down(obs):
+                    return self._descended()
         if self.motion.error is not None:
             return self.fail(f"arm move failed: {self.motion.error}")
         if self.motion.done() and not self._next():
-            if self.set_down_speed > 0:
-                return self._set_down()
-            self.emit("placed", f"set down at {self.to}")
-            return Status.SUCCESS
+            return self._descended()
         if self.elapsed_s() > self.p.timeout_s:
             return self.fail(f"not placed within {self.p.timeout_s:g} s")
         return Status.RUNNING
+
+    def _touched_down(self, obs) -> bool:
+        """On the final descent: has the table pushed the item `touchdown_px` up into the hand? Stops
+        the arm when it has."""
+        if self.p.touchdown_px <= 0:
+            return False
+        d = finger_object_distance_px(obs)
+        if d is None:
+            return False
+        if self.descent_d0 is None:
+            self.descent_d0 = d
+            return False
+        if self.descent_d0 - d < self.p.touchdown_px:
+            return False
+        assert self.motion is not None
+        self.motion.cancel()
+        self.require_cell().arm.stop()
+        arm = self.read(K.ARM_STATE)
+        above = arm.pose.z_mm - self.to.z_mm if arm is not None else float("nan")
+        self.emit("touchdown", f"the item met the table {above:.1f} mm above the place pose",
+                  pushed_px=round(self.descent_d0 - d, 2), above_mm=round(above, 2))
+        return True
+
+    def _descended(self) -> Status:
+        """The descent is over (at the place pose, or where the item met the table): set it down."""
+        if self.set_down_speed > 0:
+            return self._set_down()
+        self.emit("placed", f"set down at {self.to}")
+        return Status.SUCCESS
 
     def _set_down(self) -> Status:
         """Open the fingers step by step from the held grip to `set_down_closure` (guards off:

@@ -21,9 +21,11 @@ class Regrasp(AsyncAction):
     from its image offset to the fingers' midline, and (`across`) across the fingers from its depth
     points taken into the hand frame through the cell's `camera_in_hand` mount. An item dropped
     after the lift began ends the run (unless `recover_drops`), except one the lift left on the
-    table (its top never rose `left_behind_mm`). Fails when the object is not seen or after
-    `max_regrasps`. With `centre_first` the first run centres the open hand the same way before the
-    fingers first close (no regrasp is counted)."""
+    table (its top never rose `left_behind_mm`), and so does an item no grip the limits allow
+    carries (`/grasp/grip_exhausted`: it slipped with the force servo's hold at its ceiling; a
+    regrasp would only press it again). Fails when the object is not seen or after `max_regrasps`.
+    With `centre_first` the first run centres the open hand the same way before the fingers first
+    close (no regrasp is counted)."""
 
     tag = "regrasp"
     params = (
@@ -55,9 +57,9 @@ class Regrasp(AsyncAction):
               "(0: every loss after the lift began counts as a drop)"),
     )
     reads = (K.HAND_STATE, K.OBJECT_MODEL)
-    optional_reads = (K.REGRASP_REQUEST, K.GRASP_APPROACH, K.OBJECT_OBS, K.HAND_OBS, K.CAMERA_FRAME,
-                      K.ARM_STATE, K.PERCEPTION_SETTINGS, K.REGRASP_COUNT, K.ITEM_DROPPED, K.ITEM_RISE_MM,
-                      K.GRASP_PRESHAPE)
+    optional_reads = (K.REGRASP_REQUEST, K.GRIP_EXHAUSTED, K.GRASP_APPROACH, K.OBJECT_OBS, K.HAND_OBS,
+                      K.CAMERA_FRAME, K.ARM_STATE, K.PERCEPTION_SETTINGS, K.REGRASP_COUNT, K.ITEM_DROPPED,
+                      K.ITEM_RISE_MM, K.GRASP_PRESHAPE)
     writes = (K.REGRASP_COUNT, K.REGRASP_REQUEST, K.ITEM_DROPPED)
     uses = ("hand", "arm", "camera")
 
@@ -86,6 +88,9 @@ class Regrasp(AsyncAction):
         if self.dropped and not self.p.recover_drops and not self.left_on_table:
             return self.fail(f"the item was dropped ({self.dropped}): a run with a drop is not a success "
                              f"(recover_drops is off)")
+        exhausted = self.read(K.GRIP_EXHAUSTED)
+        if exhausted:
+            return self.fail(f"not regrasped: {exhausted}")
         if count >= self.p.max_regrasps:
             return self.fail(f"regrasp limit {self.p.max_regrasps} reached (last: {self.reason})")
         cell = self.require_cell()

@@ -47,12 +47,16 @@ params:
   probe_strain: 0.06          # ...or at this compression / width, whichever comes first
   allowed_strain: 0.15        # compression allowed while holding
   friction: 0.3               # assumed pad / product friction (wet or fatty foods are lower)
+  density_g_cm3: 1.0          # turns the measured volume into the mass to carry
   lift_accel_m_s2: 5.0        # the path's largest acceleration the grip must carry through
   max_force_n: 8.0            # most force per finger the servo may ask for
   slip_boost: 0.5             # each slip seen (a guard detection, the grip force lost) raises the hold by half...
   slip_step_n: 0.5            # ...and at least 0.5 N, up to the ceiling (the deformation limit, max_force_n)
-  lift_off_mm: 6              # the lift's first mm go slowly: an item held too weakly slides while still on
-  lift_off_speed_mm_s: 10     # the table, so the hold rises before it is carried
+  lift_off_mm: 10             # the lift's first mm go slowly: an item held too weakly slides while still on
+  lift_off_speed_mm_s: 10     # the table, where the drop guard sees it (~1 px per mm of slip), the hold rises
+                              # and the lift re-seats it (back down, then the slow start again)
+  touchdown_px: 3             # the place's descent stops where the table pushes the item up into the hand:
+                              # an item that slid down in the grip meets the table early
   max_tightens: 8             # slips the lift and the place take (each raises the hold) before asking for a regrasp
   on_detection: tighten       # a guard detection tightens the grip: for a hard item (held by its closure, below)
                               # that stands; for the others the servo's command wins and it raises its target
@@ -100,13 +104,14 @@ tree:
                             # no force both carries the size-estimated mass and keeps F / k under the
                             # allowed strain: the stiffness cannot choose, the visual squeeze decides
                             - hold_feasible: {allowed_strain: $allowed_strain, friction: $friction,
-                                              accel_m_s2: $lift_accel_m_s2}
+                                              accel_m_s2: $lift_accel_m_s2, density_g_cm3: $density_g_cm3}
                       - squeeze: {thresholds: $squeeze_thresholds, speed: $squeeze_speed, max_travel: $max_travel}
                 - timeout:                # reach the grip force before the arm moves
                     duration_s: 1.5
                     child:
                       force_hold: {allowed_strain: $allowed_strain, friction: $friction,
                                    accel_m_s2: $lift_accel_m_s2, max_force_n: $max_force_n,
+                                   density_g_cm3: $density_g_cm3,
                                    fallback: present, infeasible: present, grip_force: max, current_ma: 1000,
                                    duration_s: 0.2}
                 - parallel:
@@ -117,12 +122,13 @@ tree:
                                max_accel_mm_s2: $shake_accel_mm_s2, drop_px: $drop_px,
                                rotation_deg: $rotation_deg, on_detection: $on_detection, inward: $inward,
                                lift_off_mm: $lift_off_mm, lift_off_speed_mm_s: $lift_off_speed_mm_s,
-                               max_tightens: $max_tightens, place_max_tightens: $max_tightens}
+                               max_tightens: $max_tightens, place_max_tightens: $max_tightens,
+                               touchdown_px: $touchdown_px}
                       # ticked after the transport: lift and place command the grasp's closure each
                       # tick, and the hand sends the last command, so the servo's closure wins
                       - force_hold: {allowed_strain: $allowed_strain, friction: $friction,
                                      accel_m_s2: $lift_accel_m_s2, max_force_n: $max_force_n,
                                      slip_boost: $slip_boost, slip_step_n: $slip_step_n,
-                                     fallback: present, infeasible: present, grip_force: max, current_ma: 1000}
+                                     density_g_cm3: $density_g_cm3, fallback: present, infeasible: present, grip_force: max, current_ma: 1000}
       - release: {}
       - verify_place: {}

@@ -89,7 +89,9 @@ class ScriptedWorld(SyntheticWorld):
     - an object squeezed off-centre (|x| > `off_centre_m`) turns by `turn_deg_per_frame`;
     - `slip_px_per_frame` moves a lifted object down in the image (sliding out of the grip)
       until the fingers have been tightened by `slip_stops_at_closure` (None: never stops);
-    - `vanish_at_z_mm` removes the object once the arm is that high (lost from view).
+    - `vanish_at_z_mm` removes the object once the arm is that high (lost from view);
+    - `table_at_z_mm`: below this arm height the held object rests on the table, and the hand going
+      lower pushes it up the image by as much (into the hand).
     """
 
     def __init__(self, rig: MockRig, obj: MockObject | None = None, seed: int = 0):
@@ -103,6 +105,8 @@ class ScriptedWorld(SyntheticWorld):
         self.slip_stops_at_closure: float | None = None
         self.grip_at_lift: float | None = None
         self.vanish_at_z_mm: float | None = None
+        self.table_at_z_mm: float | None = None
+        self.pushed_m = 0.0
         self.turned_deg = 0.0
 
     def _update(self) -> None:
@@ -127,6 +131,10 @@ class ScriptedWorld(SyntheticWorld):
             stop = self.slip_stops_at_closure
             if stop is None or grip < self.grip_at_lift + stop - 1e-9:
                 y_m += self.slip_px_per_frame / self.scene.object_scale_px(s)
+        if self.table_at_z_mm is not None and self.lifted:
+            pushed_m = max(0.0, self.table_at_z_mm - arm.z_mm) / 1000.0
+            y_m -= pushed_m - self.pushed_m
+            self.pushed_m = pushed_m
         self.state = replace(s, x_m=x_m, y_m=y_m, angle_deg=angle)
         if self.vanish_at_z_mm is not None and arm.z_mm >= self.vanish_at_z_mm:
             self.state = None

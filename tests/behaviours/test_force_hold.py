@@ -105,13 +105,15 @@ def test_each_slip_raises_the_target_a_step_up_to_the_deformation_limit():
     # 0.5 N/mm, 6 % of 50 mm: the deformation allows 1.5 N; carrying 20 g needs 0.89 N
     root, hold, rig, _world = make(0.5, accepted_estimate(0.5), slip_boost=0.1, slip_step_n=0.3)
     tick(root, rig, 10)
-    targets = []
+    targets, at_ceiling = [], []
     for i in range(4):
         events = tuple(GuardEvent("rotation" if i % 2 else "drop", 0.3 + i, 9.0, 6.0, 0, "lift") for _ in range(i + 1))
         BB.set(K.GUARD_EVENTS, events)
         tick(root, rig, 1)
         targets.append(BB.get(K.FORCE_TARGET)["left"])
+        at_ceiling.append(BB.get(K.HOLD_AT_CEILING))
     assert targets == pytest.approx([0.8905 + 0.3, 0.8905 + 0.6, 1.5, 1.5], abs=1e-3)
+    assert at_ceiling == [False, False, True, True], "a lift reads when a slip can no longer raise the hold"
     boosts = [e for e in hold.events if e.kind == "force_boost"]
     assert len(boosts) == 3 and boosts[-1].message == "drop detection: target 1.49 -> 1.50 N (at most 1.50 N)"
 

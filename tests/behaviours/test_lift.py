@@ -53,6 +53,61 @@ def test_a_slow_lift_off_goes_first_then_the_path():
     assert abs(bench.rig.arm.pose().z_mm - (z0 + 30)) < 1e-6
 
 
+def test_a_slip_in_the_slow_start_re_seats_the_item_then_starts_again():
+    lift = Lift(name="lift", lift_mm=30, lift_off_mm=10, lift_off_speed_mm_s=5, speed_mm_s=40, drop_px=3,
+                tighten_step=0.03, max_tightens=3)
+    bench = make_scripted_bench(_carry(lift))
+    z0 = bench.rig.arm.pose().z_mm
+    bench.world.slip_px_per_frame = 1.5
+    bench.world.slip_stops_at_closure = 0.05   # two tightening steps stop the slip
+    assert bench.run(4000) == Status.SUCCESS
+    reseats = bench.events("reseat")
+    assert len(reseats) == len(bench.events("tighten")) == 2
+    moves = [(round(p.z_mm - z0, 6), v) for _, p, v in bench.rig.arm.moves][-7:]
+    # slow start, back down, slow start, back down, slow start, then the lift at its own speed
+    assert moves[:6] == [(10, 5), (0, 5), (10, 5), (0, 5), (10, 5), (30, 40)], moves
+    assert bench.events("lifted")[0].values["reseats"] == 2
+    assert abs(bench.rig.arm.pose().z_mm - (z0 + 30)) < 1e-6
+
+
+def test_a_slip_in_the_slow_start_with_the_hold_at_its_ceiling_ends_the_lift():
+    import py_trees as pt
+
+    class AtCeiling(pt.behaviour.Behaviour):
+        """Stands in for a force servo whose target can rise no more."""
+
+        def __init__(self):
+            super().__init__("servo")
+            self.bb = self.attach_blackboard_client("servo")
+            self.bb.register_key(K.HOLD_AT_CEILING, access=pt.common.Access.WRITE)
+
+        def update(self):
+            self.bb.set(K.HOLD_AT_CEILING, True)
+            return Status.SUCCESS
+
+    lift = Lift(name="lift", lift_mm=30, lift_off_mm=10, lift_off_speed_mm_s=5, speed_mm_s=40, drop_px=3,
+                max_tightens=3)
+    bench = make_scripted_bench([AtCeiling(), *_carry(lift)])
+    bench.world.slip_px_per_frame = 1.5
+    assert bench.run(4000) == Status.FAILURE
+    assert lift.feedback_message.startswith("the item slips in the slow start with the force servo's hold at its "
+                                            "ceiling")
+    assert bench.get(K.GRIP_EXHAUSTED) == lift.feedback_message
+    assert not bench.events("reseat") and bench.rig.arm.stopped
+
+
+def test_without_reseat_a_slip_in_the_slow_start_only_tightens():
+    lift = Lift(name="lift", lift_mm=30, lift_off_mm=10, lift_off_speed_mm_s=5, speed_mm_s=40, drop_px=3,
+                tighten_step=0.03, max_tightens=3, reseat=False)
+    bench = make_scripted_bench(_carry(lift))
+    z0 = bench.rig.arm.pose().z_mm
+    bench.world.slip_px_per_frame = 1.5
+    bench.world.slip_stops_at_closure = 0.05
+    assert bench.run(4000) == Status.SUCCESS
+    assert not bench.events("reseat") and len(bench.events("tighten")) == 2
+    assert [round(p.z_mm - z0, 6) for _, p, _ in bench.rig.arm.moves][-2:] == [10, 30]
+
+
 def test_a_slip_is_caught_by_tightening():
     lift = Lift(name="lift", lift_mm=40, speed_mm_s=40, drop_px=3, tighten_step=0.03, max_tightens=3)
     bench = make_scripted_bench(_carry(lift))

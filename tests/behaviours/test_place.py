@@ -116,3 +116,24 @@ def test_after_a_low_approach_it_sets_down_at_the_pick_height_and_opens_to_the_p
     (event,) = bench.events("placed")
     assert event.message == ("set down at Pose(x_mm=250.0, y_mm=60.0, z_mm=26.0, r_deg=0.0) (fingers opened to 0.13 "
                              "at 0.5/s)")
+
+
+@pytest.mark.parametrize("touchdown_px", [3.0, 0.0])
+def test_the_descent_ends_where_the_item_meets_the_table_with_touchdown(touchdown_px):
+    from tests.behaviours.conftest import make_scripted_bench
+
+    here = make_bench([]).rig.arm.pose()
+    place = Place(name="place", to={"x_mm": here.x_mm, "y_mm": here.y_mm, "z_mm": here.z_mm},
+                  above_mm=40, speed_mm_s=40, lower_speed_mm_s=20, touchdown_px=touchdown_px)
+    bench = make_scripted_bench(_carry_then_place(place))
+    bench.world.table_at_z_mm = here.z_mm + 15   # the item slid 15 mm down in the grip
+    assert bench.run(3000) == Status.SUCCESS
+    z = bench.rig.arm.pose().z_mm
+    if touchdown_px:
+        (down,) = bench.events("touchdown")
+        assert here.z_mm + 5 < z < here.z_mm + 15, "stopped a few mm after the item met the table"
+        assert down.values["pushed_px"] >= touchdown_px
+        assert abs(down.values["above_mm"] - (z - here.z_mm)) < 1.0
+    else:
+        assert not bench.events("touchdown") and abs(z - here.z_mm) < 1e-6
+    assert bench.events("placed")

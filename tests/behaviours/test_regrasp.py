@@ -69,7 +69,7 @@ def test_bounded():
     assert len(bench.events("regrasp")) == 1
 
 
-def _dropped_loop(regrasp, rise_mm: float | None = None):
+def _dropped_loop(regrasp, rise_mm: float | None = None, exhausted: str = ""):
     import py_trees as pt
 
     class LoseItem(pt.behaviour.Behaviour):
@@ -81,12 +81,17 @@ def _dropped_loop(regrasp, rise_mm: float | None = None):
             self.bb.register_key(K.ITEM_DROPPED, access=pt.common.Access.WRITE)
             self.bb.register_key(K.REGRASP_REQUEST, access=pt.common.Access.WRITE)
             self.bb.register_key(K.ITEM_RISE_MM, access=pt.common.Access.WRITE)
+            self.bb.register_key(K.GRIP_EXHAUSTED, access=pt.common.Access.WRITE)
             self.failed = False
 
         def update(self):
             if self.failed:
                 return Status.SUCCESS
             self.failed = True
+            if exhausted:
+                self.bb.set(K.GRIP_EXHAUSTED, exhausted)
+                self.bb.set(K.REGRASP_REQUEST, exhausted)
+                return Status.FAILURE
             self.bb.set(K.ITEM_DROPPED, "object left the fingers during the lift")
             self.bb.set(K.REGRASP_REQUEST, "object left the fingers during the lift")
             if rise_mm is not None:
@@ -104,6 +109,14 @@ def test_a_dropped_item_is_not_regrasped_by_default():
     assert bench.run(800) == Status.FAILURE
     assert regrasp.feedback_message == ("the item was dropped (object left the fingers during the lift): a run "
                                         "with a drop is not a success (recover_drops is off)")
+    assert not bench.events("regrasp")
+
+
+def test_an_item_no_allowed_grip_carries_is_not_regrasped():
+    regrasp = Regrasp(name="regrasp", recover_drops=True, centre=False)
+    bench = make_scripted_bench(_dropped_loop(regrasp, exhausted="it slips at the ceiling"), MockObject(spec=UPRIGHT))
+    assert bench.run(800) == Status.FAILURE
+    assert regrasp.feedback_message == "not regrasped: it slips at the ceiling"
     assert not bench.events("regrasp")
 
 

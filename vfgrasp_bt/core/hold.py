@@ -35,6 +35,9 @@ CARRY_SPARE_PARAMS = (
     Param("accel_m_s2", float, 8.0, "m/s^2", (0.0, 100.0), "largest lift acceleration to carry the object through"),
     Param("safety", float, 1.5, "1", (1.0, 10.0), "factor on the weight and inertia to carry"),
     Param("mass_g", float, 0.0, "g", (0.0, 5000.0), "object mass (0: estimated from its size)"),
+    Param("density_g_cm3", float, 1.0, "g/cm^3", (0.01, 10.0),
+          "density that turns the measured volume into the mass to carry, when mass_g is 0 (water's, 1.0, "
+          "over-estimates porous foods several times: bread and cake are 0.2-0.5)"),
     Param("min_force_n", float, 0.4, "N", (0.0, 50.0), "least hold force (force-sensing resolution)"),
 )
 """What a hold force must do, carry the item and spare it: the parameters of `hold_feasible` and `force_hold`."""
@@ -60,14 +63,18 @@ class HoldRules(FromParams):
     accel_m_s2: float
     safety: float
     mass_g: float
+    density_g_cm3: float
     min_force_n: float
     max_force_n: float = math.inf
     yield_share: float | None = None
 
 
     def mass_for(self, estimate: StiffnessEstimate | None) -> float:
-        """The mass to carry (g): `mass_g` when given, else the estimate's (0: unknown)."""
-        return self.mass_g or (float(estimate.mass_g or 0.0) if estimate is not None else 0.0)
+        """The mass to carry (g): `mass_g` when given, else the estimate's (its volume at water's
+        density) at `density_g_cm3` (0: unknown)."""
+        if self.mass_g:
+            return self.mass_g
+        return float(estimate.mass_g or 0.0) * self.density_g_cm3 if estimate is not None else 0.0
 
     def carry_n(self, mass_g: float) -> float:
         """The least force per finger that carries `mass_g` (`stiffness.carry_force_n`)."""

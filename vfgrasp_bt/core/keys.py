@@ -77,12 +77,14 @@ GUARD_EVENTS = "/lift/guard_events"
 HELD_GRIP = "/hand/held_grip"
 ITEM_DROPPED = "/grasp/item_dropped"
 ITEM_RISE_MM = "/grasp/item_rise_mm"
+GRIP_EXHAUSTED = "/grasp/grip_exhausted"
 PLACE_HELD_AT = "/place/held_at"
 SETTING_DOWN = "/place/setting_down"
 # stiffness recognition and the force servo
 STIFFNESS = "/object/stiffness"
 FORCE_TARGET = "/force/target_n"
 FORCE_SERVO = "/force/servo"
+HOLD_AT_CEILING = "/force/at_ceiling"
 HAND_SHIFT = "/hand/shift_closure"
 
 for _k in (
@@ -122,6 +124,8 @@ for _k in (
     Key(ITEM_DROPPED, "str", "why the item was seen leaving the hand after the lift began ('' when not)"),
     Key(ITEM_RISE_MM, "float", "how far the item's top rose above the table during the lift (mm, from depth "
         "through the camera mount; absent without one)"),
+    Key(GRIP_EXHAUSTED, "str", "why no grip the limits allow carries the item (it slipped with the hold at its "
+        "ceiling): a regrasp would press it again for nothing ('' when not)"),
     Key(SETTING_DOWN, "bool", "the place has begun opening the fingers onto the table: a grip servo running "
         "beside it lets the hand go"),
     Key(PLACE_HELD_AT, f"{_P}.place_check.ItemSpot",
@@ -132,6 +136,7 @@ for _k in (
     Key(FORCE_TARGET, f"{_T}.PerFinger", "force-servo target per finger (N)"),
     Key(FORCE_SERVO, "vfgrasp_bt.core.force_servo.ServoState",
         "force servo state: time (s), settled, error per finger (N), commanded closure"),
+    Key(HOLD_AT_CEILING, "bool", "the force servo's target is at its ceiling: a slip can no longer raise it"),
     Key(HAND_SHIFT, f"{_T}.PerFinger", "differential closure offset per finger that force_hold adds (in-hand moves)"),
 ):
     register_key(_k)

@@ -22,6 +22,7 @@ _UNITS: dict[str, tuple[str, float]] = {
     "Pa": ("pressure", 1.0), "kPa": ("pressure", 1e3), "MPa": ("pressure", 1e6),
     "N/mm": ("stiffness", 1e3), "N/m": ("stiffness", 1.0),
     "g": ("mass", 1e-3), "kg": ("mass", 1.0),
+    "g/cm^3": ("density", 1e3), "kg/m^3": ("density", 1.0),
     "1/s": ("rate", 1.0), "Hz": ("rate", 1.0),
     "C": ("temperature", 1.0),
     "1": ("ratio", 1.0), "%": ("ratio", 1e-2),

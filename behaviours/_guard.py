@@ -11,6 +11,7 @@ from py_trees.common import Status
 from behaviours.base import AsyncAction, Param, Params
 from vfgrasp_bt.core import keys as K
 from vfgrasp_bt.core.perception.grip_watch import GripWatch, GripWatchSettings, Verdict
+from vfgrasp_bt.core.probe_geometry import StrainWatch
 
 GUARD_PARAMS: tuple[Param, ...] = (
     Param("drop_px", float, 6.0, "px", (0.0, 500.0),
@@ -46,6 +47,22 @@ GUARD_PARAMS: tuple[Param, ...] = (
 def watch_settings(p: Params, **fixed: Any) -> GripWatchSettings:
     """The watch settings from a stage's guard parameters; `fixed` sets those the stage does not declare."""
     return GripWatchSettings(**{q.name: getattr(p, q.name) for q in GUARD_PARAMS if q.name not in fixed}, **fixed)
+
+
+class StrainFollow:
+    """The squeeze's deformation limit (`GraspDecision.strain_bound`) followed through a carry: the
+    item's compression against its width when the squeeze began, frame by frame (None: the squeeze
+    watched no limit, or the width is not measured)."""
+
+    def __init__(self, decision: Any):
+        bound = getattr(decision, "strain_bound", None)
+        self.max_strain = bound.max_strain if bound is not None else 0.0
+        self.watch = StrainWatch(bound.measure, bound.width0_mm) if bound is not None else None
+
+    def update(self, frame: Any, obs: Any) -> float | None:
+        if self.watch is None or frame is None or obs is None or obs.obj is None:
+            return None
+        return self.watch.update(frame, obs.obj)
 
 
 def react(b: AsyncAction, watch: GripWatch, v: Verdict) -> Status | None:

@@ -52,6 +52,10 @@ class CloseUntilContact(AsyncAction):
         Param("rotation_deg", float, 0.0, "deg", (0.0, 90.0),
               "request a regrasp when the item turns more than this while the fingers close (0: off; "
               "measured from its tracked texture in the hand frame: needs the cell's camera_in_hand mount)"),
+        Param("max_lead", float, 0.0, "1", (0.0, 0.5),
+              "the command leads a finger's present closure by at most this (0: no cap): a finger held back "
+              "(a fingertip dragging on the table) would spring forward by the whole lead once free and strike "
+              "the item, several times the hold's force on a rigid one"),
         Param("max_closure", float, 0.95, "1", (0.05, 1.0), "closure at which a finger gives up"),
         Param("timeout_s", float, 8.0, "s", (0.1, 120.0), "fail when not both in contact by then"),
     )
@@ -99,7 +103,8 @@ class CloseUntilContact(AsyncAction):
             if turned is not None:
                 return turned
         self.require_cell().hand.command(
-            self.watch.closing_command(self.now() - self.start_t, self.p.speed, self.p.max_closure))
+            self.watch.closing_command(self.now() - self.start_t, self.p.speed, self.p.max_closure, present,
+                                       self.p.max_lead))
         touched = self.watch.touched
         if self.watch.all_touched:
             self.write(K.CONTACT_CLOSURE, PerFinger(touched))

@@ -5,7 +5,7 @@ from __future__ import annotations
 from py_trees.common import Status
 
 from behaviours._common import closures, start_leg
-from behaviours._guard import GUARD_PARAMS, react, watch_settings
+from behaviours._guard import GUARD_PARAMS, StrainFollow, react, watch_settings
 from behaviours.base import AsyncAction, Param
 from vfgrasp_bt.core import keys as K
 from vfgrasp_bt.core.camera_mount import camera_in_hand_of
@@ -77,8 +77,9 @@ class Lift(AsyncAction):
         # a probe's last command: a loaded finger lags it, so its present closure would loosen the grip)
         held = (decision.closure if decision is not None else None) or getattr(cell.hand, "commanded", None) \
             or present
+        self.strain = StrainFollow(decision)
         self.watch = GripWatch(watch_settings(self.p), obs, {f: float(held.get(f, present[f])) for f in fingers},
-                               "lift")
+                               "lift", self.strain.max_strain)
         self.write(K.GUARD_EVENTS, self.watch.detections)
         self.write(K.HELD_GRIP, self.watch.grip)
         self.last_index = None
@@ -134,7 +135,8 @@ class Lift(AsyncAction):
         if frame is not None and frame.index != self.last_index and obs is not None:
             self.last_index = frame.index
             self._follow_rise(frame, obs)
-            verdict = self.watch.update(obs, self.now(), self.leg + 1, watch_guards=not self.returning)
+            verdict = self.watch.update(obs, self.now(), self.leg + 1, watch_guards=not self.returning,
+                                        strain=self.strain.update(frame, obs))
             status = react(self, self.watch, verdict)
             if status is not None:
                 return status

@@ -5,7 +5,7 @@ from __future__ import annotations
 from py_trees.common import Status
 
 from behaviours._common import closures, preshape_closure, start_leg
-from behaviours._guard import GUARD_PARAMS, react, watch_settings
+from behaviours._guard import GUARD_PARAMS, StrainFollow, react, watch_settings
 from behaviours.base import AsyncAction, Param
 from vfgrasp_bt.core import keys as K
 from vfgrasp_bt.core.camera_mount import camera_in_hand_of
@@ -43,6 +43,10 @@ class Place(AsyncAction):
         Param("above_mm", float, 30.0, "mm", (0.0, 300.0), "approach from this far above the place pose"),
         Param("speed_mm_s", float, 120.0, "mm/s", (1.0, 1000.0), "speed to the approach point"),
         Param("lower_speed_mm_s", float, 40.0, "mm/s", (1.0, 500.0), "speed of the final descent"),
+        Param("slow_last_mm", float, 0.0, "mm", (0.0, 100.0),
+              "the descent's last mm go at slow_speed_mm_s (0: all at lower_speed_mm_s): a rigid item held firmly "
+              "meets the table with an impact that grows with the speed, and a fragile one breaks from it"),
+        Param("slow_speed_mm_s", float, 10.0, "mm/s", (1.0, 500.0), "speed of the descent's last mm"),
         Param("accel_mm_s2", float, 0.0, "mm/s^2", (0.0, 20000.0), "acceleration (0: the arm's default)"),
         Param("timeout_s", float, 30.0, "s", (0.1, 600.0), "fail when not placed by then"),
         Param("watch", bool, True, doc="watch the grip (drop guard, lost object) while placing"),
@@ -68,10 +72,16 @@ class Place(AsyncAction):
         self.to = to = self.p.to.offset(dz_mm=choice.dz_mm)
         self.set_down_closure = max(self.p.set_down_closure, preshape_closure(choice))
         self.set_down_speed = self.p.set_down_speed_per_s or choice.set_down_speed_per_s
-        self.legs = [Waypoint(to.offset(dz_mm=self.p.above_mm), self.p.speed_mm_s, self.p.accel_mm_s2),
-                     Waypoint(to, self.p.lower_speed_mm_s, self.p.accel_mm_s2)]
-        if self.p.above_mm <= 0:
-            self.legs = self.legs[1:]
+        p = self.p
+        # above the place pose, down at lower_speed_mm_s, the last slow_last_mm at slow_speed_mm_s
+        self.legs = [Waypoint(to.offset(dz_mm=p.above_mm), p.speed_mm_s, p.accel_mm_s2)] if p.above_mm > 0 else []
+        self.descent_leg = len(self.legs)   # the legs from here on lower the item onto the table
+        slow_mm = min(p.slow_last_mm, p.above_mm)
+        if slow_mm > 0:
+            self.legs += [Waypoint(to.offset(dz_mm=slow_mm), p.lower_speed_mm_s, p.accel_mm_s2),
+                          Waypoint(to, p.slow_speed_mm_s, p.accel_mm_s2)]
+        else:
+            self.legs.append(Waypoint(to, p.lower_speed_mm_s, p.accel_mm_s2))
         self.watch: GripWatch | None = None
         self.motion = None
         self.last_index = None
@@ -87,7 +97,8 @@ class Place(AsyncAction):
             held = self.read(K.HELD_GRIP) or (decision.closure if decision is not None else None) or present
             grip = {f: float(held.get(f, present[f])) for f in fingers}
             # an item turning on the way down is harmless: no rotation guard
-            self.watch = GripWatch(watch_settings(self.p, rotation_deg=0.0), obs, grip, "place")
+            self.strain = StrainFollow(decision)
+            self.watch = GripWatch(watch_settings(self.p, rotation_deg=0.0), obs, grip, "place", self.strain.max_strain)
         self.leg = -1
         self.motion = None
         self.opening: ClosureRamp | None = None
@@ -109,7 +120,7 @@ class Place(AsyncAction):
         self.motion = start_leg(self, self.legs, self.leg)
         if self.motion is None:
             return False
-        self.feedback_message = "placing: " + ("above the place" if self.leg < len(self.legs) - 1 else "down")
+        self.feedback_message = "placing: " + ("above the place" if self.leg < self.descent_leg else "down")
         return True
 
     def poll(self) -> Status:
@@ -121,8 +132,9 @@ class Place(AsyncAction):
             frame, obs = self.read(K.CAMERA_FRAME), self.read(K.OBSERVATION)
             if frame is not None and obs is not None and frame.index != self.last_index:
                 self.last_index = frame.index
-                descending = self.leg == len(self.legs) - 1
-                verdict = self.watch.update(obs, self.now(), self.leg + 1, watch_guards=not descending)
+                descending = self.leg >= self.descent_leg
+                verdict = self.watch.update(obs, self.now(), self.leg + 1, watch_guards=not descending,
+                                            strain=self.strain.update(frame, obs))
                 status = react(self, self.watch, verdict)
                 if status is not None:
                     return status

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 from py_trees.common import Status
 
 from behaviours._common import closures, fmt_closures, settings_of
@@ -12,6 +14,7 @@ from vfgrasp_bt.core.perception.ifg import (
     GraspDecision,
     GraspIndexMonitor,
     IfGThresholds,
+    StrainBound,
     grasp_decision,
     threshold_values,
 )
@@ -161,6 +164,10 @@ class Squeeze(AsyncAction):
         return self.fail(reason)
 
     def _complete(self, decision: GraspDecision) -> Status:
+        if self.strain is not None and self.strain.width0_mm:
+            # the stages after the squeeze tighten no further than its deformation limit
+            decision = dataclasses.replace(decision, strain_bound=StrainBound(
+                self.p.strain_from, self.strain.width0_mm, self.p.max_strain))
         self.write(K.GRASP_DECISION, decision)
         self.require_cell().hand.command(decision.closure)  # hold: squeezing on would only add force
         name, value, th = decision.index, decision.value, threshold_values(decision.thresholds)

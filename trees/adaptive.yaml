@@ -4,10 +4,13 @@
 # inertia, with a margin) and rises only when the item is seen to slip (the drop and rotation guards,
 # a grip force lost), in steps, never past its ceiling: the force at which the predicted deformation
 # F / k reaches the allowed strain, the servo's max_force_n, and below the tree the recipe's
-# max_grip_force_n. No per-product numbers: mass is estimated from the item's size (density 1 g/cm^3),
-# friction is a conservative food-on-rubber assumption.
+# max_grip_force_n. No per-product numbers: mass is estimated from the item's measured volume at an
+# assumed density (density_g_cm3), friction is a conservative food-on-rubber assumption.
 # - Probe fit refused (poor R^2): the visual squeeze of method A establishes the grasp and the servo
-#   holds whatever force it reached. If that squeeze left no grip, the servo's carry-the-estimated-
+#   holds whatever force it reached; but when the probe's secant stiffness (its force over its
+#   deformation) says that the force carrying the item would compress it past the allowance (a very
+#   soft gel or dough, pressed to the probe's strain limit with a fraction of that force), the
+#   attempt ends unpicked instead (soft_limit): a squeeze would crush it. If that squeeze left no grip, the servo's carry-the-estimated-
 #   mass fallback is capped at the refused probe's peak force: a size-based mass is far too high for
 #   a light porous item, and the force that would carry it crushes it. The squeeze itself is not
 #   capped at the probe force: a heavy wet item whose probe is refused needs the squeeze's grip.
@@ -22,7 +25,14 @@
 #   is max_force_n. Every servo takes over from the hand's last command: a loaded finger lags it, so
 #   restarting from the present closure would loosen the grip.
 # - The lift's first mm go slowly (lift_off_mm): an item held too weakly slides while still on the
-#   table, where the drop guard sees it and the hold rises before the item is carried.
+#   table, where the drop guard sees it and the hold rises before the item is carried; the lift then
+#   lowers the item back onto the table and starts again with the tighter grip (re-seat). A slip there
+#   with the hold at its ceiling ends the attempt, without a regrasp: no grip the limits allow carries
+#   the item, and pressing it again only strains it.
+# - The place's descent ends where the table pushes the item up into the hand (an item that slid in
+#   the grip meets the table early) and its last mm go slowly: a rigid item held firmly meets the
+#   table with an impact that grows with the speed. The closing command leads a finger by little: a
+#   fingertip held back on the table springs forward once free and strikes the item.
 # - Where the pads meet the item: `approach` measures it in depth before the grasp; a low, flat one (a
 #   curved chip: 22 mm high, 42 wide) is met under its equator with pre-shaped fingers 4 mm lower (met
 #   above it, the converging pads wedge it out downward). Low there, a rigid chip rides up between the
@@ -47,7 +57,9 @@ params:
   probe_strain: 0.06          # ...or at this compression / width, whichever comes first
   allowed_strain: 0.15        # compression allowed while holding
   friction: 0.3               # assumed pad / product friction (wet or fatty foods are lower)
-  density_g_cm3: 1.0          # turns the measured volume into the mass to carry
+  density_g_cm3: 0.5          # turns the measured volume into the mass to carry: half water's, between porous
+                              # baked goods (0.2-0.5) and meat or fruit (~1); a heavier item slips at the slow
+                              # start and the hold rises there
   lift_accel_m_s2: 5.0        # the path's largest acceleration the grip must carry through
   max_force_n: 8.0            # most force per finger the servo may ask for
   slip_boost: 0.5             # each slip seen (a guard detection, the grip force lost) raises the hold by half...
@@ -55,8 +67,10 @@ params:
   lift_off_mm: 10             # the lift's first mm go slowly: an item held too weakly slides while still on
   lift_off_speed_mm_s: 10     # the table, where the drop guard sees it (~1 px per mm of slip), the hold rises
                               # and the lift re-seats it (back down, then the slow start again)
-  touchdown_px: 3             # the place's descent stops where the table pushes the item up into the hand:
+  touchdown_px: 5             # the place's descent stops where the table pushes the item up into the hand:
                               # an item that slid down in the grip meets the table early
+  place_slow_last_mm: 8       # ...and its last 8 mm go at 10 mm/s: a firmly held rigid item meets the table
+                              # with an impact that grows with the speed (a 0.7 N hold spiked to 3.5 N at 40 mm/s)
   max_tightens: 8             # slips the lift and the place take (each raises the hold) before asking for a regrasp
   on_detection: tighten       # a guard detection tightens the grip: for a hard item (held by its closure, below)
                               # that stands; for the others the servo's command wins and it raises its target
@@ -70,6 +84,8 @@ params:
   contact_stall_frames: 2     # a finger counts as stopped when it closes under 30 % of its free speed over
   contact_stall_closure: 0.006  # 2 frames (free: 0.3 closure/s = 0.01 per frame at 30 fps); a finger that
                               # meets a round item above its equator slows like this and then rides over it
+  contact_max_lead: 0.03      # the closing command leads a finger by at most 3 frames of travel: a fingertip
+                              # dragging on the table springs forward once free and strikes the item
   contact_force_n: 0.2        # a finger overlapping the item in the image touches it once it feels this much
                               # (soft, light and round items give way or roll, so the finger never stalls):
                               # 4 sigma of the current-force calibration (sigma < 0.05 N), far under any
@@ -90,7 +106,7 @@ tree:
                 - regrasp: {max_regrasps: $max_regrasps}
                 - close_until_contact: {speed: $contact_speed, stall_frames: $contact_stall_frames,
                                         stall_closure: $contact_stall_closure,
-                                        contact_force_n: $contact_force_n}
+                                        contact_force_n: $contact_force_n, max_lead: $contact_max_lead}
                 - selector:
                     memory: true
                     children:
@@ -105,7 +121,15 @@ tree:
                             # allowed strain: the stiffness cannot choose, the visual squeeze decides
                             - hold_feasible: {allowed_strain: $allowed_strain, friction: $friction,
                                               accel_m_s2: $lift_accel_m_s2, density_g_cm3: $density_g_cm3}
-                      - squeeze: {thresholds: $squeeze_thresholds, speed: $squeeze_speed, max_travel: $max_travel}
+                      # ...unless a refused probe says the item is too soft to carry at all (a gel): then
+                      # the attempt ends, and no regrasp presses it again
+                      - sequence:
+                          memory: true
+                          children:
+                            - soft_limit: {allowed_strain: $allowed_strain, friction: $friction,
+                                           accel_m_s2: $lift_accel_m_s2, density_g_cm3: $density_g_cm3}
+                            - squeeze: {thresholds: $squeeze_thresholds, speed: $squeeze_speed,
+                                        max_travel: $max_travel}
                 - timeout:                # reach the grip force before the arm moves
                     duration_s: 1.5
                     child:
@@ -123,7 +147,7 @@ tree:
                                rotation_deg: $rotation_deg, on_detection: $on_detection, inward: $inward,
                                lift_off_mm: $lift_off_mm, lift_off_speed_mm_s: $lift_off_speed_mm_s,
                                max_tightens: $max_tightens, place_max_tightens: $max_tightens,
-                               touchdown_px: $touchdown_px}
+                               touchdown_px: $touchdown_px, place_slow_last_mm: $place_slow_last_mm}
                       # ticked after the transport: lift and place command the grasp's closure each
                       # tick, and the hand sends the last command, so the servo's closure wins
                       - force_hold: {allowed_strain: $allowed_strain, friction: $friction,

@@ -25,6 +25,15 @@ def test_approaches_from_above_then_lowers():
     assert bench.events("placed")
 
 
+def test_the_descents_last_mm_go_slowly():
+    place = Place(name="place", to=TO, above_mm=40, speed_mm_s=200, lower_speed_mm_s=50, slow_last_mm=8,
+                  slow_speed_mm_s=10, watch=False)
+    bench = make_bench([place])
+    assert bench.run(600) == Status.SUCCESS
+    moves = [(p, v) for _, p, v in bench.rig.arm.moves]
+    assert moves == [(Pose(250, 60, 70, 0), 200.0), (Pose(250, 60, 38, 0), 50.0), (Pose(250, 60, 30, 0), 10.0)]
+
+
 def test_times_out():
     place = Place(name="place", to=TO, speed_mm_s=1.0, timeout_s=0.5, watch=False)
     bench = make_bench([place])

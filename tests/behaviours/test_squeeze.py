@@ -120,6 +120,8 @@ def test_max_strain_holds_a_squashing_object_before_it_is_crushed(strain_from):
     assert bench.run(600) == Status.SUCCESS, squeeze.feedback_message
     decision = bench.get(K.GRASP_DECISION)
     assert decision.index == "strain" and decision.threshold == 0.1 and 0.1 <= decision.value < 0.2
+    bound = decision.strain_bound   # the lift and the place tighten no further than the limit
+    assert bound.measure == strain_from and bound.max_strain == 0.1 and bound.width0_mm > 0
     (event,) = bench.events("grasp_complete")
     assert event.values["index"] == "strain" and event.values["strain"] == pytest.approx(decision.value, abs=1e-4)
     assert "reached max_strain 0.1" in event.message

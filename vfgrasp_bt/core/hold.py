@@ -174,6 +174,32 @@ def refused_slope_n_per_mm(estimate: StiffnessEstimate | None) -> float | None:
     return slope if slope > 0 else None
 
 
+def too_soft_to_carry(estimate: StiffnessEstimate | None, rules: HoldRules, min_deformation_mm: float = 0.2) -> str:
+    """Why a refused stiffness probe says that no grip carries the item and spares it ('' when it
+    does not say so). Its straight-line fit was refused, but its curve still gives a secant
+    stiffness: the force it reached over the deformation it caused. When the force that carries the
+    estimated mass, at that stiffness, would compress the item past the allowance, no hold is
+    feasible: a very soft item (a gel, a dough) the probe pressed to its strain limit with a
+    fraction of that force. Needs the probe to have deformed the item `min_deformation_mm`."""
+    if estimate is None or not estimate.refused:
+        return ""
+    rows = [(float(r[0]), float(r[1])) for r in estimate.curve if len(r) >= 2]
+    if not rows:
+        return ""
+    d_mm, f_n = max(rows)
+    allowed = allowed_mm(rules, float(estimate.width_mm or 0.0))
+    mass_g = rules.mass_for(estimate)
+    if d_mm < min_deformation_mm or f_n <= 0 or allowed <= 0 or mass_g <= 0:
+        return ""
+    carry = rules.carry_n(mass_g)
+    predicted = carry * d_mm / f_n
+    if predicted <= allowed:
+        return ""
+    return (f"too soft to carry: the probe compressed it {d_mm:.1f} mm at {f_n:.2f} N; carrying ~{mass_g:.0f} g "
+            f"needs {carry:.2f} N per finger, which would compress it ~{predicted:.1f} mm, over the allowed "
+            f"{allowed:.1f} mm")
+
+
 # force_hold's target --------------------------------------------------------------------------
 @dataclass(frozen=True)
 class TargetPolicy(FromParams):

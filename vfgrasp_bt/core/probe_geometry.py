@@ -133,17 +133,17 @@ def compression_width_mm(measure: str, frame: Any, obs: Any, gauge: PadGapGauge)
 
 
 class StrainWatch:
-    """The item's compression between the pads since the first width measured: 1 - width / width0,
-    the width from the pads' gap in the image (`image`) or the item's width from depth (`width`)
-    (see `compression_width_mm`). `update` gives the strain so far (0 at the baseline), or None
-    while no width is measured."""
+    """The item's compression between the pads since the first width measured (or a given
+    `width0_mm`, a stage before's): 1 - width / width0, the width from the pads' gap in the image
+    (`image`) or the item's width from depth (`width`) (see `compression_width_mm`). `update` gives
+    the strain so far (0 at the baseline), or None while no width is measured."""
 
-    def __init__(self, measure: str):
+    def __init__(self, measure: str, width0_mm: float | None = None):
         if measure not in ("image", "width"):
             raise ValueError(f"a strain watch measures `image` or `width`, not {measure!r}")
         self.measure = measure
         self.gauge = PadGapGauge()
-        self.width0_mm: float | None = None
+        self.width0_mm = width0_mm   # None: the first width measured
         self.strain = 0.0
 
     def update(self, frame: Any, obs: Any) -> float | None:

@@ -62,6 +62,18 @@ def test_a_slip_tightens_one_step_pauses_then_rebaselines():
     assert watch.update(_obs(96.0), 1.4, 2).events == (), "judged from the new baseline"
 
 
+def test_with_a_strain_limit_a_slip_does_not_tighten_an_item_compressed_that_far():
+    watch = GripWatch(_settings(settle_frames=0), _obs(80.0), GRIP, "lift", max_strain=0.15)
+    v = watch.update(_obs(87.0), 1.0, 1, strain=0.1)
+    assert v.tightened, "under the limit a slip tightens as usual"
+    v = watch.update(_obs(94.0), 1.1, 1, strain=0.16)
+    assert not v.tightened and v.failure is None
+    assert [e.kind for e in v.events] == ["drop_detected", "tighten_refused"]
+    assert v.events[1].values == {"strain": 0.16, "max_strain": 0.15}
+    assert watch.grip == pytest.approx({"left": 0.33, "right": 0.33}), "one step only"
+    assert watch.update(_obs(101.0), 1.2, 1, strain=None).tightened, "an unmeasured strain does not block"
+
+
 def test_one_detection_more_than_max_tightens_asks_for_a_regrasp():
     watch = GripWatch(_settings(settle_frames=0), _obs(80.0), GRIP, "lift")
     y = 80.0

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 from vfgrasp_bt.core.perception.contact import Contact, FingerContact
 from vfgrasp_bt.core.perception.touch import TouchSettings, TouchWatch
 
@@ -86,3 +88,11 @@ def test_the_closing_command_holds_touched_fingers_and_ramps_the_others_to_the_l
     watch.touched["right"] = 0.31
     assert watch.closing_command(2.0, 0.25, 0.95) == {"left": 0.6, "right": 0.31}
     assert watch.closing_command(10.0, 0.25, 0.95)["left"] == 0.95
+
+
+def test_with_a_lead_cap_a_held_back_finger_is_commanded_only_a_little_ahead():
+    watch = TouchWatch(_settings(), {"left": 0.1, "right": 0.1})
+    # after 1 s at 0.25/s the ramp is at 0.35; the left finger is held back at 0.12
+    cmd = watch.closing_command(1.0, 0.25, 0.95, present={"left": 0.12, "right": 0.34}, max_lead=0.02)
+    assert cmd == pytest.approx({"left": 0.14, "right": 0.35})
+    assert watch.closing_command(1.0, 0.25, 0.95, present={"left": 0.12, "right": 0.34})["left"] == 0.35

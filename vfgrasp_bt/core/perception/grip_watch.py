@@ -78,10 +78,14 @@ class Verdict:
 
 class GripWatch:
     """Drop / rotation guards and the lost checks with the tighten policy, frame by frame, from the
-    grip `grip` and the observation `obs` the carry starts with. `what` names the stage in messages."""
+    grip `grip` and the observation `obs` the carry starts with. `what` names the stage in messages.
+    With `max_strain` (the squeeze's deformation limit) a detection does not tighten an item
+    compressed that far (the strain each `update` is given): the tightening would crush it."""
 
-    def __init__(self, settings: GripWatchSettings, obs: Observation, grip: Mapping[str, float], what: str):
+    def __init__(self, settings: GripWatchSettings, obs: Observation, grip: Mapping[str, float], what: str,
+                 max_strain: float = 0.0):
         self.s = settings
+        self.max_strain = max_strain   # no tightening once the item is this compressed (0: no limit)
         self.what = what
         self.grip = PerFinger(grip)
         self.drop = DropGuard(settings.drop_px) if settings.drop_px > 0 else None
@@ -100,9 +104,11 @@ class GripWatch:
             if g is not None:
                 g.start(obs)
 
-    def update(self, obs: Observation, now_s: float, leg: int, watch_guards: bool = True) -> Verdict:
+    def update(self, obs: Observation, now_s: float, leg: int, watch_guards: bool = True,
+               strain: float | None = None) -> Verdict:
         """Judge one new frame; `watch_guards=False` (the place's final descent, where the table pushes
-        the item) keeps only the lost and fall checks."""
+        the item) keeps only the lost and fall checks; `strain`: the item's compression now (None:
+        not measured)."""
         s = self.s
         if obs.obj is None or obs.hand.mean_centroid_px is None:
             self.unseen += 1
@@ -131,7 +137,7 @@ class GripWatch:
         if not watch_guards:
             self._rebaseline(obs)
             return Verdict()
-        return self._guards(obs, now_s, leg)
+        return self._guards(obs, now_s, leg, strain)
 
     def _readings(self, obs: Observation) -> list[tuple[str, GuardReading, str]]:
         readings: list[tuple[str, GuardReading, str]] = []
@@ -145,7 +151,7 @@ class GripWatch:
                 readings.append(("rotation", self.rotation.update(obs), "deg"))
         return readings
 
-    def _guards(self, obs: Observation, now_s: float, leg: int) -> Verdict:
+    def _guards(self, obs: Observation, now_s: float, leg: int, strain: float | None) -> Verdict:
         s = self.s
         events: list[WatchEvent] = []
         for kind, r, unit in self._readings(obs):
@@ -163,6 +169,11 @@ class GripWatch:
             if s.on_detection == "fail":
                 return Verdict(tuple(events), f"{kind} detected during the {self.what} ({r.value:+.2f} {unit})")
             if s.on_detection == "tighten":
+                if self.max_strain > 0 and strain is not None and strain >= self.max_strain:
+                    events.append(WatchEvent("tighten_refused", f"not tightening: the item is compressed "
+                                             f"{strain:.3f}, at the squeeze's limit {self.max_strain:g}",
+                                             {"strain": round(strain, 4), "max_strain": self.max_strain}))
+                    return Verdict(tuple(events))
                 if self.tightens >= s.max_tightens:
                     failure = (f"{kind} detected again after {self.tightens} tightening(s): "
                                f"the grip cannot hold the object")

@@ -64,10 +64,21 @@ class IfGValues:
 
 
 @dataclass(frozen=True)
+class StrainBound:
+    """The squeeze's deformation limit, carried to the stages after it: the item's width when the
+    squeeze began (mm, by `measure`: `image` or `width`) and the compression it may reach."""
+
+    measure: str
+    width0_mm: float
+    max_strain: float
+
+
+@dataclass(frozen=True)
 class GraspDecision:
     """Which index ended the squeeze (ifg1..ifg4, or `strain` where the squeeze's deformation limit
-    came first): its value and threshold, every threshold, the frames the indices ran for, and the
-    closure the hand holds from then on."""
+    came first): its value and threshold, every threshold, the frames the indices ran for, the
+    closure the hand holds from then on, and the squeeze's deformation limit when it watched one
+    (a lift or place then tightens no further than it)."""
 
     index: str
     value: float
@@ -75,6 +86,7 @@ class GraspDecision:
     thresholds: IfGThresholds
     frames: int
     closure: PerFinger
+    strain_bound: StrainBound | None = None
 
 
 def threshold_values(thresholds: IfGThresholds) -> dict[str, float]:

@@ -101,12 +101,22 @@ class TouchWatch:
                 out.append(Touch(f, present[f], int(overlap), by, force_n))
         return out
 
-    def closing_command(self, elapsed_s: float, speed_per_s: float, max_closure: float) -> PerFinger:
+    def closing_command(self, elapsed_s: float, speed_per_s: float, max_closure: float,
+                        present: dict[str, float] | None = None, max_lead: float = 0.0) -> PerFinger:
         """Touched fingers stay at their contact closure (the squeeze decides the force); the others
-        close on from where they started at `speed_per_s`, up to `max_closure`."""
-        return PerFinger({f: self.touched[f] if f in self.touched
-                          else min(max_closure, self.start_closure[f] + speed_per_s * elapsed_s)
-                          for f in self.fingers})
+        close on from where they started at `speed_per_s`, up to `max_closure`, and with `max_lead`
+        at most that far ahead of their `present` closure (a finger held back, a fingertip dragging
+        on the table, would otherwise spring forward by the whole lead once free and strike the item)."""
+        out = {}
+        for f in self.fingers:
+            if f in self.touched:
+                out[f] = self.touched[f]
+                continue
+            c = min(max_closure, self.start_closure[f] + speed_per_s * elapsed_s)
+            if max_lead > 0 and present is not None:
+                c = min(c, present[f] + max_lead)
+            out[f] = c
+        return PerFinger(out)
 
     def _stalled(self, finger: str) -> bool:
         """Stopped closing over the last stall_frames frames, after having closed at all: a finger

@@ -54,15 +54,14 @@ class Lift(AsyncAction):
     goes back down to where the lift began with the guards paused (only the lost checks run: the
     pads slide down the resting item), and the slow start begins again, each time with the tighter
     grip, until the item follows the hand or the tightenings run out. A slip there while a force
-    servo beside the lift holds at its ceiling (`/force/at_ceiling`) ends the lift: no grip the
-    limits allow carries the item, and `regrasp` will not press it again (`/grasp/grip_exhausted`)."""
+    servo beside the lift holds at its ceiling (`/force/at_ceiling`) ends the lift with a regrasp
+    request: re-seating would only try the same grip again."""
 
     tag = "lift"
     params = (*PATH_PARAMS, *GUARD_PARAMS)
     reads = (K.OBSERVATION, K.HAND_STATE, K.ARM_STATE, K.CAMERA_FRAME)
     optional_reads = (K.GRASP_DECISION, K.HOLD_AT_CEILING)
-    writes = (K.GUARD_EVENTS, K.REGRASP_REQUEST, K.HELD_GRIP, K.ITEM_DROPPED, K.ITEM_RISE_MM,
-              K.GRIP_EXHAUSTED)
+    writes = (K.GUARD_EVENTS, K.REGRASP_REQUEST, K.HELD_GRIP, K.ITEM_DROPPED, K.ITEM_RISE_MM)
     uses = ("arm", "hand", "camera")
 
     def start(self) -> Status | None:
@@ -142,9 +141,9 @@ class Lift(AsyncAction):
                 return status
             if verdict.tightened and self.p.reseat and self.leg == self.lift_off_leg:
                 if self.read(K.HOLD_AT_CEILING):
-                    why = ("the item slips in the slow start with the force servo's hold at its ceiling: no grip "
-                           "the limits allow carries it")
-                    self.write(K.GRIP_EXHAUSTED, why)
+                    # a re-seat would try the same grip again: a regrasp probes the item afresh
+                    why = "the item slips in the slow start with the force servo's hold at its ceiling"
+                    self.write(K.REGRASP_REQUEST, why)
                     return self.fail(why)
                 self._reseat()
         if self.motion is not None:

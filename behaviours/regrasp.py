@@ -22,8 +22,8 @@ class Regrasp(AsyncAction):
     points taken into the hand frame through the cell's `camera_in_hand` mount. An item dropped
     after the lift began ends the run (unless `recover_drops`), except one the lift left on the
     table (its top never rose `left_behind_mm`), and so does an item no grip the limits allow
-    carries (`/grasp/grip_exhausted`: it slipped with the force servo's hold at its ceiling; a
-    regrasp would only press it again). Fails when the object is not seen or after `max_regrasps`.
+    carries (`/grasp/grip_exhausted`: e.g. a probe found it too soft to carry; a regrasp would only
+    press it again). Fails when the object is not seen or after `max_regrasps`.
     With `centre_first` the first run centres the open hand the same way before the fingers first
     close (no regrasp is counted)."""
 

@@ -27,8 +27,7 @@
 # - The lift's first mm go slowly (lift_off_mm): an item held too weakly slides while still on the
 #   table, where the drop guard sees it and the hold rises before the item is carried; the lift then
 #   lowers the item back onto the table and starts again with the tighter grip (re-seat). A slip there
-#   with the hold at its ceiling ends the attempt, without a regrasp: no grip the limits allow carries
-#   the item, and pressing it again only strains it.
+#   with the hold at its ceiling asks for a regrasp: re-seating would only try the same grip again.
 # - The place's descent ends where the table pushes the item up into the hand (an item that slid in
 #   the grip meets the table early) and its last mm go slowly: a rigid item held firmly meets the
 #   table with an impact that grows with the speed. The closing command leads a finger by little: a

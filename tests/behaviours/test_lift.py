@@ -92,7 +92,7 @@ def test_a_slip_in_the_slow_start_with_the_hold_at_its_ceiling_ends_the_lift():
     assert bench.run(4000) == Status.FAILURE
     assert lift.feedback_message.startswith("the item slips in the slow start with the force servo's hold at its "
                                             "ceiling")
-    assert bench.get(K.GRIP_EXHAUSTED) == lift.feedback_message
+    assert bench.get(K.REGRASP_REQUEST) == lift.feedback_message
     assert not bench.events("reseat") and bench.rig.arm.stopped
 
 

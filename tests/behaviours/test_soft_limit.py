@@ -43,6 +43,16 @@ def test_a_firmer_refused_item_goes_on_to_the_squeeze():
     assert not BB.exists(K.GRIP_EXHAUSTED)
 
 
+def test_travel_the_image_shows_was_not_compression_does_not_count():
+    # the fingers travelled 5 mm at 0.5 N, but the pads' gap closed 0.5 mm: the item slid, it is firm
+    slid = refused_estimate(POOR_FIT, mass_g=40.0, curve=((0.0, 0.2, 0), (2.5, 0.4, 1), (5.0, 0.5, 1)),
+                            gap_closed_mm=0.5)
+    assert check(slid).status == Status.SUCCESS
+    squashed = refused_estimate(POOR_FIT, mass_g=40.0, curve=((0.0, 0.2, 0), (2.5, 0.4, 1), (5.0, 0.5, 1)),
+                                gap_closed_mm=4.5)
+    assert check(squashed).status == Status.FAILURE
+
+
 def test_a_probe_that_barely_deformed_the_item_or_an_accepted_one_says_nothing():
     rigid = refused_estimate(POOR_FIT, mass_g=400.0, curve=((0.0, 0.3, 0), (0.1, 0.9, 1)))
     assert check(rigid).status == Status.SUCCESS

@@ -180,13 +180,17 @@ def too_soft_to_carry(estimate: StiffnessEstimate | None, rules: HoldRules, min_
     stiffness: the force it reached over the deformation it caused. When the force that carries the
     estimated mass, at that stiffness, would compress the item past the allowance, no hold is
     feasible: a very soft item (a gel, a dough) the probe pressed to its strain limit with a
-    fraction of that force. Needs the probe to have deformed the item `min_deformation_mm`."""
+    fraction of that force. The deformation is the fingers' travel, or where the image measured it
+    the pads' gap closing, when less: travel past that moved the item (it slid or rolled in the
+    grip), it did not compress it. Needs the probe to have deformed the item `min_deformation_mm`."""
     if estimate is None or not estimate.refused:
         return ""
     rows = [(float(r[0]), float(r[1])) for r in estimate.curve if len(r) >= 2]
     if not rows:
         return ""
     d_mm, f_n = max(rows)
+    if estimate.gap_closed_mm is not None:
+        d_mm = min(d_mm, float(estimate.gap_closed_mm))
     allowed = allowed_mm(rules, float(estimate.width_mm or 0.0))
     mass_g = rules.mass_for(estimate)
     if d_mm < min_deformation_mm or f_n <= 0 or allowed <= 0 or mass_g <= 0:

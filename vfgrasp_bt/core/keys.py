@@ -124,8 +124,8 @@ for _k in (
     Key(ITEM_DROPPED, "str", "why the item was seen leaving the hand after the lift began ('' when not)"),
     Key(ITEM_RISE_MM, "float", "how far the item's top rose above the table during the lift (mm, from depth "
         "through the camera mount; absent without one)"),
-    Key(GRIP_EXHAUSTED, "str", "why no grip the limits allow carries the item (it slipped with the hold at its "
-        "ceiling): a regrasp would press it again for nothing ('' when not)"),
+    Key(GRIP_EXHAUSTED, "str", "why no grip the limits allow carries the item (a probe found it too soft to "
+        "carry): a regrasp would press it again for nothing ('' when not)"),
     Key(SETTING_DOWN, "bool", "the place has begun opening the fingers onto the table: a grip servo running "
         "beside it lets the hand go"),
     Key(PLACE_HELD_AT, f"{_P}.place_check.ItemSpot",

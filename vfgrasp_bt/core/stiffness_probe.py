@@ -69,6 +69,8 @@ class StiffnessEstimate:
     travel_mm_per_closure: float | None = None
     travel_from: str = ""
     stop: str = ""
+    gap_closed_mm: float | None = None   # a refused probe: how far the pads' gap at the contact closed in
+                                         # the image (the item's own compression; None: not measured)
 
     @property
     def accepted(self) -> bool:
@@ -408,6 +410,8 @@ class StiffnessProbe:
         else:
             curve = ()
         peak = max([smp.pad_max_n for smp in self.samples] or [0.0]) or None
+        gaps = [g for g in self.gaps if g is not None]
+        closed = max(0.0, gaps[0] - gaps[-1]) if len(gaps) >= 2 and len(gaps) == len(self.samples) else None
         return StiffnessEstimate(width_mm=item.width_mm, depth_mm=item.depth_mm, height_mm=item.height_mm,
                                  mass_g=item.mass_g, volume_mm3=item.volume_mm3, geometry=item.source, refused=reason,
-                                 samples=len(self.samples), curve=curve, peak_pad_n=peak)
+                                 samples=len(self.samples), curve=curve, peak_pad_n=peak, gap_closed_mm=closed)

@@ -35,7 +35,8 @@ class Place(AsyncAction):
     set-down speed unless one is given) to no wider than the pre-shape.
 
     With `touchdown_px` the final descent ends where the item meets the table, seen as the item
-    pushed up into the hand, rather than at the place pose."""
+    pushed up into the hand, rather than at the place pose (not after a low approach: the item
+    creeps up between the converging pads, which reads the same)."""
 
     tag = "place"
     params = (
@@ -86,6 +87,9 @@ class Place(AsyncAction):
         self.motion = None
         self.last_index = None
         self.descent_d0: float | None = None
+        # a low-approached item rides in converging pads and creeps up into the hand, which reads like a
+        # touchdown: it is set down at its pick height by the slow opening instead
+        self.low = choice.low
         self._note_held_at()
         if self.p.watch:
             obs = self.read(K.OBSERVATION)
@@ -151,7 +155,7 @@ class Place(AsyncAction):
     def _touched_down(self, obs) -> bool:
         """On the final descent: has the table pushed the item `touchdown_px` up into the hand? Stops
         the arm when it has."""
-        if self.p.touchdown_px <= 0:
+        if self.p.touchdown_px <= 0 or self.low:
             return False
         d = finger_object_distance_px(obs)
         if d is None:

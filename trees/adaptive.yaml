@@ -30,8 +30,7 @@
 #   with the hold at its ceiling asks for a regrasp: re-seating would only try the same grip again.
 # - The place's descent ends where the table pushes the item up into the hand (an item that slid in
 #   the grip meets the table early) and its last mm go slowly: a rigid item held firmly meets the
-#   table with an impact that grows with the speed. The closing command leads a finger by little: a
-#   fingertip held back on the table springs forward once free and strikes the item.
+#   table with an impact that grows with the speed.
 # - Where the pads meet the item: `approach` measures it in depth before the grasp; a low, flat one (a
 #   curved chip: 22 mm high, 42 wide) is met under its equator with pre-shaped fingers 4 mm lower (met
 #   above it, the converging pads wedge it out downward). Low there, a rigid chip rides up between the
@@ -83,8 +82,6 @@ params:
   contact_stall_frames: 2     # a finger counts as stopped when it closes under 30 % of its free speed over
   contact_stall_closure: 0.006  # 2 frames (free: 0.3 closure/s = 0.01 per frame at 30 fps); a finger that
                               # meets a round item above its equator slows like this and then rides over it
-  contact_max_lead: 0.03      # the closing command leads a finger by at most 3 frames of travel: a fingertip
-                              # dragging on the table springs forward once free and strikes the item
   contact_force_n: 0.2        # a finger overlapping the item in the image touches it once it feels this much
                               # (soft, light and round items give way or roll, so the finger never stalls):
                               # 4 sigma of the current-force calibration (sigma < 0.05 N), far under any
@@ -105,7 +102,7 @@ tree:
                 - regrasp: {max_regrasps: $max_regrasps}
                 - close_until_contact: {speed: $contact_speed, stall_frames: $contact_stall_frames,
                                         stall_closure: $contact_stall_closure,
-                                        contact_force_n: $contact_force_n, max_lead: $contact_max_lead}
+                                        contact_force_n: $contact_force_n}
                 - selector:
                     memory: true
                     children:

@@ -146,3 +146,21 @@ def test_the_descent_ends_where_the_item_meets_the_table_with_touchdown(touchdow
     else:
         assert not bench.events("touchdown") and abs(z - here.z_mm) < 1e-6
     assert bench.events("placed")
+
+
+def test_after_a_low_approach_the_descent_goes_to_the_pick_height_whatever_the_touchdown_reading():
+    import py_trees
+
+    from tests.behaviours.conftest import make_scripted_bench
+    from vfgrasp_bt.core.preshape import Preshape
+
+    here = make_bench([]).rig.arm.pose()
+    place = Place(name="place", to={"x_mm": here.x_mm, "y_mm": here.y_mm, "z_mm": here.z_mm + 4},
+                  above_mm=40, speed_mm_s=40, lower_speed_mm_s=20, touchdown_px=3.0)
+    bench = make_scripted_bench(_carry_then_place(place))
+    # an item low between converging pads creeps up into the hand: it reads like meeting the table
+    bench.world.table_at_z_mm = here.z_mm + 15
+    py_trees.blackboard.Blackboard.set(K.GRASP_PRESHAPE, Preshape(low=True, closure=0.0, dz_mm=-4.0))
+    assert bench.run(3000) == Status.SUCCESS
+    assert not bench.events("touchdown")
+    assert abs(bench.rig.arm.pose().z_mm - here.z_mm) < 1e-6, "set down at the height it was picked from"

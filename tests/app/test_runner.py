@@ -86,6 +86,7 @@ def test_signal_mid_run_stops_safely(tmp_path, sig):
     Recorder.cancelled = 0
     rig = make_rig()
     frames = {"n": 0}
+    before = signal.getsignal(sig)   # a suite started in the background inherits SIGINT ignored
 
     def source(index, t):
         frames["n"] += 1
@@ -101,7 +102,7 @@ def test_signal_mid_run_stops_safely(tmp_path, sig):
     assert Recorder.cancelled == 1, "the running move must be cancelled by terminate"
     assert "tree/move" in summary["interrupted_behaviours"]
     assert frames["n"] <= 12, "the run must stop within a cycle of the signal"
-    assert signal.getsignal(sig) in (signal.default_int_handler, signal.SIG_DFL), "handler restored"
+    assert signal.getsignal(sig) == before, "handler restored"
 
 
 def test_exception_in_behaviour_stops_safely(tmp_path):

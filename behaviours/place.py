@@ -11,11 +11,14 @@ from vfgrasp_bt.core import keys as K
 from vfgrasp_bt.core.camera_mount import camera_in_hand_of
 from vfgrasp_bt.core.lift_paths import Waypoint
 from vfgrasp_bt.core.perception.grip_watch import GripWatch
-from vfgrasp_bt.core.perception.guards import finger_object_distance_px
-from vfgrasp_bt.core.perception.place_check import item_spot
+from vfgrasp_bt.core.perception.place_check import ItemSpot, item_spot, to_world
 from vfgrasp_bt.core.preshape import Preshape
 from vfgrasp_bt.core.ramp import ClosureRamp
 from vfgrasp_bt.core.types import Pose
+
+# an item on the table rises into the descending hand as far as the hand goes down, one held firmly
+# not at all, one creeping in the grip a few per cent of it: half tells them apart
+TOUCHDOWN_SHARE = 0.5
 
 
 class Place(AsyncAction):
@@ -34,9 +37,12 @@ class Place(AsyncAction):
     from (the place pose lowered by the approach's descent), opening slowly (the approach's
     set-down speed unless one is given) to no wider than the pre-shape.
 
-    With `touchdown_px` the final descent ends where the item meets the table, seen as the item
-    pushed up into the hand, rather than at the place pose (not after a low approach: the item
-    creeps up between the converging pads, which reads the same)."""
+    With `touchdown_mm` the final descent ends where the item meets the table rather than at the
+    place pose: the eye-in-hand depth sees the item stay where it is in the world while the hand
+    goes on down (over the last `touchdown_mm` of the descent it rose into the hand by at least
+    half as much). An item held firmly moves with the hand and one creeping in the grip rises a
+    few per cent of the descent; neither reads as a touchdown. Not after a low approach: the item
+    is set down at its pick height by the slow opening there."""
 
     tag = "place"
     params = (
@@ -55,20 +61,22 @@ class Place(AsyncAction):
               "after the descent, open the fingers at this closure speed to set the item down "
               "(0: keep the grip; `release` opens it)"),
         Param("set_down_closure", float, 0.0, "1", (0.0, 1.0), "closure the slow set-down opens to"),
-        Param("touchdown_px", float, 0.0, "px", (0.0, 200.0),
-              "on the final descent, the item pushed this far up into the hand (the object-to-fingers "
-              "distance shrank since the descent began) has met the table: the arm stops there and the item "
-              "is set down (0: descend to the place pose whatever it meets). An item that slid down in the "
-              "grip meets the table early; driven on, the fingers are dragged down it under load"),
+        Param("touchdown_mm", float, 0.0, "mm", (0.0, 50.0),
+              "on the final descent, an item that rose into the hand by at least half of the hand's last "
+              "touchdown_mm of descent (seen in depth) has met the table: the arm stops there and the item is "
+              "set down (0: descend to the place pose whatever it meets). An item that slid down in the grip "
+              "meets the table early; driven on, the fingers are dragged down it under load"),
         *(p for p in GUARD_PARAMS if p.name != "rotation_deg"),
     )
     reads = (K.HAND_STATE,)
     optional_reads = (K.OBSERVATION, K.CAMERA_FRAME, K.HELD_GRIP, K.GRASP_DECISION, K.GRASP_PRESHAPE, K.ARM_STATE)
-    writes = (K.GUARD_EVENTS, K.REGRASP_REQUEST, K.HELD_GRIP, K.ITEM_DROPPED, K.PLACE_HELD_AT, K.SETTING_DOWN)
+    writes = (K.GUARD_EVENTS, K.REGRASP_REQUEST, K.HELD_GRIP, K.ITEM_DROPPED, K.PLACE_HELD_AT, K.PLACE_LET_GO_AT,
+              K.SETTING_DOWN)
     uses = ("arm", "hand", "camera")
 
     def start(self) -> Status | None:
         self.write(K.SETTING_DOWN, False)
+        self.write(K.PLACE_LET_GO_AT, None)
         choice = self.read(K.GRASP_PRESHAPE) or Preshape()
         self.to = to = self.p.to.offset(dz_mm=choice.dz_mm)
         self.set_down_closure = max(self.p.set_down_closure, preshape_closure(choice))
@@ -86,9 +94,10 @@ class Place(AsyncAction):
         self.watch: GripWatch | None = None
         self.motion = None
         self.last_index = None
-        self.descent_d0: float | None = None
-        # a low-approached item rides in converging pads and creeps up into the hand, which reads like a
-        # touchdown: it is set down at its pick height by the slow opening instead
+        # the descent so far, per frame with the item measured in depth: (arm z, item top in the hand frame)
+        self.descent: list[tuple[float, float]] = []
+        self.mount = camera_in_hand_of(self.require_cell().config)
+        # a low-approached item is set down at its pick height by the slow opening
         self.low = choice.low
         self._note_held_at()
         if self.p.watch:
@@ -112,12 +121,13 @@ class Place(AsyncAction):
     def _note_held_at(self) -> None:
         """Where the carried item sits in the hand now: where it should stand once set down
         (`verify_place` looks there); None without the camera mount or the item's depth."""
-        frame, obs = self.read(K.CAMERA_FRAME), self.read(K.OBSERVATION)
-        mount = camera_in_hand_of(self.require_cell().config)
-        spot = None
-        if mount is not None and frame is not None and obs is not None and obs.obj is not None:
-            spot = item_spot(frame, obs.obj, mount)
-        self.write(K.PLACE_HELD_AT, spot)
+        self.write(K.PLACE_HELD_AT, self._spot(self.read(K.CAMERA_FRAME), self.read(K.OBSERVATION)))
+
+    def _spot(self, frame, obs) -> ItemSpot | None:
+        """The carried item's spot in the hand frame in this frame (None: no mount, not seen or no depth)."""
+        if self.mount is None or frame is None or obs is None or obs.obj is None:
+            return None
+        return item_spot(frame, obs.obj, self.mount)
 
     def _next(self) -> bool:
         self.leg += 1
@@ -142,7 +152,7 @@ class Place(AsyncAction):
                 status = react(self, self.watch, verdict)
                 if status is not None:
                     return status
-                if descending and self._touched_down(obs):
+                if descending and self._touched_down(frame, obs):
                     return self._descended()
         if self.motion.error is not None:
             return self.fail(f"arm move failed: {self.motion.error}")
@@ -152,30 +162,37 @@ class Place(AsyncAction):
             return self.fail(f"not placed within {self.p.timeout_s:g} s")
         return Status.RUNNING
 
-    def _touched_down(self, obs) -> bool:
-        """On the final descent: has the table pushed the item `touchdown_px` up into the hand? Stops
-        the arm when it has."""
-        if self.p.touchdown_px <= 0 or self.low:
+    def _touched_down(self, frame, obs) -> bool:
+        """On the final descent: does the item stay in the world while the hand goes down (it rose
+        into the hand by at least half of the last `touchdown_mm` of descent)? Stops the arm when it
+        does."""
+        if self.p.touchdown_mm <= 0 or self.low:
             return False
-        d = finger_object_distance_px(obs)
-        if d is None:
+        arm, spot = self.read(K.ARM_STATE), self._spot(frame, obs)
+        if arm is None or spot is None:
             return False
-        if self.descent_d0 is None:
-            self.descent_d0 = d
+        z, top = arm.pose.z_mm, spot.top_mm
+        self.descent.append((z, top))
+        back = next(((z0, top0) for z0, top0 in reversed(self.descent[:-1]) if z0 - z >= self.p.touchdown_mm), None)
+        if back is None:
             return False
-        if self.descent_d0 - d < self.p.touchdown_px:
+        travel, rose = back[0] - z, top - back[1]
+        if rose < TOUCHDOWN_SHARE * travel:
             return False
         assert self.motion is not None
         self.motion.cancel()
         self.require_cell().arm.stop()
-        arm = self.read(K.ARM_STATE)
-        above = arm.pose.z_mm - self.to.z_mm if arm is not None else float("nan")
-        self.emit("touchdown", f"the item met the table {above:.1f} mm above the place pose",
-                  pushed_px=round(self.descent_d0 - d, 2), above_mm=round(above, 2))
+        above = z - self.to.z_mm
+        self.emit("touchdown", f"the item met the table {above:.1f} mm above the place pose: it rose {rose:.1f} mm "
+                               f"into the hand over the last {travel:.1f} mm of the descent",
+                  rose_mm=round(rose, 2), travel_mm=round(travel, 2), above_mm=round(above, 2))
         return True
 
     def _descended(self) -> Status:
-        """The descent is over (at the place pose, or where the item met the table): set it down."""
+        """The descent is over (at the place pose, or where the item met the table): note where the
+        item is (`verify_place` compares it with where it stands after the release), set it down."""
+        spot, arm = self._spot(self.read(K.CAMERA_FRAME), self.read(K.OBSERVATION)), self.read(K.ARM_STATE)
+        self.write(K.PLACE_LET_GO_AT, to_world(spot, arm.pose) if spot is not None and arm is not None else None)
         if self.set_down_speed > 0:
             return self._set_down()
         self.emit("placed", f"set down at {self.to}")

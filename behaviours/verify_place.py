@@ -21,7 +21,8 @@ class VerifyPlace(AsyncAction):
     """Raise the open hand by `rise_mm` and watch the item with the eye-in-hand camera: it must be
     seen below the fingers, within `tolerance_mm` of where it was carried (`place` notes that; seen
     from the place pose just after the release), still, and it must not have moved away after the
-    release nor risen with the hand.
+    release nor risen with the hand, nor stand lower than where it was as the descent ended (`place`
+    notes that): an item let go above the table fell.
     Fails with the reason otherwise: a run whose item is not where it was put is no success. The
     measurement is `vfgrasp_bt.core.perception.place_check`; it needs the cell's camera mount."""
 
@@ -36,11 +37,14 @@ class VerifyPlace(AsyncAction):
         Param("drift_mm", float, 30.0, "mm", (1.0, 500.0),
               "farthest it may seem to move between the release and the look from above (a view from higher up "
               "sees more of a large item: its centre seems to move)"),
+        Param("fall_mm", float, 8.0, "mm", (0.5, 200.0),
+              "farthest the item's top may stand below where it was as the descent ended, still held (`place` "
+              "notes that): lower, it was let go above the table and fell"),
         Param("still_mm", float, 3.0, "mm", (0.1, 50.0), "largest movement over the watched frames"),
         Param("timeout_s", float, 10.0, "s", (0.1, 120.0), "fail when the check has not ended by then"),
     )
     reads = (K.ARM_STATE, K.CAMERA_FRAME)
-    optional_reads = (K.OBSERVATION, K.PLACE_HELD_AT)
+    optional_reads = (K.OBSERVATION, K.PLACE_HELD_AT, K.PLACE_LET_GO_AT)
     uses = ("arm", "camera")
 
     def start(self) -> Status | None:
@@ -86,8 +90,8 @@ class VerifyPlace(AsyncAction):
         if len(self.views) < self.p.frames:
             self.feedback_message = f"watching the item ({len(self.views)}/{self.p.frames})"
             return Status.RUNNING
-        s = PlaceCheckSettings(self.p.tolerance_mm, self.p.drift_mm, self.p.still_mm, self.p.rise_mm)
-        verdict = judge_place(self.held, self.released, self.released_at, self.views, s)
+        s = PlaceCheckSettings(self.p.tolerance_mm, self.p.drift_mm, self.p.still_mm, self.p.rise_mm, self.p.fall_mm)
+        verdict = judge_place(self.held, self.released, self.released_at, self.views, s, self.read(K.PLACE_LET_GO_AT))
         if not verdict.ok:
             return self.fail(f"not placed: {verdict.reason}", **verdict.values)
         self.feedback_message = verdict.reason

@@ -65,8 +65,8 @@ params:
   lift_off_mm: 10             # the lift's first mm go slowly: an item held too weakly slides while still on
   lift_off_speed_mm_s: 10     # the table, where the drop guard sees it (~1 px per mm of slip), the hold rises
                               # and the lift re-seats it (back down, then the slow start again)
-  touchdown_px: 5             # the place's descent stops where the table pushes the item up into the hand:
-                              # an item that slid down in the grip meets the table early
+  touchdown_mm: 3             # the place's descent stops where the item stays on the table while the hand
+                              # goes down (seen in depth): an item that slid down in the grip meets it early
   place_slow_last_mm: 8       # ...and its last 8 mm go at 10 mm/s: a firmly held rigid item meets the table
                               # with an impact that grows with the speed (a 0.7 N hold spiked to 3.5 N at 40 mm/s)
   max_tightens: 8             # slips the lift and the place take (each raises the hold) before asking for a regrasp
@@ -143,7 +143,7 @@ tree:
                                rotation_deg: $rotation_deg, on_detection: $on_detection, inward: $inward,
                                lift_off_mm: $lift_off_mm, lift_off_speed_mm_s: $lift_off_speed_mm_s,
                                max_tightens: $max_tightens, place_max_tightens: $max_tightens,
-                               touchdown_px: $touchdown_px, place_slow_last_mm: $place_slow_last_mm}
+                               touchdown_mm: $touchdown_mm, place_slow_last_mm: $place_slow_last_mm}
                       # ticked after the transport: lift and place command the grasp's closure each
                       # tick, and the hand sends the last command, so the servo's closure wins
                       - force_hold: {allowed_strain: $allowed_strain, friction: $friction,

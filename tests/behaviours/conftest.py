@@ -91,7 +91,9 @@ class ScriptedWorld(SyntheticWorld):
       until the fingers have been tightened by `slip_stops_at_closure` (None: never stops);
     - `vanish_at_z_mm` removes the object once the arm is that high (lost from view);
     - `table_at_z_mm`: below this arm height the held object rests on the table, and the hand going
-      lower pushes it up the image by as much (into the hand).
+      lower pushes it up the image and towards the camera by as much (into the hand);
+    - `creep_mm_per_frame`: a lifted object creeps towards the camera (up into the hand) by this much
+      every frame.
     """
 
     def __init__(self, rig: MockRig, obj: MockObject | None = None, seed: int = 0):
@@ -106,6 +108,7 @@ class ScriptedWorld(SyntheticWorld):
         self.grip_at_lift: float | None = None
         self.vanish_at_z_mm: float | None = None
         self.table_at_z_mm: float | None = None
+        self.creep_mm_per_frame = 0.0
         self.pushed_m = 0.0
         self.turned_deg = 0.0
 
@@ -120,7 +123,9 @@ class ScriptedWorld(SyntheticWorld):
         if s.squash > 0.0 and abs(x_m) > self.off_centre_m and self.turn_deg_per_frame:
             angle += self.turn_deg_per_frame
             self.turned_deg += self.turn_deg_per_frame
-        y_m = s.y_m
+        y_m, z_m = s.y_m, s.z_m
+        if self.lifted:
+            z_m -= self.creep_mm_per_frame / 1000.0
         if self.track_arm_y and not self.gripped:
             y_m += (arm.y_mm - self.last_arm_y_mm) / 1000.0
         self.last_arm_y_mm = arm.y_mm
@@ -134,8 +139,9 @@ class ScriptedWorld(SyntheticWorld):
         if self.table_at_z_mm is not None and self.lifted:
             pushed_m = max(0.0, self.table_at_z_mm - arm.z_mm) / 1000.0
             y_m -= pushed_m - self.pushed_m
+            z_m -= pushed_m - self.pushed_m
             self.pushed_m = pushed_m
-        self.state = replace(s, x_m=x_m, y_m=y_m, angle_deg=angle)
+        self.state = replace(s, x_m=x_m, y_m=y_m, z_m=z_m, angle_deg=angle)
         if self.vanish_at_z_mm is not None and arm.z_mm >= self.vanish_at_z_mm:
             self.state = None
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 
+import py_trees
 import pytest
 from py_trees.common import Status
 
@@ -127,25 +128,45 @@ def test_after_a_low_approach_it_sets_down_at_the_pick_height_and_opens_to_the_p
                              "at 0.5/s)")
 
 
-@pytest.mark.parametrize("touchdown_px", [3.0, 0.0])
-def test_the_descent_ends_where_the_item_meets_the_table_with_touchdown(touchdown_px):
+# a camera looking straight down the hand's -z from 130 mm (the synthetic scene's eye-in-hand view)
+DOWN_MOUNT = {"camera_in_hand": {"position_mm": [0.0, 0.0, 130.0], "look_at_mm": [0.0, 0.0, 0.0]}}
+
+
+@pytest.mark.parametrize("touchdown_mm", [3.0, 0.0])
+def test_the_descent_ends_where_the_item_meets_the_table_with_touchdown(touchdown_mm):
     from tests.behaviours.conftest import make_scripted_bench
 
     here = make_bench([]).rig.arm.pose()
     place = Place(name="place", to={"x_mm": here.x_mm, "y_mm": here.y_mm, "z_mm": here.z_mm},
-                  above_mm=40, speed_mm_s=40, lower_speed_mm_s=20, touchdown_px=touchdown_px)
-    bench = make_scripted_bench(_carry_then_place(place))
+                  above_mm=40, speed_mm_s=40, lower_speed_mm_s=20, touchdown_mm=touchdown_mm)
+    bench = make_scripted_bench(_carry_then_place(place), config=DOWN_MOUNT)
     bench.world.table_at_z_mm = here.z_mm + 15   # the item slid 15 mm down in the grip
     assert bench.run(3000) == Status.SUCCESS
     z = bench.rig.arm.pose().z_mm
-    if touchdown_px:
+    if touchdown_mm:
         (down,) = bench.events("touchdown")
-        assert here.z_mm + 5 < z < here.z_mm + 15, "stopped a few mm after the item met the table"
-        assert down.values["pushed_px"] >= touchdown_px
+        assert here.z_mm + 9 < z < here.z_mm + 15, "stopped a few mm after the item met the table"
+        assert down.values["travel_mm"] >= touchdown_mm and down.values["rose_mm"] >= 0.5 * down.values["travel_mm"]
         assert abs(down.values["above_mm"] - (z - here.z_mm)) < 1.0
     else:
         assert not bench.events("touchdown") and abs(z - here.z_mm) < 1e-6
     assert bench.events("placed")
+    let_go = py_trees.blackboard.Blackboard.get(K.PLACE_LET_GO_AT)
+    assert let_go is not None and abs(let_go.x_mm - here.x_mm) < 5.0, "where the item was as the fingers opened"
+
+
+def test_an_item_creeping_up_in_the_grip_is_no_touchdown():
+    from tests.behaviours.conftest import make_scripted_bench
+
+    here = make_bench([]).rig.arm.pose()
+    place = Place(name="place", to={"x_mm": here.x_mm, "y_mm": here.y_mm, "z_mm": here.z_mm},
+                  above_mm=40, speed_mm_s=40, lower_speed_mm_s=20, touchdown_mm=3.0)
+    bench = make_scripted_bench(_carry_then_place(place), config=DOWN_MOUNT)
+    # 0.1 mm a frame against the descent's 0.67 mm: it rises into the hand, yet moves down with it
+    bench.world.creep_mm_per_frame = 0.1
+    assert bench.run(3000) == Status.SUCCESS
+    assert not bench.events("touchdown")
+    assert abs(bench.rig.arm.pose().z_mm - here.z_mm) < 1e-6, "descended to the place pose"
 
 
 def test_after_a_low_approach_the_descent_goes_to_the_pick_height_whatever_the_touchdown_reading():
@@ -156,8 +177,8 @@ def test_after_a_low_approach_the_descent_goes_to_the_pick_height_whatever_the_t
 
     here = make_bench([]).rig.arm.pose()
     place = Place(name="place", to={"x_mm": here.x_mm, "y_mm": here.y_mm, "z_mm": here.z_mm + 4},
-                  above_mm=40, speed_mm_s=40, lower_speed_mm_s=20, touchdown_px=3.0)
-    bench = make_scripted_bench(_carry_then_place(place))
+                  above_mm=40, speed_mm_s=40, lower_speed_mm_s=20, touchdown_mm=3.0)
+    bench = make_scripted_bench(_carry_then_place(place), config=DOWN_MOUNT)
     # an item low between converging pads creeps up into the hand: it reads like meeting the table
     bench.world.table_at_z_mm = here.z_mm + 15
     py_trees.blackboard.Blackboard.set(K.GRASP_PRESHAPE, Preshape(low=True, closure=0.0, dz_mm=-4.0))

@@ -6,6 +6,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 import py_trees
+import pytest
 from py_trees.common import Status
 
 from behaviours.capture_background import CaptureBackground
@@ -100,6 +101,28 @@ def test_an_item_away_from_where_it_was_carried_fails():
     assert bench.run(400) == Status.FAILURE
     assert verify.feedback_message.startswith("not placed: the item stands 1")
     assert verify.feedback_message.endswith("mm from where it was carried (at most 5 mm)")
+
+
+@pytest.mark.parametrize(("above_mm", "placed"), [(20.0, False), (3.0, True)])
+def test_an_item_standing_lower_than_where_it_was_let_go_fell(above_mm, placed):
+    seen = _bench("stays", VerifyPlace(name="verify", rise_mm=20.0, speed_mm_s=100.0))
+    assert seen.run(400) == Status.SUCCESS
+    (event,) = seen.events("place_verified")
+    top = event.values["top_mm"]   # where the item stands, in the world
+    py_trees.blackboard.Blackboard.clear()
+    verify = VerifyPlace(name="verify", rise_mm=20.0, speed_mm_s=100.0)
+    bench = _bench("stays", verify)
+    # `place` noted the item's top `above_mm` higher as the descent ended
+    py_trees.blackboard.Blackboard.set(K.PLACE_LET_GO_AT, ItemSpot(event.values["x_mm"], event.values["y_mm"],
+                                                                   top + above_mm, top - 20.0, 100))
+    if placed:
+        assert bench.run(400) == Status.SUCCESS, verify.feedback_message
+        (event,) = bench.events("place_verified")
+        assert event.values["fell_mm"] == pytest.approx(above_mm, abs=0.5)
+    else:
+        assert bench.run(400) == Status.FAILURE
+        assert verify.feedback_message.startswith("not placed: the item fell 2")
+        assert verify.feedback_message.endswith("mm when it was let go (at most 8 mm): released above the table")
 
 
 def test_without_a_camera_mount_the_place_cannot_be_checked():

@@ -76,5 +76,5 @@ params:
   place_on_detection: null
   place_tighten_step: null
   place_max_tightens: null
-  touchdown_px: null           # the descent ends where the table pushes the item this far up into the hand
+  touchdown_mm: null           # the descent ends where the item stays on the table while the hand goes down
   place_slow_last_mm: null     # the descent's last mm go slowly (an impact on the table grows with the speed)

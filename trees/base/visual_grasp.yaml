@@ -39,7 +39,7 @@ tree:
                          settle_frames: $guard_settle_frames, place_drop_px: $place_drop_px,
                          place_on_detection: $place_on_detection, place_tighten_step: $place_tighten_step,
                          place_max_tightens: $place_max_tightens, set_down_speed_per_s: $set_down_speed_per_s,
-                         set_down_closure: $preshape_closure, touchdown_px: $touchdown_px,
+                         set_down_closure: $preshape_closure, touchdown_mm: $touchdown_mm,
                          place_slow_last_mm: $place_slow_last_mm}
       - release: {closure: $preshape_closure}   # no wider than the pre-shape: the fingertips stay off the table
       - verify_place: {}                         # rise a little and look: the item stands where it was set down

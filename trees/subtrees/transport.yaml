@@ -30,7 +30,7 @@ params:
   place_max_tightens: null
   set_down_speed_per_s: null  # open slowly at the place pose to set the item down (0: keep the grip)
   set_down_closure: null
-  touchdown_px: null          # the final descent ends where the table pushes the item this far up into the hand
+  touchdown_mm: null          # the final descent ends where the item stays on the table while the hand goes down
   place_slow_last_mm: null    # the final descent's last mm go slowly (place's slow_speed_mm_s)
 tree:
   sequence:
@@ -44,5 +44,5 @@ tree:
       - place: {to: $place_pose, above_mm: $carry_height_mm, drop_px: $place_drop_px,
                 on_detection: $place_on_detection, inward: $inward, tighten_step: $place_tighten_step,
                 max_tightens: $place_max_tightens, set_down_speed_per_s: $set_down_speed_per_s,
-                set_down_closure: $set_down_closure, touchdown_px: $touchdown_px,
+                set_down_closure: $set_down_closure, touchdown_mm: $touchdown_mm,
                 slow_last_mm: $place_slow_last_mm}

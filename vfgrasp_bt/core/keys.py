@@ -79,6 +79,7 @@ ITEM_DROPPED = "/grasp/item_dropped"
 ITEM_RISE_MM = "/grasp/item_rise_mm"
 GRIP_EXHAUSTED = "/grasp/grip_exhausted"
 PLACE_HELD_AT = "/place/held_at"
+PLACE_LET_GO_AT = "/place/let_go_at"
 SETTING_DOWN = "/place/setting_down"
 # stiffness recognition and the force servo
 STIFFNESS = "/object/stiffness"
@@ -131,6 +132,9 @@ for _k in (
     Key(PLACE_HELD_AT, f"{_P}.place_check.ItemSpot",
         "where the item was in the hand frame (mm) as the place began, carried: where it should stand once set "
         "down at the place pose (absent without a camera mount or depth)"),
+    Key(PLACE_LET_GO_AT, f"{_P}.place_check.ItemSpot",
+        "where the item was in the world (mm) as the descent ended, still held: an item standing lower after the "
+        "release fell from the hand (absent without a camera mount or depth)"),
     Key(STIFFNESS, "vfgrasp_bt.core.stiffness_probe.StiffnessEstimate",
         "estimated stiffness (N/mm), modulus (Pa), class and fit quality"),
     Key(FORCE_TARGET, f"{_T}.PerFinger", "force-servo target per finger (N)"),

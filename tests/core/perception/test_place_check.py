@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -80,6 +82,17 @@ def test_an_item_standing_where_it_was_set_down_is_placed():
 def test_what_is_not_a_place_says_why(released, views, reason):
     v = judge_place(HELD, released, RELEASED_AT, views, S)
     assert not v.ok and v.reason == reason
+
+
+def test_an_item_let_go_above_the_table_fell():
+    # as the descent ended its top was 30 mm above where it stands now: the fingers let it go in the air
+    high = ItemSpot(300.0, 120.0, 50.0, 30.0, 100)
+    views = [_at(1.0), _at(1.0)]
+    v = judge_place(HELD, _released(1.0), RELEASED_AT, views, S, let_go=high)
+    assert not v.ok and v.reason == "the item fell 30.0 mm when it was let go (at most 8 mm): released above the table"
+    # set down on the table, it stands as high as when it was let go, give or take its relaxing shape
+    v = judge_place(HELD, _released(1.0), RELEASED_AT, views, S, let_go=replace(high, top_mm=22.0))
+    assert v.ok and v.values["fell_mm"] == pytest.approx(2.0)
 
 
 def test_a_frame_without_the_item_among_views_that_see_it_still_judges_on_those():

@@ -7,7 +7,8 @@ points go into the world (the hand frame of `vfgrasp_bt.core.camera_mount` turne
 and moved to its position): the centre of the item's top cap (the part an oblique camera sees
 whole, as in `item_position.across_centre_mm`), its top and its lowest seen points. `judge_place`
 compares the views after the rise with where the item was while carried at the place pose and
-with how high it stood just after the release (an item still held by a finger rises with it).
+with how high it stood just after the release (an item still held by a finger rises with it) and
+with how high it was as the descent ended, still held (an item let go above the table fell).
 """
 
 from __future__ import annotations
@@ -68,6 +69,7 @@ class PlaceCheckSettings:
     drift_mm: float       # farthest it may have moved between the release and the views after the rise
     still_mm: float       # it moved less than this over the views: not rolling, sliding or falling
     rise_mm: float        # how far the hand rose: an item that rose half of it went with the hand
+    fall_mm: float = 8.0  # its top stands lower than this below where it was as the fingers began to open: it fell
 
 
 @dataclass(frozen=True)
@@ -80,13 +82,15 @@ class PlaceVerdict:
 
 
 def judge_place(held: ItemSpot, released: ItemSpot | None, released_at: Pose, views: Sequence[ItemSpot | None],
-                s: PlaceCheckSettings) -> PlaceVerdict:
+                s: PlaceCheckSettings, let_go: ItemSpot | None = None) -> PlaceVerdict:
     """Whether the item stands where it was carried: `held` (hand frame, as the place began),
     `released` (hand frame, just after the release with the hand still at `released_at`: the same
     view as while carried; None: not measured) and the views after the hand rose (world; None: not
     measured in that frame). Where it stands is judged from the release view (a view from higher
     up sees more of a large item, and its parts' centre moves); the views after the rise say that
-    it stayed there (`drift_mm`), is still, and did not rise with the hand."""
+    it stayed there (`drift_mm`), is still, and did not rise with the hand. `let_go` (world; None: not
+    measured) is where the item was as the descent ended, still held: standing more than `fall_mm`
+    lower now, it was let go above the table and fell."""
     seen = [v for v in views if v is not None]
     values: dict[str, float | int | None] = {"views": len(views), "seen": len(seen)}
     if not seen:
@@ -108,6 +112,12 @@ def judge_place(held: ItemSpot, released: ItemSpot | None, released_at: Pose, vi
         offset = last.horizontal_mm(to_world(held, released_at))
         drift = 0.0
         values["offset_mm"] = round(offset, 2)
+    if let_go is not None:
+        fell = let_go.top_mm - last.top_mm
+        values["fell_mm"] = round(fell, 2)
+        if fell > s.fall_mm:
+            return PlaceVerdict(False, f"the item fell {fell:.1f} mm when it was let go (at most {s.fall_mm:g} mm): "
+                                       f"released above the table", values)
     if moved > s.still_mm:
         return PlaceVerdict(False, f"the item moved {moved:.1f} mm while it was watched (at most {s.still_mm:g} mm): "
                                    f"it is rolling, sliding or falling", values)

@@ -19,6 +19,9 @@ from vfgrasp_bt.core.types import Pose
 # an item on the table rises into the descending hand as far as the hand goes down, one held firmly
 # not at all, one creeping in the grip a few per cent of it: half tells them apart
 TOUCHDOWN_SHARE = 0.5
+# an item sinking onto the table with the slowly opening pads goes down 1-2 mm a frame; one falling
+# from them 5 mm in the first 1/30 s frame and 22 mm in two
+SINK_MM_PER_FRAME = 3.0
 
 
 class Place(AsyncAction):
@@ -96,6 +99,8 @@ class Place(AsyncAction):
         self.last_index = None
         # the descent so far, per frame with the item measured in depth: (arm z, item top in the hand frame)
         self.descent: list[tuple[float, float]] = []
+        self.let_go: ItemSpot | None = None   # where the item was as the fingers began to let it go (world)
+        self.sinking = False
         self.mount = camera_in_hand_of(self.require_cell().config)
         # a low-approached item is set down at its pick height by the slow opening
         self.low = choice.low
@@ -191,12 +196,34 @@ class Place(AsyncAction):
     def _descended(self) -> Status:
         """The descent is over (at the place pose, or where the item met the table): note where the
         item is (`verify_place` compares it with where it stands after the release), set it down."""
-        spot, arm = self._spot(self.read(K.CAMERA_FRAME), self.read(K.OBSERVATION)), self.read(K.ARM_STATE)
-        self.write(K.PLACE_LET_GO_AT, to_world(spot, arm.pose) if spot is not None and arm is not None else None)
+        self.let_go = self._world_spot()
+        self.sinking = True
+        self.write(K.PLACE_LET_GO_AT, self.let_go)
         if self.set_down_speed > 0:
             return self._set_down()
         self.emit("placed", f"set down at {self.to}")
         return Status.SUCCESS
+
+    def _world_spot(self) -> ItemSpot | None:
+        spot, arm = self._spot(self.read(K.CAMERA_FRAME), self.read(K.OBSERVATION)), self.read(K.ARM_STATE)
+        return to_world(spot, arm.pose) if spot is not None and arm is not None else None
+
+    def _follow_sinking(self) -> None:
+        """While the fingers open onto the table, the note of where the item was let go follows it
+        down as long as it sinks with the pads; once it drops faster it fell, and the note stays
+        where the fall began."""
+        frame = self.read(K.CAMERA_FRAME)
+        if not self.sinking or self.let_go is None or frame is None or frame.index == self.last_index:
+            return
+        self.last_index = frame.index
+        now = self._world_spot()
+        if now is None:
+            return
+        if self.let_go.top_mm - now.top_mm > SINK_MM_PER_FRAME:
+            self.sinking = False
+            return
+        self.let_go = now
+        self.write(K.PLACE_LET_GO_AT, now)
 
     def _set_down(self) -> Status:
         """Open the fingers step by step from the held grip to `set_down_closure` (guards off:
@@ -211,6 +238,7 @@ class Place(AsyncAction):
             self.opening = ClosureRamp(held, dict.fromkeys(held, target), self.set_down_speed, now, closing=False)
             self.feedback_message = "placing: setting down"
         hand.command(self.opening.advance(now))
+        self._follow_sinking()
         present = closures(self.read(K.HAND_STATE), fingers)
         if self.opening.at_limit and all(present[f] <= target + 0.03 for f in fingers):
             self.emit("placed", f"set down at {self.to} (fingers opened to {target:g} at "

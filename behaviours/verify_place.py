@@ -21,8 +21,8 @@ class VerifyPlace(AsyncAction):
     """Raise the open hand by `rise_mm` and watch the item with the eye-in-hand camera: it must be
     seen below the fingers, within `tolerance_mm` of where it was carried (`place` notes that; seen
     from the place pose just after the release), still, and it must not have moved away after the
-    release nor risen with the hand, nor stand lower than where it was as the descent ended (`place`
-    notes that): an item let go above the table fell.
+    release nor risen with the hand, nor stand lower than where it was as the fingers began to let it
+    go (`place` notes that): an item let go above the table fell.
     Fails with the reason otherwise: a run whose item is not where it was put is no success. The
     measurement is `vfgrasp_bt.core.perception.place_check`; it needs the cell's camera mount."""
 
@@ -38,7 +38,7 @@ class VerifyPlace(AsyncAction):
               "farthest it may seem to move between the release and the look from above (a view from higher up "
               "sees more of a large item: its centre seems to move)"),
         Param("fall_mm", float, 8.0, "mm", (0.5, 200.0),
-              "farthest the item's top may stand below where it was as the descent ended, still held (`place` "
+              "farthest the item's top may stand below where it was as the fingers began to let it go (`place` "
               "notes that): lower, it was let go above the table and fell"),
         Param("still_mm", float, 3.0, "mm", (0.1, 50.0), "largest movement over the watched frames"),
         Param("timeout_s", float, 10.0, "s", (0.1, 120.0), "fail when the check has not ended by then"),

@@ -93,7 +93,9 @@ class ScriptedWorld(SyntheticWorld):
     - `table_at_z_mm`: below this arm height the held object rests on the table, and the hand going
       lower pushes it up the image and towards the camera by as much (into the hand);
     - `creep_mm_per_frame`: a lifted object creeps towards the camera (up into the hand) by this much
-      every frame.
+      every frame;
+    - `sink_mm_per_frame`: while the fingers open (the commanded closure below the most since the
+      lift), a lifted object moves away from the camera (down out of the hand) by this much every frame.
     """
 
     def __init__(self, rig: MockRig, obj: MockObject | None = None, seed: int = 0):
@@ -109,6 +111,8 @@ class ScriptedWorld(SyntheticWorld):
         self.vanish_at_z_mm: float | None = None
         self.table_at_z_mm: float | None = None
         self.creep_mm_per_frame = 0.0
+        self.sink_mm_per_frame = 0.0
+        self.most_closed = 0.0
         self.pushed_m = 0.0
         self.turned_deg = 0.0
 
@@ -126,6 +130,10 @@ class ScriptedWorld(SyntheticWorld):
         y_m, z_m = s.y_m, s.z_m
         if self.lifted:
             z_m -= self.creep_mm_per_frame / 1000.0
+            closure = max(self.rig.hand.target.values())
+            self.most_closed = max(self.most_closed, closure)
+            if closure < self.most_closed - 0.01:
+                z_m += self.sink_mm_per_frame / 1000.0
         if self.track_arm_y and not self.gripped:
             y_m += (arm.y_mm - self.last_arm_y_mm) / 1000.0
         self.last_arm_y_mm = arm.y_mm

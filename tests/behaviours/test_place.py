@@ -169,6 +169,38 @@ def test_an_item_creeping_up_in_the_grip_is_no_touchdown():
     assert abs(bench.rig.arm.pose().z_mm - here.z_mm) < 1e-6, "descended to the place pose"
 
 
+@pytest.mark.parametrize(("sink_mm_per_frame", "follows"), [(1.0, True), (6.0, False)])
+def test_the_note_of_where_the_item_was_let_go_follows_it_down_while_it_sinks_with_the_pads(sink_mm_per_frame,
+                                                                                          follows):
+    from tests.behaviours.conftest import make_scripted_bench
+
+    here = make_bench([]).rig.arm.pose()
+    place = Place(name="place", to={"x_mm": here.x_mm, "y_mm": here.y_mm, "z_mm": here.z_mm},
+                  above_mm=20, speed_mm_s=40, lower_speed_mm_s=20, set_down_speed_per_s=0.5, set_down_closure=0.0)
+    bench = make_scripted_bench(_carry_then_place(place), config=DOWN_MOUNT)
+    bench.world.sink_mm_per_frame = sink_mm_per_frame
+    notes, depths = [], []
+    original = bench.world._update
+
+    def update():
+        original()
+        if bench.world.state is not None:   # the item is fed
+            notes.append(py_trees.blackboard.Blackboard.get(K.PLACE_LET_GO_AT)
+                         if py_trees.blackboard.Blackboard.exists(K.PLACE_LET_GO_AT) else None)
+            depths.append(bench.world.state.z_m * 1000.0)
+
+    bench.world._update = update
+    assert bench.run(3000) == Status.SUCCESS
+    first = next(i for i, n in enumerate(notes) if n is not None)   # the descent's end
+    sunk_mm = depths[-1] - depths[first]
+    assert sunk_mm > 5.0, "the item went down out of the hand as the fingers opened"
+    went_down_mm = notes[first].top_mm - notes[-1].top_mm
+    if follows:   # it sank with the pads: the note went down with it (the place check sees no fall)
+        assert went_down_mm == pytest.approx(sunk_mm, abs=1.5)
+    else:         # it dropped: the note stays where the drop began
+        assert went_down_mm == pytest.approx(0.0, abs=0.5)
+
+
 def test_after_a_low_approach_the_descent_goes_to_the_pick_height_whatever_the_touchdown_reading():
     import py_trees
 

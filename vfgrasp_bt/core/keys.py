@@ -133,7 +133,8 @@ for _k in (
         "where the item was in the hand frame (mm) as the place began, carried: where it should stand once set "
         "down at the place pose (absent without a camera mount or depth)"),
     Key(PLACE_LET_GO_AT, f"{_P}.place_check.ItemSpot",
-        "where the item was in the world (mm) as the descent ended, still held: an item standing lower after the "
+        "where the item was in the world (mm) as the fingers began to let it go: at the end of the descent, "
+        "followed down while it sinks onto the table with slowly opening pads; an item standing lower after the "
         "release fell from the hand (absent without a camera mount or depth)"),
     Key(STIFFNESS, "vfgrasp_bt.core.stiffness_probe.StiffnessEstimate",
         "estimated stiffness (N/mm), modulus (Pa), class and fit quality"),

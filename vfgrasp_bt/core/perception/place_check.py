@@ -8,7 +8,7 @@ and moved to its position): the centre of the item's top cap (the part an obliqu
 whole, as in `item_position.across_centre_mm`), its top and its lowest seen points. `judge_place`
 compares the views after the rise with where the item was while carried at the place pose and
 with how high it stood just after the release (an item still held by a finger rises with it) and
-with how high it was as the descent ended, still held (an item let go above the table fell).
+with how high it was as the fingers began to let it go (an item let go above the table fell).
 """
 
 from __future__ import annotations
@@ -89,7 +89,7 @@ def judge_place(held: ItemSpot, released: ItemSpot | None, released_at: Pose, vi
     measured in that frame). Where it stands is judged from the release view (a view from higher
     up sees more of a large item, and its parts' centre moves); the views after the rise say that
     it stayed there (`drift_mm`), is still, and did not rise with the hand. `let_go` (world; None: not
-    measured) is where the item was as the descent ended, still held: standing more than `fall_mm`
+    measured) is where the item was as the fingers began to let it go: standing more than `fall_mm`
     lower now, it was let go above the table and fell."""
     seen = [v for v in views if v is not None]
     values: dict[str, float | int | None] = {"views": len(views), "seen": len(seen)}

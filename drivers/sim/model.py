@@ -141,16 +141,20 @@ def _finger(name: str, sign: int, h: HandGeometry) -> str:
 def _link(name: str, part: str, length_m: float, pad_half_m: float, mass_kg: float, sign: int,
           h: HandGeometry) -> str:
     """One phalanx of a finger: the link, its pad on the closing side, and the touch sensor's site
-    (a little larger than the pad) that reads the pad's contact force."""
+    that reads the force on the phalanx's closing half, pad and link over their whole length and
+    width, 2 mm past the faces: an item pressed by the link's tip corner beyond the pad (a thin item
+    below the pads) loads the finger as much as one on the pad, and a force limit blind to it would
+    let the grip crush it. The back half (what the finger's outside meets) is not read."""
     t, w, pt = h.link_thickness_m / 2, h.link_width_m / 2, h.pad_thickness_m / 2
     pad_x, mid = -sign * (t + pt), -length_m / 2
+    skin = 0.002
     return f"""
           <geom name="{name}_{part}_link" type="box" size="{_f(t, w, length_m / 2)}"
                 pos="{_f(0, 0, mid)}" mass="{mass_kg:g}" rgba="{HAND_RGBA}" class="hand"/>
           <geom name="{name}_{part}_pad" type="box" size="{_f(pt, w * 0.9, pad_half_m)}"
                 pos="{_f(pad_x, 0, mid)}" mass="0.002" rgba="{HAND_RGBA}" class="pad"/>
-          <site name="{name}_{part}_touch" type="box" size="{_f(pt + 0.004, w * 0.9 + 0.002, pad_half_m + 0.002)}"
-                pos="{_f(pad_x - sign * 0.002, 0, mid)}" rgba="0 0 0 0"/>"""
+          <site name="{name}_{part}_touch" type="box" size="{_f(t / 2 + pt + skin / 2, w + skin, length_m / 2 + skin)}"
+                pos="{_f(-sign * (t / 2 + pt + skin / 2), 0, mid)}" rgba="0 0 0 0"/>"""
 
 
 def _object_assets(obj: ObjectSpec) -> str:

@@ -69,10 +69,15 @@ class Place(AsyncAction):
               "touchdown_mm of descent (seen in depth) has met the table: the arm stops there and the item is "
               "set down (0: descend to the place pose whatever it meets). An item that slid down in the grip "
               "meets the table early; driven on, the fingers are dragged down it under load"),
+        Param("touchdown_force_n", float, 0.0, "N", (0.0, 100.0),
+              "on the final descent, a finger's force reading this far above what it read as the descent began: "
+              "the item is pressed against the table (a flat item that met it tilted wedges into one pad), the "
+              "arm stops there and the item is set down (0: off)"),
         *(p for p in GUARD_PARAMS if p.name != "rotation_deg"),
     )
     reads = (K.HAND_STATE,)
-    optional_reads = (K.OBSERVATION, K.CAMERA_FRAME, K.HELD_GRIP, K.GRASP_DECISION, K.GRASP_PRESHAPE, K.ARM_STATE)
+    optional_reads = (K.OBSERVATION, K.CAMERA_FRAME, K.HELD_GRIP, K.GRASP_DECISION, K.GRASP_PRESHAPE, K.ARM_STATE,
+                      K.FORCE_N)
     writes = (K.GUARD_EVENTS, K.REGRASP_REQUEST, K.HELD_GRIP, K.ITEM_DROPPED, K.PLACE_HELD_AT, K.PLACE_LET_GO_AT,
               K.SETTING_DOWN)
     uses = ("arm", "hand", "camera")
@@ -99,6 +104,7 @@ class Place(AsyncAction):
         self.last_index = None
         # the descent so far, per frame with the item measured in depth: (arm z, item top in the hand frame)
         self.descent: list[tuple[float, float]] = []
+        self.descent_force: dict[str, float] | None = None   # the force reading as the descent began
         self.let_go: ItemSpot | None = None   # where the item was as the fingers began to let it go (world)
         self.sinking = False
         self.mount = camera_in_hand_of(self.require_cell().config)
@@ -157,7 +163,7 @@ class Place(AsyncAction):
                 status = react(self, self.watch, verdict)
                 if status is not None:
                     return status
-                if descending and self._touched_down(frame, obs):
+                if descending and (self._touched_down(frame, obs) or self._pressed()):
                     return self._descended()
         if self.motion.error is not None:
             return self.fail(f"arm move failed: {self.motion.error}")
@@ -184,13 +190,37 @@ class Place(AsyncAction):
         travel, rose = back[0] - z, top - back[1]
         if rose < TOUCHDOWN_SHARE * travel:
             return False
-        assert self.motion is not None
-        self.motion.cancel()
-        self.require_cell().arm.stop()
-        above = z - self.to.z_mm
+        above = self._stop_descent()
         self.emit("touchdown", f"the item met the table {above:.1f} mm above the place pose: it rose {rose:.1f} mm "
                                f"into the hand over the last {travel:.1f} mm of the descent",
                   rose_mm=round(rose, 2), travel_mm=round(travel, 2), above_mm=round(above, 2))
+        return True
+
+    def _stop_descent(self) -> float:
+        """Stop the arm where it is (the item met the table); how far above the place pose that is (mm)."""
+        assert self.motion is not None
+        self.motion.cancel()
+        self.require_cell().arm.stop()
+        arm = self.read(K.ARM_STATE)
+        return arm.pose.z_mm - self.to.z_mm if arm is not None else float("nan")
+
+    def _pressed(self) -> bool:
+        """On the final descent: has a finger's force reading risen `touchdown_force_n` above what it
+        read as the descent began (the item pressed against the table)? Stops the arm when it has."""
+        forces = self.read(K.FORCE_N)
+        if self.p.touchdown_force_n <= 0 or forces is None:
+            return False
+        now = {f: float(v) for f, v in forces.items()}
+        if self.descent_force is None:
+            self.descent_force = now
+            return False
+        finger, rise = max(((f, now[f] - self.descent_force.get(f, now[f])) for f in now), key=lambda x: x[1])
+        if rise < self.p.touchdown_force_n:
+            return False
+        above = self._stop_descent()
+        self.emit("touchdown", f"the item pressed against the table {above:.1f} mm above the place pose: the "
+                               f"{finger} finger's force reading rose {rise:.2f} N",
+                  finger=finger, force_rise_n=round(rise, 3), above_mm=round(above, 2))
         return True
 
     def _descended(self) -> Status:

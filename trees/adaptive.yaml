@@ -67,6 +67,8 @@ params:
                               # and the lift re-seats it (back down, then the slow start again)
   touchdown_mm: 3             # the place's descent stops where the item stays on the table while the hand
                               # goes down (seen in depth): an item that slid down in the grip meets it early
+  touchdown_force_n: 2        # ...or where a finger's force reading rose 2 N: a flat item that met the table
+                              # tilted wedges into one pad, and driving on presses it past its damage force
   place_slow_last_mm: 8       # ...and its last 8 mm go at 10 mm/s: a firmly held rigid item meets the table
                               # with an impact that grows with the speed (a 0.7 N hold spiked to 3.5 N at 40 mm/s)
   max_tightens: 8             # slips the lift and the place take (each raises the hold) before asking for a regrasp
@@ -143,7 +145,8 @@ tree:
                                rotation_deg: $rotation_deg, on_detection: $on_detection, inward: $inward,
                                lift_off_mm: $lift_off_mm, lift_off_speed_mm_s: $lift_off_speed_mm_s,
                                max_tightens: $max_tightens, place_max_tightens: $max_tightens,
-                               touchdown_mm: $touchdown_mm, place_slow_last_mm: $place_slow_last_mm}
+                               touchdown_mm: $touchdown_mm, touchdown_force_n: $touchdown_force_n,
+                               place_slow_last_mm: $place_slow_last_mm}
                       # ticked after the transport: lift and place command the grasp's closure each
                       # tick, and the hand sends the last command, so the servo's closure wins
                       - force_hold: {allowed_strain: $allowed_strain, friction: $friction,

@@ -201,6 +201,35 @@ def test_the_note_of_where_the_item_was_let_go_follows_it_down_while_it_sinks_wi
         assert went_down_mm == pytest.approx(0.0, abs=0.5)
 
 
+@pytest.mark.parametrize("touchdown_force_n", [2.0, 0.0])
+def test_the_descent_ends_where_a_fingers_force_reading_rises_with_touchdown_force(touchdown_force_n):
+    from tests.behaviours.conftest import make_scripted_bench
+
+    here = make_bench([]).rig.arm.pose()
+    place = Place(name="place", to={"x_mm": here.x_mm, "y_mm": here.y_mm, "z_mm": here.z_mm},
+                  above_mm=40, speed_mm_s=40, lower_speed_mm_s=20, touchdown_force_n=touchdown_force_n)
+    bench = make_scripted_bench(_carry_then_place(place))
+    table_z = here.z_mm + 10.0
+    read = bench.rig.force.read
+
+    def pressed_into_the_right_pad():
+        # a flat item that met the table tilted: the table wedges it into one pad, 1.5 N per mm lower
+        out = read()
+        out["right"] += 1.5 * max(0.0, table_z - bench.rig.arm.pose().z_mm)
+        return out
+
+    bench.rig.force.read = pressed_into_the_right_pad
+    assert bench.run(3000) == Status.SUCCESS
+    z = bench.rig.arm.pose().z_mm
+    if touchdown_force_n:
+        (down,) = bench.events("touchdown")
+        assert down.values["finger"] == "right" and down.values["force_rise_n"] >= touchdown_force_n
+        assert table_z - 3.0 < z < table_z - 1.0, "stopped once the reading rose 2 N (1.3 mm past the table)"
+    else:
+        assert not bench.events("touchdown") and abs(z - here.z_mm) < 1e-6
+    assert bench.events("placed")
+
+
 def test_after_a_low_approach_the_descent_goes_to_the_pick_height_whatever_the_touchdown_reading():
     import py_trees
 

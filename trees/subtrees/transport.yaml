@@ -31,6 +31,7 @@ params:
   set_down_speed_per_s: null  # open slowly at the place pose to set the item down (0: keep the grip)
   set_down_closure: null
   touchdown_mm: null          # the final descent ends where the item stays on the table while the hand goes down
+  touchdown_force_n: null     # ...or where a finger's force reading rose this much (the item pressed on the table)
   place_slow_last_mm: null    # the final descent's last mm go slowly (place's slow_speed_mm_s)
 tree:
   sequence:
@@ -45,4 +46,4 @@ tree:
                 on_detection: $place_on_detection, inward: $inward, tighten_step: $place_tighten_step,
                 max_tightens: $place_max_tightens, set_down_speed_per_s: $set_down_speed_per_s,
                 set_down_closure: $set_down_closure, touchdown_mm: $touchdown_mm,
-                slow_last_mm: $place_slow_last_mm}
+                touchdown_force_n: $touchdown_force_n, slow_last_mm: $place_slow_last_mm}

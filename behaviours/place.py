@@ -77,14 +77,18 @@ class Place(AsyncAction):
     )
     reads = (K.HAND_STATE,)
     optional_reads = (K.OBSERVATION, K.CAMERA_FRAME, K.HELD_GRIP, K.GRASP_DECISION, K.GRASP_PRESHAPE, K.ARM_STATE,
-                      K.FORCE_N)
+                      K.FORCE_N, K.ITEM_SIZE)
     writes = (K.GUARD_EVENTS, K.REGRASP_REQUEST, K.HELD_GRIP, K.ITEM_DROPPED, K.PLACE_HELD_AT, K.PLACE_LET_GO_AT,
-              K.SETTING_DOWN)
+              K.PLACE_LYING_TOP, K.SETTING_DOWN)
     uses = ("arm", "hand", "camera")
 
     def start(self) -> Status | None:
         self.write(K.SETTING_DOWN, False)
         self.write(K.PLACE_LET_GO_AT, None)
+        # the item measured at the grasp pose before the pick: its table lay table_z_mm below the hand
+        # there; the place pose is the grasp height over the place's table
+        size = self.read(K.ITEM_SIZE)
+        self.write(K.PLACE_LYING_TOP, None if size is None else self.p.to.z_mm + size.table_z_mm + size.height_mm)
         choice = self.read(K.GRASP_PRESHAPE) or Preshape()
         self.to = to = self.p.to.offset(dz_mm=choice.dz_mm)
         self.set_down_closure = max(self.p.set_down_closure, preshape_closure(choice))

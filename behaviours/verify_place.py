@@ -22,7 +22,8 @@ class VerifyPlace(AsyncAction):
     seen below the fingers, within `tolerance_mm` of where it was carried (`place` notes that; seen
     from the place pose just after the release), still, and it must not have moved away after the
     release nor risen with the hand, nor stand lower than where it was as the fingers began to let it
-    go (`place` notes that): an item let go above the table fell.
+    go (`place` notes that): an item let go above the table fell; nor stand higher than it would
+    lying as it was picked: it was set down on its side.
     Fails with the reason otherwise: a run whose item is not where it was put is no success. The
     measurement is `vfgrasp_bt.core.perception.place_check`; it needs the cell's camera mount."""
 
@@ -40,11 +41,14 @@ class VerifyPlace(AsyncAction):
         Param("fall_mm", float, 8.0, "mm", (0.5, 200.0),
               "farthest the item's top may stand below where it was as the fingers began to let it go (`place` "
               "notes that): lower, it was let go above the table and fell"),
+        Param("upright_mm", float, 10.0, "mm", (0.5, 500.0),
+              "farthest the item's top may stand above where it would lying as it was picked (`place` notes "
+              "that from the item's measured size): higher, it was set down on its side"),
         Param("still_mm", float, 3.0, "mm", (0.1, 50.0), "largest movement over the watched frames"),
         Param("timeout_s", float, 10.0, "s", (0.1, 120.0), "fail when the check has not ended by then"),
     )
     reads = (K.ARM_STATE, K.CAMERA_FRAME)
-    optional_reads = (K.OBSERVATION, K.PLACE_HELD_AT, K.PLACE_LET_GO_AT)
+    optional_reads = (K.OBSERVATION, K.PLACE_HELD_AT, K.PLACE_LET_GO_AT, K.PLACE_LYING_TOP)
     uses = ("arm", "camera")
 
     def start(self) -> Status | None:
@@ -90,8 +94,10 @@ class VerifyPlace(AsyncAction):
         if len(self.views) < self.p.frames:
             self.feedback_message = f"watching the item ({len(self.views)}/{self.p.frames})"
             return Status.RUNNING
-        s = PlaceCheckSettings(self.p.tolerance_mm, self.p.drift_mm, self.p.still_mm, self.p.rise_mm, self.p.fall_mm)
-        verdict = judge_place(self.held, self.released, self.released_at, self.views, s, self.read(K.PLACE_LET_GO_AT))
+        p = self.p
+        s = PlaceCheckSettings(p.tolerance_mm, p.drift_mm, p.still_mm, p.rise_mm, p.fall_mm, p.upright_mm)
+        verdict = judge_place(self.held, self.released, self.released_at, self.views, s, self.read(K.PLACE_LET_GO_AT),
+                              self.read(K.PLACE_LYING_TOP))
         if not verdict.ok:
             return self.fail(f"not placed: {verdict.reason}", **verdict.values)
         self.feedback_message = verdict.reason

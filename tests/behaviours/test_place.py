@@ -26,6 +26,17 @@ def test_approaches_from_above_then_lowers():
     assert bench.events("placed")
 
 
+def test_the_place_notes_how_high_the_item_stands_lying_as_it_was_picked():
+    from vfgrasp_bt.core.perception.item_size import ItemSize
+
+    place = Place(name="place", to=TO, above_mm=40, watch=False)
+    bench = make_bench([place])
+    # measured at the grasp pose before the pick: the table 30 mm under the hand, the item 12 mm high
+    py_trees.blackboard.Blackboard.set(K.ITEM_SIZE, ItemSize(40.0, 40.0, 12.0, 15000.0, -30.0, 500))
+    assert bench.run(300) == Status.SUCCESS
+    assert py_trees.blackboard.Blackboard.get(K.PLACE_LYING_TOP) == pytest.approx(30.0 - 30.0 + 12.0)
+
+
 def test_the_descents_last_mm_go_slowly():
     place = Place(name="place", to=TO, above_mm=40, speed_mm_s=200, lower_speed_mm_s=50, slow_last_mm=8,
                   slow_speed_mm_s=10, watch=False)

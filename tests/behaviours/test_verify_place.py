@@ -125,6 +125,24 @@ def test_an_item_standing_lower_than_where_it_was_let_go_fell(above_mm, placed):
         assert verify.feedback_message.endswith("mm when it was let go (at most 8 mm): released above the table")
 
 
+@pytest.mark.parametrize(("lying_below_mm", "placed"), [(4.0, True), (25.0, False)])
+def test_an_item_standing_higher_than_it_lay_when_picked_stands_on_its_side(lying_below_mm, placed):
+    seen = _bench("stays", VerifyPlace(name="verify", rise_mm=20.0, speed_mm_s=100.0))
+    assert seen.run(400) == Status.SUCCESS
+    top = seen.events("place_verified")[0].values["top_mm"]   # where the item's top stands, in the world
+    py_trees.blackboard.Blackboard.clear()
+    verify = VerifyPlace(name="verify", rise_mm=20.0, speed_mm_s=100.0)
+    bench = _bench("stays", verify)
+    py_trees.blackboard.Blackboard.set(K.PLACE_LYING_TOP, top - lying_below_mm)   # `place` noted it from its size
+    if placed:
+        assert bench.run(400) == Status.SUCCESS, verify.feedback_message
+        assert bench.events("place_verified")[0].values["above_lying_mm"] == pytest.approx(lying_below_mm, abs=0.5)
+    else:
+        assert bench.run(400) == Status.FAILURE
+        assert verify.feedback_message.startswith("not placed: the item's top stands 2")
+        assert verify.feedback_message.endswith("(at most 10 mm): it stands on its side")
+
+
 def test_without_a_camera_mount_the_place_cannot_be_checked():
     verify = VerifyPlace(name="verify")
     bench = _bench("stays", verify, config=None)

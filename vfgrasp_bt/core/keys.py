@@ -80,6 +80,7 @@ ITEM_RISE_MM = "/grasp/item_rise_mm"
 GRIP_EXHAUSTED = "/grasp/grip_exhausted"
 PLACE_HELD_AT = "/place/held_at"
 PLACE_LET_GO_AT = "/place/let_go_at"
+PLACE_LYING_TOP = "/place/lying_top_mm"
 SETTING_DOWN = "/place/setting_down"
 # stiffness recognition and the force servo
 STIFFNESS = "/object/stiffness"
@@ -136,6 +137,10 @@ for _k in (
         "where the item was in the world (mm) as the fingers began to let it go: at the end of the descent, "
         "followed down while it sinks onto the table with slowly opening pads; an item standing lower after the "
         "release fell from the hand (absent without a camera mount or depth)"),
+    Key(PLACE_LYING_TOP, "float",
+        "how high the item's top stands in the world (mm) when it lies at the place pose as it lay when picked "
+        "(the place's table under the grasp height as at the pick, plus the item's measured height; absent "
+        "without the item's size)"),
     Key(STIFFNESS, "vfgrasp_bt.core.stiffness_probe.StiffnessEstimate",
         "estimated stiffness (N/mm), modulus (Pa), class and fit quality"),
     Key(FORCE_TARGET, f"{_T}.PerFinger", "force-servo target per finger (N)"),

@@ -95,6 +95,17 @@ def test_an_item_let_go_above_the_table_fell():
     assert v.ok and v.values["fell_mm"] == pytest.approx(2.0)
 
 
+def test_an_item_standing_on_its_side_is_not_placed_as_it_was_picked():
+    # picked lying, its top 20 mm above the table (as the views after the rise see it): lying there, it passes
+    views = [_at(1.0), _at(1.0)]
+    v = judge_place(HELD, _released(1.0), RELEASED_AT, views, S, lying_top_mm=18.0)
+    assert v.ok and v.values["above_lying_mm"] == pytest.approx(2.0)
+    # a flat item 8 mm high set down on its 20 mm edge
+    v = judge_place(HELD, _released(1.0), RELEASED_AT, views, S, lying_top_mm=8.0)
+    assert not v.ok and v.reason == ("the item's top stands 12.0 mm above where it would lying as it was picked "
+                                     "(at most 10 mm): it stands on its side")
+
+
 def test_a_frame_without_the_item_among_views_that_see_it_still_judges_on_those():
     v = judge_place(HELD, None, RELEASED_AT, [None, _at(2.0), _at(2.0)], S)
     assert v.ok and v.values["seen"] == 2 and v.values["offset_mm"] == pytest.approx(2.0)

@@ -70,6 +70,7 @@ class PlaceCheckSettings:
     still_mm: float       # it moved less than this over the views: not rolling, sliding or falling
     rise_mm: float        # how far the hand rose: an item that rose half of it went with the hand
     fall_mm: float = 8.0  # its top stands lower than this below where it was as the fingers began to open: it fell
+    upright_mm: float = 10.0  # its top stands higher than this above where it would lying as picked: on its side
 
 
 @dataclass(frozen=True)
@@ -82,7 +83,8 @@ class PlaceVerdict:
 
 
 def judge_place(held: ItemSpot, released: ItemSpot | None, released_at: Pose, views: Sequence[ItemSpot | None],
-                s: PlaceCheckSettings, let_go: ItemSpot | None = None) -> PlaceVerdict:
+                s: PlaceCheckSettings, let_go: ItemSpot | None = None,
+                lying_top_mm: float | None = None) -> PlaceVerdict:
     """Whether the item stands where it was carried: `held` (hand frame, as the place began),
     `released` (hand frame, just after the release with the hand still at `released_at`: the same
     view as while carried; None: not measured) and the views after the hand rose (world; None: not
@@ -90,7 +92,9 @@ def judge_place(held: ItemSpot, released: ItemSpot | None, released_at: Pose, vi
     up sees more of a large item, and its parts' centre moves); the views after the rise say that
     it stayed there (`drift_mm`), is still, and did not rise with the hand. `let_go` (world; None: not
     measured) is where the item was as the fingers began to let it go: standing more than `fall_mm`
-    lower now, it was let go above the table and fell."""
+    lower now, it was let go above the table and fell. `lying_top_mm` (world; None: not known) is
+    how high its top would stand lying as it lay when picked: more than `upright_mm` higher, it
+    stands on its side (or on something else), not as it was picked."""
     seen = [v for v in views if v is not None]
     values: dict[str, float | int | None] = {"views": len(views), "seen": len(seen)}
     if not seen:
@@ -118,6 +122,12 @@ def judge_place(held: ItemSpot, released: ItemSpot | None, released_at: Pose, vi
         if fell > s.fall_mm:
             return PlaceVerdict(False, f"the item fell {fell:.1f} mm when it was let go (at most {s.fall_mm:g} mm): "
                                        f"released above the table", values)
+    if lying_top_mm is not None:
+        above = last.top_mm - lying_top_mm
+        values["above_lying_mm"] = round(above, 2)
+        if above > s.upright_mm:
+            return PlaceVerdict(False, f"the item's top stands {above:.1f} mm above where it would lying as it was "
+                                       f"picked (at most {s.upright_mm:g} mm): it stands on its side", values)
     if moved > s.still_mm:
         return PlaceVerdict(False, f"the item moved {moved:.1f} mm while it was watched (at most {s.still_mm:g} mm): "
                                    f"it is rolling, sliding or falling", values)

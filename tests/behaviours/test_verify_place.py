@@ -103,17 +103,24 @@ def test_an_item_away_from_where_it_was_carried_fails():
     assert verify.feedback_message.endswith("mm from where it was carried (at most 5 mm)")
 
 
-@pytest.mark.parametrize(("above_mm", "placed"), [(20.0, False), (3.0, True)])
-def test_an_item_standing_lower_than_where_it_was_let_go_fell(above_mm, placed):
+def _where_it_stands() -> dict:
+    """What the check measures of the item that stays where it was set down (its world spot), on a
+    bench of its own; the blackboard is cleared for the bench the test then runs."""
     seen = _bench("stays", VerifyPlace(name="verify", rise_mm=20.0, speed_mm_s=100.0))
     assert seen.run(400) == Status.SUCCESS
     (event,) = seen.events("place_verified")
-    top = event.values["top_mm"]   # where the item stands, in the world
     py_trees.blackboard.Blackboard.clear()
+    return event.values
+
+
+@pytest.mark.parametrize(("above_mm", "placed"), [(20.0, False), (3.0, True)])
+def test_an_item_standing_lower_than_where_it_was_let_go_fell(above_mm, placed):
+    seen = _where_it_stands()
+    top = seen["top_mm"]
     verify = VerifyPlace(name="verify", rise_mm=20.0, speed_mm_s=100.0)
     bench = _bench("stays", verify)
     # `place` noted the item's top `above_mm` higher as the descent ended
-    py_trees.blackboard.Blackboard.set(K.PLACE_LET_GO_AT, ItemSpot(event.values["x_mm"], event.values["y_mm"],
+    py_trees.blackboard.Blackboard.set(K.PLACE_LET_GO_AT, ItemSpot(seen["x_mm"], seen["y_mm"],
                                                                    top + above_mm, top - 20.0, 100))
     if placed:
         assert bench.run(400) == Status.SUCCESS, verify.feedback_message
@@ -127,10 +134,7 @@ def test_an_item_standing_lower_than_where_it_was_let_go_fell(above_mm, placed):
 
 @pytest.mark.parametrize(("lying_below_mm", "placed"), [(4.0, True), (25.0, False)])
 def test_an_item_standing_higher_than_it_lay_when_picked_stands_on_its_side(lying_below_mm, placed):
-    seen = _bench("stays", VerifyPlace(name="verify", rise_mm=20.0, speed_mm_s=100.0))
-    assert seen.run(400) == Status.SUCCESS
-    top = seen.events("place_verified")[0].values["top_mm"]   # where the item's top stands, in the world
-    py_trees.blackboard.Blackboard.clear()
+    top = _where_it_stands()["top_mm"]
     verify = VerifyPlace(name="verify", rise_mm=20.0, speed_mm_s=100.0)
     bench = _bench("stays", verify)
     py_trees.blackboard.Blackboard.set(K.PLACE_LYING_TOP, top - lying_below_mm)   # `place` noted it from its size

@@ -48,7 +48,7 @@ def test_a_hand_frame_spot_in_the_world_turns_with_the_arm():
     assert (world.x_mm, world.y_mm, world.top_mm, world.bottom_mm) == pytest.approx((300.0, 110.0, 35.0, 20.0))
 
 
-S = PlaceCheckSettings(tolerance_mm=10.0, drift_mm=20.0, still_mm=2.0, rise_mm=20.0)
+S = PlaceCheckSettings(tolerance_mm=10.0, drift_mm=20.0, still_mm=2.0, rise_mm=20.0, fall_mm=8.0, upright_mm=10.0)
 RELEASED_AT = Pose(300.0, 120.0, 30.0, 0.0)
 HELD = ItemSpot(0.0, 0.0, -10.0, -25.0, 100)   # between the pads, its top 10 mm under the TCP
 

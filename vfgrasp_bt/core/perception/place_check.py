@@ -69,8 +69,8 @@ class PlaceCheckSettings:
     drift_mm: float       # farthest it may have moved between the release and the views after the rise
     still_mm: float       # it moved less than this over the views: not rolling, sliding or falling
     rise_mm: float        # how far the hand rose: an item that rose half of it went with the hand
-    fall_mm: float = 8.0  # its top stands lower than this below where it was as the fingers began to open: it fell
-    upright_mm: float = 10.0  # its top stands higher than this above where it would lying as picked: on its side
+    fall_mm: float        # its top stands lower than this below where it was as the fingers began to open: it fell
+    upright_mm: float     # its top stands higher than this above where it would lying as picked: on its side
 
 
 @dataclass(frozen=True)
